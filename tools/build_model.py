@@ -1,0 +1,249 @@
+"""Write ``nao_kick_env/assets/nao_v5.xml`` (the robot) from the NAO V5 fact sheet.
+
+The fact sheet is ``../shared/nao_v5/parameters.json`` (masses, centres of mass, inertia tensors about the
+CoM, joint origins/axes/limits, motor data, sole geometry). This script is the only producer of the robot
+file; the file is committed so that nothing at run time needs the fact sheet.
+``tests/test_model_file.py`` regenerates it (when the fact sheet is present) and checks that the committed
+file is up to date.
+
+Usage::
+
+    python tools/build_model.py [--params PATH] [--out PATH] [--check]
+
+Choices that are not in the fact sheet (each written into the XML as a comment too):
+
+* Torque saturation ``forcerange`` = URDF ``effort`` per joint (3.348 N m HipYawPitch/HipRoll/AnkleRoll,
+  3.023 N m HipPitch/KneePitch/AnklePitch, ~1.3-1.8 N m arms/head, 0.41 N m wrists). It is the only
+  Aldebaran-derived per-joint torque figure and lies between the datasheet-derived continuous torque
+  (2.3-3.6 N m for the leg motors) and the stall torque without gearbox losses (8.5-13 N m): a torque the
+  servo can hold for the ~1-2 s a kick lasts, not a peak it reaches only at stall.
+* Servo stiffness ``kp`` = effort / 0.05 rad: NAO's motor boards run a proportional position loop that
+  reaches full current a few degrees from the target at stiffness 1.0; 0.05 rad (2.9 deg) saturates it.
+  Damping ``kv`` gives each joint a damping ratio of about 0.7 on its reflected rotor inertia plus the
+  child chain's inertia about the joint in the zero posture (computed below), i.e. a well-damped servo.
+* Armature (rotor inertia reflected through the gear) = J_rotor * ratio^2. The fact sheet has the gear
+  ratios but no rotor inertia; J_rotor is estimated from the motor size class of the three motor types
+  (22 mm: 1.0e-7 kg m^2, 17 mm and 16 mm: 3.0e-8 kg m^2) -- order-of-magnitude figures for coreless
+  motors of those diameters, to be replaced by a measurement. No joint friction or viscous damping: the
+  fact sheet gives no figure for either.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_PARAMS = ROOT.parent / "shared" / "nao_v5" / "parameters.json"
+DEFAULT_OUT = ROOT / "nao_kick_env" / "assets" / "nao_v5.xml"
+
+#: Rotor inertia estimate per motor type [kg m^2] (see module docstring).
+ROTOR_INERTIA = {"1": 1.0e-7, "2": 3.0e-8, "3": 3.0e-8}
+#: Position error at which the servo saturates [rad].
+SATURATION_ERROR_RAD = 0.05
+#: Target damping ratio of each servo.
+SERVO_DAMPING_RATIO = 0.7
+
+#: Foot collision outline relative to the sole point (ankle frame, z up), [m]:
+#: a box x in [-0.048, 0.071] and a vertical toe cylinder (radius 0.043) centred at x = 0.071,
+#: so that the plan-view outline spans x in [-0.048, 0.114], y in [-0.038, 0.048] (left foot),
+#: matching the team-measured 162 x 86 mm sole rectangle with a rounded toe.
+FOOT_X = (-0.048, 0.071)
+FOOT_HALF_WIDTH = 0.043
+FOOT_Y_CENTRE = 0.005  # towards the outer side
+FOOT_HEIGHT = 0.040
+
+#: Simple collision shapes per link (frame of the link), no meshes. (type, size, fromto or pos).
+COLLISION = {
+    "torso": [("box", "0.05 0.065 0.075", "pos", "-0.01 0 0.045")],
+    "Head": [("sphere", "0.06", "pos", "0 0 0.055")],
+    "LBicep": [("capsule", "0.028", "fromto", "0.01 0 0 0.09 0.015 0")],
+    "RBicep": [("capsule", "0.028", "fromto", "0.01 0 0 0.09 -0.015 0")],
+    "LForeArm": [("capsule", "0.024", "fromto", "0.0 0 0 0.05 0 0")],
+    "RForeArm": [("capsule", "0.024", "fromto", "0.0 0 0 0.05 0 0")],
+    "l_wrist": [("capsule", "0.02", "fromto", "0.0 0 0 0.06 0 -0.01")],
+    "r_wrist": [("capsule", "0.02", "fromto", "0.0 0 0 0.06 0 -0.01")],
+    "LThigh": [("capsule", "0.03", "fromto", "0 0 -0.015 0 0 -0.085")],
+    "RThigh": [("capsule", "0.03", "fromto", "0 0 -0.015 0 0 -0.085")],
+    "LTibia": [("capsule", "0.028", "fromto", "0 0 -0.015 0 0 -0.088")],
+    "RTibia": [("capsule", "0.028", "fromto", "0 0 -0.015 0 0 -0.088")],
+}
+
+
+def _fmt(values) -> str:
+    return " ".join(f"{float(v):.10g}" for v in values)
+
+
+def _inertia_matrix(d: dict) -> np.ndarray:
+    return np.array(
+        [
+            [d["ixx"], d["ixy"], d["ixz"]],
+            [d["ixy"], d["iyy"], d["iyz"]],
+            [d["ixz"], d["iyz"], d["izz"]],
+        ]
+    )
+
+
+def _subtree_inertia_about_axis(params: dict, joint: dict) -> float:
+    """Moment of inertia [kg m^2] of the chain below ``joint`` about its axis, zero posture."""
+    children: dict[str, list[dict]] = {}
+    for j in params["joints"]:
+        children.setdefault(j["parent"], []).append(j)
+    axis = np.asarray(joint["axis"], dtype=float)
+    axis /= np.linalg.norm(axis)
+    total = 0.0
+    stack = [(joint["child"], np.zeros(3))]  # (link, link origin relative to the joint)
+    while stack:
+        link, origin = stack.pop()
+        data = params["links"][link]
+        r = origin + np.asarray(data["com"])
+        r_perp = r - axis * (axis @ r)
+        total += axis @ _inertia_matrix(data["inertia_com"]) @ axis + data["mass"] * (r_perp @ r_perp)
+        for c in children.get(link, []):
+            stack.append((c["child"], origin + np.asarray(c["origin_xyz"])))
+    return float(total)
+
+
+def build(params: dict) -> str:
+    """Return the robot MJCF text for the fact sheet ``params``."""
+    links = params["links"]
+    joints = {j["child"]: j for j in params["joints"]}
+    children: dict[str, list[str]] = {}
+    for j in params["joints"]:
+        children.setdefault(j["parent"], []).append(j["child"])
+    sole = params["fixed_frames"]
+    frames_by_parent: dict[str, list[tuple[str, dict]]] = {}
+    for name, fr in sole.items():
+        frames_by_parent.setdefault(fr["parent"], []).append((name, fr))
+
+    servo: dict[str, dict[str, float]] = {}
+    for j in params["joints"]:
+        ratio = j["motor"]["reduction_ratio"]
+        armature = ROTOR_INERTIA[j["motor"]["type"]] * ratio**2
+        kp = j["effort"] / SATURATION_ERROR_RAD
+        inertia = armature + _subtree_inertia_about_axis(params, j)
+        kv = 2.0 * SERVO_DAMPING_RATIO * math.sqrt(kp * inertia)
+        servo[j["name"]] = {"armature": armature, "kp": kp, "kv": kv, "effort": j["effort"]}
+
+    out: list[str] = []
+    w = out.append
+    w('<mujoco model="nao_v5">')
+    w("  <!-- NAO V5 (H25), generated by tools/build_model.py from shared/nao_v5/parameters.json.")
+    w("       Do not edit by hand: edit the generator and rerun it. Facts: masses, CoMs, inertia tensors")
+    w("       about the CoM, joint origins/axes/limits (Aldebaran V5 doc), sole offset 45.19 mm. Choices")
+    w("       (see the generator's docstring): forcerange = URDF effort; kp = effort / 0.05 rad;")
+    w("       kv for damping ratio 0.7; armature = estimated rotor inertia x gear ratio^2. -->")
+    w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
+    w('  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>')
+    w("  <default>")
+    w('    <default class="nao">')
+    w('      <geom contype="2" conaffinity="1" condim="3" friction="0.7 0.005 0.0001" rgba="0.85 0.85 0.9 1"/>')
+    w('      <site size="0.005" rgba="1 0.2 0.2 1"/>')
+    w('      <default class="foot">')
+    w('        <geom condim="4" friction="0.7 0.01 0.0001" rgba="0.3 0.3 0.35 1"/>')
+    w("      </default>")
+    w("    </default>")
+    w("  </default>")
+    w("  <worldbody>")
+
+    def emit_body(link: str, indent: int) -> None:
+        pad = " " * indent
+        data = links[link]
+        j = joints.get(link)
+        pos = j["origin_xyz"] if j else [0.0, 0.0, 0.0]
+        if j is None:
+            w(f'{pad}<body name="{link}" childclass="nao" pos="0 0 0.333">')
+            w(f'{pad}  <freejoint name="root"/>')
+        else:
+            w(f'{pad}<body name="{link}" pos="{_fmt(pos)}">')
+            s = servo[j["name"]]
+            w(
+                f'{pad}  <joint name="{j["name"]}" type="hinge" axis="{_fmt(j["axis"])}" '
+                f'range="{_fmt([j["lower"], j["upper"]])}" armature="{s["armature"]:.6g}"/>'
+            )
+        ic = data["inertia_com"]
+        w(
+            f'{pad}  <inertial pos="{_fmt(data["com"])}" mass="{data["mass"]:.10g}" '
+            f'fullinertia="{_fmt([ic["ixx"], ic["iyy"], ic["izz"], ic["ixy"], ic["ixz"], ic["iyz"]])}"/>'
+        )
+        for gtype, size, key, val in COLLISION.get(link, []):
+            w(f'{pad}  <geom name="{link}_geom" type="{gtype}" size="{size}" {key}="{val}"/>')
+        if link in ("l_ankle", "r_ankle"):
+            side = 1.0 if link == "l_ankle" else -1.0
+            h = params["foot"]["sole_offset_below_ankle"]
+            zc = -h + FOOT_HEIGHT / 2
+            xc = 0.5 * (FOOT_X[0] + FOOT_X[1])
+            hx = 0.5 * (FOOT_X[1] - FOOT_X[0])
+            yc = side * FOOT_Y_CENTRE
+            prefix = "l" if side > 0 else "r"
+            w(
+                f'{pad}  <geom name="{prefix}_foot" class="foot" type="box" '
+                f'size="{_fmt([hx, FOOT_HALF_WIDTH, FOOT_HEIGHT / 2])}" pos="{_fmt([xc, yc, zc])}"/>'
+            )
+            w(
+                f'{pad}  <geom name="{prefix}_toe" class="foot" type="cylinder" '
+                f'size="{_fmt([FOOT_HALF_WIDTH, FOOT_HEIGHT / 2])}" pos="{_fmt([FOOT_X[1], yc, zc])}"/>'
+            )
+        for name, fr in frames_by_parent.get(link, []):
+            if fr["rpy"] and any(abs(a) > 0 for a in fr["rpy"]):
+                r, p, y = fr["rpy"]
+                w(f'{pad}  <site name="{name}" pos="{_fmt(fr["xyz"])}" euler="{_fmt([r, p, y])}"/>')
+            else:
+                w(f'{pad}  <site name="{name}" pos="{_fmt(fr["xyz"])}"/>')
+        for child in children.get(link, []):
+            emit_body(child, indent + 2)
+        w(f"{pad}</body>")
+
+    emit_body("torso", 4)
+    w("  </worldbody>")
+    w("  <contact>")
+    w('    <exclude body1="torso" body2="LThigh"/>')
+    w('    <exclude body1="torso" body2="RThigh"/>')
+    for a in ("l_foot", "l_toe"):
+        for b in ("r_foot", "r_toe"):
+            w(f'    <pair geom1="{a}" geom2="{b}" condim="3" friction="0.5 0.5"/>')
+    w('    <pair geom1="LTibia_geom" geom2="RTibia_geom" condim="3" friction="0.5 0.5"/>')
+    w("  </contact>")
+    w("  <equality>")
+    w("    <!-- LHipYawPitch and RHipYawPitch are driven by one motor: q_R = q_L. -->")
+    w('    <joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" '
+      'polycoef="0 1 0 0 0" solref="0.004 1"/>')
+    w("  </equality>")
+    w("  <actuator>")
+    for j in params["joints"]:
+        if j["name"] == "RHipYawPitch":
+            continue  # one motor drives both hip yaw-pitch joints (equality above)
+        s = servo[j["name"]]
+        w(
+            f'    <position name="{j["name"]}" joint="{j["name"]}" kp="{s["kp"]:.6g}" kv="{s["kv"]:.6g}" '
+            f'ctrlrange="{_fmt([j["lower"], j["upper"]])}" forcerange="{_fmt([-s["effort"], s["effort"]])}"/>'
+        )
+    w("  </actuator>")
+    w("</mujoco>")
+    return "\n".join(out) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--params", type=Path, default=DEFAULT_PARAMS)
+    ap.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    ap.add_argument("--check", action="store_true", help="exit 1 if the committed file is out of date")
+    args = ap.parse_args(argv)
+    text = build(json.loads(args.params.read_text()))
+    if args.check:
+        same = args.out.exists() and args.out.read_text() == text
+        print("up to date" if same else f"{args.out} is out of date: rerun tools/build_model.py")
+        return 0 if same else 1
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(text)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

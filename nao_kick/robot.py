@@ -62,6 +62,16 @@ class ServoSpec:
     torque_limit: float
 
 
+def _parse_velocity_limits(path: Path) -> dict[str, float]:
+    root = ET.parse(path).getroot()
+    prefix = "velocity_limit:"
+    return {
+        n.attrib["name"][len(prefix) :]: float(n.attrib["data"])
+        for n in root.iter("numeric")
+        if n.attrib.get("name", "").startswith(prefix)
+    }
+
+
 def _parse_servos(path: Path) -> dict[str, ServoSpec]:
     root = ET.parse(path).getroot()
     servos: dict[str, ServoSpec] = {}
@@ -90,6 +100,7 @@ class Robot:
     model: pin.Model
     path: Path
     servos: dict[str, ServoSpec] = field(repr=False)
+    velocity_limits: dict[str, float] = field(repr=False)
 
     @cached_property
     def joint_names(self) -> tuple[str, ...]:
@@ -145,6 +156,11 @@ class Robot:
         return np.array([self.model.upperPositionLimit[self.idx_q(n)] for n in self.joint_names])
 
     @cached_property
+    def v_limit(self) -> np.ndarray:
+        """Joint velocity limits [rad/s], shape ``(24,)`` in :attr:`joint_names` order."""
+        return np.array([self.velocity_limits[n] for n in self.joint_names])
+
+    @cached_property
     def torque_limit(self) -> np.ndarray:
         """Per-joint torque limit [N m], shape ``(24,)``; the coupled pair shares its motor's limit."""
         lim = []
@@ -183,7 +199,9 @@ def load_robot(path: Path | str = MODEL_PATH) -> Robot:
     """
     path = Path(path)
     model = pin.buildModelFromMJCF(str(path))
-    robot = Robot(model=model, path=path, servos=_parse_servos(path))
+    robot = Robot(model=model, path=path, servos=_parse_servos(path), velocity_limits=_parse_velocity_limits(path))
+    if set(robot.velocity_limits) != set(JOINT_NAMES):
+        raise ValueError(f"{path.name}: velocity limits missing for {sorted(set(JOINT_NAMES) - set(robot.velocity_limits))}")
     if set(robot.joint_names) != set(JOINT_NAMES):
         raise ValueError(f"{path.name}: joints {robot.joint_names} are not the 24 NAO body joints")
     missing = set(JOINT_NAMES) - set(robot.servos) - {COUPLED_JOINTS[1]}

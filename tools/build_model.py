@@ -214,6 +214,12 @@ def build(params: dict) -> str:
     w('    <joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" '
       'polycoef="0 1 0 0 0" solref="0.004 1"/>')
     w("  </equality>")
+    w("  <custom>")
+    w("    <!-- Joint velocity limits [rad/s] (URDF nominal, = V3.x motor no-load speed / gear ratio);")
+    w("         MuJoCo has no joint velocity limit, the controller reads these. -->")
+    for j in params["joints"]:
+        w(f'    <numeric name="velocity_limit:{j["name"]}" data="{j["velocity"]:.10g}"/>')
+    w("  </custom>")
     w("  <actuator>")
     for j in params["joints"]:
         if j["name"] == "RHipYawPitch":

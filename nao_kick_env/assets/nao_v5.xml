@@ -155,6 +155,34 @@
     <!-- LHipYawPitch and RHipYawPitch are driven by one motor: q_R = q_L. -->
     <joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" polycoef="0 1 0 0 0" solref="0.004 1"/>
   </equality>
+  <custom>
+    <!-- Joint velocity limits [rad/s] (URDF nominal, = V3.x motor no-load speed / gear ratio);
+         MuJoCo has no joint velocity limit, the controller reads these. -->
+    <numeric name="velocity_limit:HeadYaw" data="8.26797"/>
+    <numeric name="velocity_limit:HeadPitch" data="7.19407"/>
+    <numeric name="velocity_limit:LShoulderPitch" data="8.26797"/>
+    <numeric name="velocity_limit:LShoulderRoll" data="7.19407"/>
+    <numeric name="velocity_limit:LElbowYaw" data="8.26797"/>
+    <numeric name="velocity_limit:LElbowRoll" data="7.19407"/>
+    <numeric name="velocity_limit:LWristYaw" data="24.6229"/>
+    <numeric name="velocity_limit:RShoulderPitch" data="8.26797"/>
+    <numeric name="velocity_limit:RShoulderRoll" data="7.19407"/>
+    <numeric name="velocity_limit:RElbowYaw" data="8.26797"/>
+    <numeric name="velocity_limit:RElbowRoll" data="7.19407"/>
+    <numeric name="velocity_limit:RWristYaw" data="24.6229"/>
+    <numeric name="velocity_limit:LHipYawPitch" data="4.16174"/>
+    <numeric name="velocity_limit:LHipRoll" data="4.16174"/>
+    <numeric name="velocity_limit:LHipPitch" data="6.40239"/>
+    <numeric name="velocity_limit:LKneePitch" data="6.40239"/>
+    <numeric name="velocity_limit:LAnklePitch" data="6.40239"/>
+    <numeric name="velocity_limit:LAnkleRoll" data="4.16174"/>
+    <numeric name="velocity_limit:RHipYawPitch" data="4.16174"/>
+    <numeric name="velocity_limit:RHipRoll" data="4.16174"/>
+    <numeric name="velocity_limit:RHipPitch" data="6.40239"/>
+    <numeric name="velocity_limit:RKneePitch" data="6.40239"/>
+    <numeric name="velocity_limit:RAnklePitch" data="6.40239"/>
+    <numeric name="velocity_limit:RAnkleRoll" data="4.16174"/>
+  </custom>
   <actuator>
     <position name="HeadYaw" joint="HeadYaw" kp="30.94" kv="0.31811" ctrlrange="-2.0857 2.0857" forcerange="-1.547 1.547"/>
     <position name="HeadPitch" joint="HeadPitch" kp="30.64" kv="0.451288" ctrlrange="-0.672 0.5149" forcerange="-1.532 1.532"/>

@@ -1,0 +1,112 @@
+"""Configuration of the whole-body inverse-dynamics controller."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+BALANCE_MODES = ("cone", "strict", "fixed")
+SOLVERS = ("daqp", "proxqp", "osqp", "quadprog", "clarabel")
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Gains, weights and limits of the whole-body QP (all SI units).
+
+    Attributes:
+        dt: Control period [s] (NAO V5's motion cycle: 10 ms).
+        balance: ``"cone"``: each support wrench inside the sole's wrench cone (unilateral normal force,
+            CoP inside the sole rectangle shrunk by ``cop_margin``, friction pyramid, bounded yaw moment);
+            ``"strict"``: the thesis's balance variant, zero horizontal force and moment at the support
+            sole point (CoP exactly at the sole point); ``"fixed"``: the thesis's fixed-base form, the
+            support foot is welded to the floor and its wrench is unconstrained.
+        sole_x: Sole rectangle along the foot's x axis relative to the sole point [m]: the flat part of
+            the sole (the toe is rounded beyond 0.071 m).
+        sole_y_inner: Inner edge of the sole (towards the other foot) [m] (positive distance).
+        sole_y_outer: Outer edge of the sole [m].
+        cop_margin: Margin of the centre of pressure from the sole edges [m].
+        friction: Friction coefficient used for the pyramid (inner approximation of the cone).
+        yaw_friction: Bound on ``|m_z| / f_z`` [m].
+        min_normal_force: Lower bound on each supporting foot's normal force [N].
+        kick_kp: Kick-foot position feedback stiffness [1/s^2].
+        kick_kd: Kick-foot velocity feedback [1/s].
+        foot_rot_kp: Kick-foot orientation stiffness (keep flat, fixed yaw) [1/s^2].
+        foot_rot_kd: Kick-foot angular-velocity feedback [1/s].
+        com_kp: Centre-of-mass feedback stiffness [1/s^2].
+        com_kd: Centre-of-mass velocity feedback [1/s].
+        torso_kp: Torso orientation stiffness [1/s^2].
+        torso_kd: Torso angular-velocity feedback [1/s].
+        posture_kp: Posture regularisation stiffness [1/s^2].
+        posture_kd: Posture regularisation damping [1/s].
+        contact_kd: Damping of residual support-foot velocity [1/s] (drift correction).
+        w_kick: Weight of the kick-foot position task.
+        w_kick_rot: Weight of the kick-foot orientation task.
+        w_com: Weight of the CoM task.
+        w_torso: Weight of the torso orientation task.
+        w_posture: Weight of the posture task (per joint).
+        w_qdd: Weight of the minimum joint acceleration term (thesis: min ||q_dd||).
+        w_force: Weight of the contact-wrench regularisation.
+        limit_horizon: Horizon over which joint position limits are respected [s].
+        velocity_limit_scale: Fraction of the URDF joint velocity limits used as bound.
+        torque_margin: Fraction of the servo torque limits the QP may use (room for servo feedback).
+        unload_time: Duration over which the kick foot's normal force is ramped to zero before lift-off
+            and back after touch-down [s].
+        torque_feedforward: Whether the joint targets carry the QP torque as feed-forward through the
+            servo stiffness (``ctrl = q_next + (tau + kv v_next) / kp``); if false, the targets are the
+            integrated accelerations alone (the thesis's output).
+        solver: qpsolvers backend.
+    """
+
+    dt: float = 0.01
+    balance: str = "cone"
+    sole_x: tuple[float, float] = (-0.048, 0.071)
+    sole_y_inner: float = 0.038
+    sole_y_outer: float = 0.048
+    cop_margin: float = 0.010
+    friction: float = 0.5
+    yaw_friction: float = 0.01
+    min_normal_force: float = 0.0
+    kick_kp: float = 900.0
+    kick_kd: float = 60.0
+    foot_rot_kp: float = 400.0
+    foot_rot_kd: float = 40.0
+    com_kp: float = 100.0
+    com_kd: float = 20.0
+    torso_kp: float = 100.0
+    torso_kd: float = 20.0
+    posture_kp: float = 25.0
+    posture_kd: float = 10.0
+    contact_kd: float = 20.0
+    w_kick: float = 1000.0
+    w_kick_rot: float = 100.0
+    w_com: float = 100.0
+    w_torso: float = 10.0
+    w_posture: float = 0.1
+    w_qdd: float = 1e-3
+    w_force: float = 1e-6
+    limit_horizon: float = 0.05
+    velocity_limit_scale: float = 1.0
+    torque_margin: float = 0.9
+    unload_time: float = 0.12
+    torque_feedforward: bool = True
+    solver: str = "daqp"
+
+    def __post_init__(self) -> None:
+        if self.balance not in BALANCE_MODES:
+            raise ValueError(f"balance: {self.balance!r} is not one of {BALANCE_MODES}")
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver: {self.solver!r} is not one of {SOLVERS}")
+        lo, hi = self.sole_x
+        if not lo < 0 < hi:
+            raise ValueError(f"sole_x: {self.sole_x} must bracket the sole point (lo < 0 < hi)")
+        if self.cop_margin < 0 or 2 * self.cop_margin >= min(hi - lo, self.sole_y_inner + self.sole_y_outer):
+            raise ValueError(f"cop_margin: {self.cop_margin} must be >= 0 and leave a non-empty sole")
+        if not 0 < self.torque_margin <= 1:
+            raise ValueError(f"torque_margin: {self.torque_margin} must be in (0, 1]")
+        if not 0 < self.velocity_limit_scale <= 1:
+            raise ValueError(f"velocity_limit_scale: {self.velocity_limit_scale} must be in (0, 1]")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, float) and f.name not in ("min_normal_force",) and not value >= 0:
+                raise ValueError(f"{f.name}: {value} must be a non-negative number")
+        if self.dt <= 0 or self.limit_horizon <= 0:
+            raise ValueError("dt and limit_horizon must be positive")

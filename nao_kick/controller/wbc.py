@@ -1,0 +1,141 @@
+"""The whole-body controller: one QP per tick, joint position targets for NAO's servos."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import qpsolvers
+
+from nao_kick.controller.config import ControllerConfig
+from nao_kick.controller.dynamics import DynamicsEvaluator, DynamicsTerms
+from nao_kick.controller.errors import InvalidState, QPFailure
+from nao_kick.controller.qp import QPBuilder, TickReference, WbcProblem
+from nao_kick.robot import COUPLED_JOINTS, SOLE_FRAMES, Robot
+
+
+@dataclass(frozen=True)
+class Command:
+    """The controller's output for one tick.
+
+    Attributes:
+        joint_targets: Position targets ``(24,)`` [rad] in ``robot.joint_names`` order (the coupled
+            ``RHipYawPitch`` entry equals ``LHipYawPitch``'s; it has no servo of its own).
+        torques: Joint torques ``(24,)`` [N m] of the QP solution.
+        accelerations: ``q_dd`` ``(n_v,)``.
+        wrenches: Support wrenches ``(6,)`` per sole frame (sole axes, at the sole point).
+        solve_time_s: Build + solve time of the QP [s] (wall clock).
+        terms: The dynamics the QP was built from.
+        qp: The QP that was solved.
+    """
+
+    joint_targets: np.ndarray
+    torques: np.ndarray
+    accelerations: np.ndarray
+    wrenches: dict[str, np.ndarray]
+    solve_time_s: float
+    terms: DynamicsTerms
+    qp: WbcProblem
+
+    def cop(self, frame: str) -> np.ndarray | None:
+        """Centre of pressure ``(2,)`` [m] of a support sole in its own axes (``None`` if unloaded)."""
+        w = self.wrenches.get(frame)
+        if w is None or w[2] <= 1e-6:
+            return None
+        return np.array([-w[4] / w[2], w[3] / w[2]])
+
+
+class WholeBodyController:
+    """Balanced whole-body inverse dynamics for the NAO V5 (numpy + pinocchio + qpsolvers).
+
+    Args:
+        robot: Pinocchio robot from the one robot file.
+        config: Gains, weights, limits, solver.
+    """
+
+    def __init__(self, robot: Robot, config: ControllerConfig | None = None) -> None:
+        self.robot = robot
+        self.config = config or ControllerConfig()
+        self.evaluate = DynamicsEvaluator(robot, (*SOLE_FRAMES.values(), "torso"))
+        self.builder = QPBuilder(robot, self.config)
+        names = robot.joint_names
+        self._jq = np.array([robot.idx_q(n) for n in names])
+        self._jv = np.array([robot.idx_v(n) for n in names])
+        self._kp = np.array([robot.servos[COUPLED_JOINTS[0] if n == COUPLED_JOINTS[1] else n].kp for n in names])
+        self._kv = np.array([robot.servos[COUPLED_JOINTS[0] if n == COUPLED_JOINTS[1] else n].kv for n in names])
+        self._il = names.index(COUPLED_JOINTS[0])
+        self._ir = names.index(COUPLED_JOINTS[1])
+
+    def check_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Validate a measured state (shapes ``(n_q,)``, ``(n_v,)``, finite); return float copies."""
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        if q.shape != (self.robot.nq,) or v.shape != (self.robot.nv,):
+            raise InvalidState(f"state shapes {q.shape}, {v.shape}; expected ({self.robot.nq},), ({self.robot.nv},)")
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise InvalidState("state contains NaN or inf")
+        return q, v
+
+    def solve(self, wbc: WbcProblem) -> np.ndarray:
+        """Solve a built QP; raise :class:`QPFailure` unless a finite solution was found."""
+        solver = self.config.solver
+        try:
+            solution = qpsolvers.solve_problem(wbc.problem, solver=solver)
+        except Exception as exc:  # a backend error is a failure of this tick, reported as such
+            raise QPFailure(solver, f"{type(exc).__name__}: {exc}") from exc
+        if not solution.found or solution.x is None:
+            raise QPFailure(solver, "no solution found (infeasible or not converged)")
+        x = np.asarray(solution.x)
+        if not np.all(np.isfinite(x)):
+            raise QPFailure(solver, "non-finite solution")
+        return x
+
+    def step(self, q: np.ndarray, v: np.ndarray, ref: TickReference) -> Command:
+        """Compute one tick's command.
+
+        Args:
+            q: Measured configuration ``(n_q,)``.
+            v: Measured velocity ``(n_v,)``.
+            ref: Task references of this tick (world frame).
+
+        Returns:
+            The command.
+
+        Raises:
+            InvalidState: Bad measured state.
+            QPFailure: The QP could not be solved (the caller falls back to a safe stance).
+        """
+        t0 = time.perf_counter()
+        q, v = self.check_state(q, v)
+        terms = self.evaluate(q, v)
+        wbc = self.builder.build(terms, ref)
+        x = self.solve(wbc)
+        elapsed = time.perf_counter() - t0
+        qdd = wbc.accelerations(x)
+        tau = wbc.torques(x)
+        targets = self.joint_targets(q, v, qdd, tau)
+        return Command(targets, tau, qdd, wbc.wrenches(x), elapsed, terms, wbc)
+
+    def joint_targets(self, q: np.ndarray, v: np.ndarray, qdd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Servo position targets ``(24,)`` from the tick's accelerations and torques.
+
+        Without feed-forward (the thesis's output) the target is the joint angle reached by integrating
+        ``q_dd`` over the tick. With feed-forward, the target is chosen so that the servo's PD law
+        ``u = kp (target - q) - kv q_dot`` applies on average over the tick the QP torque, if the joint
+        follows the planned motion ``q(t) = q + v t + q_dd t^2 / 2``:
+        ``target = q + v dt/2 + q_dd dt^2/6 + (tau + kv (v + q_dd dt/2)) / kp``.
+        The coupled joint's servo drives both hip yaw-pitch joints with ``tau_L + tau_R``.
+        """
+        dt = self.config.dt
+        qj, vj, aj = q[self._jq], v[self._jv], qdd[self._jv]
+        if not self.config.torque_feedforward:
+            target = qj + vj * dt + 0.5 * aj * dt**2
+        else:
+            motor_tau = tau.copy()
+            motor_tau[self._il] = tau[self._il] + tau[self._ir]
+            target = qj + vj * dt / 2 + aj * dt**2 / 6 + (motor_tau + self._kv * (vj + aj * dt / 2)) / self._kp
+        target[self._ir] = target[self._il]
+        if not np.all(np.isfinite(target)):
+            raise QPFailure(self.config.solver, "non-finite joint targets")
+        return target

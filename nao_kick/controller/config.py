@@ -61,7 +61,7 @@ class ControllerConfig:
     sole_x: tuple[float, float] = (-0.048, 0.071)
     sole_y_inner: float = 0.038
     sole_y_outer: float = 0.048
-    cop_margin: float = 0.010
+    cop_margin: float = 0.015
     friction: float = 0.5
     yaw_friction: float = 0.01
     min_normal_force: float = 0.0
@@ -78,7 +78,7 @@ class ControllerConfig:
     contact_kd: float = 20.0
     w_kick: float = 1000.0
     w_kick_rot: float = 100.0
-    w_com: float = 100.0
+    w_com: float = 1000.0
     w_torso: float = 10.0
     w_posture: float = 0.1
     w_qdd: float = 1e-3

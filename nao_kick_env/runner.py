@@ -94,6 +94,12 @@ class KickSimulation:
         self._key = self.model.key("stand").id
         self.plan: KickPlan | None = None
         self.recorder = None
+        #: Actuation latency [substeps of the MuJoCo timestep]: new targets reach the servos this many
+        #: substeps after they are sent (model mismatch; 0 = none).
+        self.latency_substeps = 0
+        #: Optional push on the torso: ``(start [s after kick start], duration [s], force (3,) [N, world])``.
+        self.push: tuple[float, float, np.ndarray] | None = None
+        self._pending: list[np.ndarray] = []
 
     # ------------------------------------------------------------------ state
     def state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -109,12 +115,14 @@ class KickSimulation:
         return (np.asarray(p_world) - self._origin) @ self._rot
 
     # ------------------------------------------------------------------ reset
-    def reset(self, request: KickRequest) -> KickPlan:
+    def reset(self, request: KickRequest, ball_actual: np.ndarray | None = None) -> KickPlan:
         """Stand in ``stand``, settle under the controller, plan the kick from the measured state.
 
         Args:
             request: The kick request in the kick frame; its start soles and CoM are replaced by the
                 measured ones.
+            ball_actual: Where the ball really is (kick frame) if not where the request says (a ball
+                position error of the robot's perception); default: ``request.ball``.
 
         Returns:
             The plan (kick frame).
@@ -125,6 +133,7 @@ class KickSimulation:
         m, d = self.model, self.data
         mujoco.mj_resetDataKeyframe(m, d, self._key)
         mujoco.mj_forward(m, d)
+        self._pending = []
         q, _ = self.state()
         self._posture = q[[self.robot.idx_q(n) for n in self.robot.joint_names]]
         soles = {s: d.site_xpos[self._sole_site[s]].copy() for s in SIDES}
@@ -163,7 +172,7 @@ class KickSimulation:
         self.plan = plan
         self.request = request
         if plan.ball is not None:
-            self._set_ball(self.to_world(plan.ball))
+            self._set_ball(self.to_world(plan.ball if ball_actual is None else np.asarray(ball_actual, float)))
         self.phase_tick = 0
         self._reset_metrics()
         self._start_soles = {sd: d.site_xpos[self._sole_site[sd]].copy() for sd in SIDES}
@@ -289,8 +298,17 @@ class KickSimulation:
         if targets.shape != (len(self.robot.joint_names),) or not np.all(np.isfinite(targets)):
             raise ValueError(f"joint targets must be finite with shape (24,), got {targets.shape}")
         self._measure_tick()
-        self.data.ctrl[:] = targets[self.actuator_joint_index]
-        for _ in range(self.substeps):
+        ctrl = targets[self.actuator_joint_index]
+        torso_force = self.data.xfrc_applied[self._torso]
+        for i in range(self.substeps):
+            # Latency: the targets sent now reach the servos latency_substeps substeps later.
+            self._pending.append(ctrl)
+            if len(self._pending) > self.latency_substeps:
+                self.data.ctrl[:] = self._pending.pop(0)
+            if self.push is not None and self.phase_tick >= 0:
+                t = (self.phase_tick * self.substeps + i) * self.model.opt.timestep
+                start, duration, force = self.push
+                torso_force[:3] = force if start <= t < start + duration else 0.0
             mujoco.mj_step(self.model, self.data)
             self._measure_substep()
         if self.recorder is not None and self.tick % 4 == 0:

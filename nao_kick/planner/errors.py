@@ -19,6 +19,7 @@ class InfeasibleRequest(PlannerError):
             ``"ball_behind_foot"``, ``"min_time_search"``).
         value: The offending value (float) or ``None``.
         bound: The bound that was violated (float) or ``None``.
+
     """
 
     def __init__(self, limit: str, message: str, value: float | None = None, bound: float | None = None):
@@ -33,6 +34,7 @@ class ConstraintViolation(PlannerError):
 
     Attributes:
         violations: Human-readable description of every violated check.
+
     """
 
     def __init__(self, violations: list[str]):

@@ -1,0 +1,109 @@
+"""Per-tick whole-body QP time (build + solve, incl. Pinocchio terms) over whole simulated kicks.
+
+Usage: python benchmarks/bench_controller.py [--kicks N] [--solvers daqp proxqp osqp]
+
+Prints, per solver, the median / p99 / max of the controller's per-tick time over every tick of N kicks
+(thesis cases + 1 m/s and 45 deg kicks), the split between building and solving, the maximum impact
+speed reached without falling in a forward-kick sweep, and the kicks' outcomes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+import numpy as np
+
+from nao_kick.controller import ControllerConfig
+from nao_kick.planner import KickRequest, PlannerError
+from nao_kick_env.runner import KickSimulation, RunnerConfig, run_kick
+
+S = 0.5**0.5
+REQUESTS = [
+    KickRequest(foot_target=(0.08, -0.06, 0.04), velocity=(0.3, 0, 0), foot="right"),
+    KickRequest(foot_target=(0.0, -0.06, 0.04), velocity=(0, 0.3, 0), foot="right"),
+    KickRequest(foot_target=(0.02, 0.02, 0.0), velocity=(0.1, 0.1, 0), foot="left"),
+    KickRequest(ball=(0.2, -0.055, 0.05), velocity=(1.0, 0, 0)),
+    KickRequest(ball=(0.2, 0.055, 0.05), velocity=(1.0, 0, 0)),
+    KickRequest(ball=(0.2, -0.02, 0.05), velocity=(S, S, 0)),
+    KickRequest(ball=(0.2, 0.12, 0.05), velocity=(0.5 * S, 0.5 * S, 0)),
+]
+
+
+def time_solver(solver: str, kicks: int) -> dict:
+    sim = KickSimulation(RunnerConfig(controller=ControllerConfig(solver=solver)))
+    total, build, solve = [], [], []
+    orig_build, orig_solve = sim.controller.builder.build, sim.controller.solve
+
+    def timed_build(*a, **k):
+        t = time.perf_counter()
+        out = orig_build(*a, **k)
+        build.append(time.perf_counter() - t)
+        return out
+
+    def timed_solve(*a, **k):
+        t = time.perf_counter()
+        out = orig_solve(*a, **k)
+        solve.append(time.perf_counter() - t)
+        return out
+
+    sim.controller.builder.build = timed_build
+    sim.controller.solve = timed_solve
+    falls = failures = 0
+    for i in range(kicks):
+        res, _ = run_kick(REQUESTS[i % len(REQUESTS)], sim=sim)
+        total += [t * 1e3 for t in sim.qp_times]
+        falls += res["fell"]
+        failures += res["qp_failures"]
+    t = np.array(total)
+    return {
+        "solver": solver,
+        "ticks": len(t),
+        "median_ms": float(np.median(t)),
+        "p99_ms": float(np.percentile(t, 99)),
+        "max_ms": float(t.max()),
+        "build_median_ms": float(np.median(build) * 1e3),
+        "solve_median_ms": float(np.median(solve) * 1e3),
+        "falls": falls,
+        "qp_failures": failures,
+    }
+
+
+def max_speed_sweep() -> float:
+    """Largest forward impact speed (0.1 m/s steps) kicked without a fall."""
+    best = 0.0
+    sim = KickSimulation()
+    for speed in np.arange(0.5, 2.01, 0.1):
+        try:
+            res, _ = run_kick(KickRequest(ball=(0.2, -0.055, 0.05), velocity=(float(speed), 0, 0)), sim=sim)
+        except PlannerError as exc:
+            print(f"  {speed:.1f} m/s: planner refuses ({exc.__class__.__name__})")
+            break
+        ok = not res["fell"] and res["qp_failures"] == 0
+        print(f"  {speed:.1f} m/s: fell={res['fell']} ball {res['ball_speed_mps']:.2f} m/s "
+              f"dir err {res['direction_error_deg']:.1f} deg")
+        if not ok:
+            break
+        best = float(speed)
+    return best
+
+
+def main() -> None:
+    warnings.filterwarnings("ignore", module="qpsolvers")  # osqp's dense-to-sparse conversion notice
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kicks", type=int, default=7)
+    ap.add_argument("--solvers", nargs="+", default=["daqp", "proxqp", "osqp"])
+    ap.add_argument("--no-sweep", action="store_true")
+    args = ap.parse_args()
+    for solver in args.solvers:
+        r = time_solver(solver, args.kicks)
+        print(f"{r['solver']:>8}: {r['ticks']} ticks, per-tick build+solve median {r['median_ms']:.3f} ms, "
+              f"p99 {r['p99_ms']:.3f} ms, max {r['max_ms']:.3f} ms (build {r['build_median_ms']:.3f} ms, "
+              f"solve {r['solve_median_ms']:.3f} ms); falls {r['falls']}, QP failures {r['qp_failures']}")
+    if not args.no_sweep:
+        print("forward-kick speed sweep (ball in front of the right foot):")
+        print(f"max impact speed without falling: {max_speed_sweep():.1f} m/s")
+
+
+if __name__ == "__main__":
+    main()

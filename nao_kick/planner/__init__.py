@@ -1,0 +1,37 @@
+"""Minimum-time kick-foot trajectory planner (numpy / scipy / qpsolvers only).
+
+Example:
+    >>> from nao_kick.planner import KickRequest, plan_kick
+    >>> plan = plan_kick(KickRequest(ball=[0.20, -0.055, 0.05], velocity=[1.0, 0.0, 0.0]))
+    >>> plan.kick_foot
+    'right'
+
+"""
+
+from .config import A_MAX_DEFAULT, V_MAX_DEFAULT, PlannerConfig
+from .core import check, phase_specs, plan_kick, verify
+from .errors import ConstraintViolation, InfeasibleRequest, InvalidRequest, PlannerError
+from .qp import PhaseSpec, build_problem, lower_bound_steps, search_min_steps, solve_checked, solve_phase
+from .types import KickPlan, KickRequest
+
+__all__ = [
+    "A_MAX_DEFAULT",
+    "V_MAX_DEFAULT",
+    "ConstraintViolation",
+    "InfeasibleRequest",
+    "InvalidRequest",
+    "KickPlan",
+    "KickRequest",
+    "PhaseSpec",
+    "PlannerConfig",
+    "PlannerError",
+    "build_problem",
+    "check",
+    "lower_bound_steps",
+    "phase_specs",
+    "plan_kick",
+    "search_min_steps",
+    "solve_checked",
+    "solve_phase",
+    "verify",
+]

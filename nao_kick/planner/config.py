@@ -1,0 +1,231 @@
+"""Planner configuration: robot geometry and the derived foot velocity / acceleration bounds.
+
+Derivation of the dynamic bounds (NAO V5 leg, numbers from ``shared/nao_v5/parameters.json``,
+copied here once; the file is NOT read at run time)
+----------------------------------------------------------------------------------------------
+
+Leg geometry: thigh ``L1 = 0.100 m``, tibia ``L2 = 0.1029 m``, ankle 0.04519 m above the sole point.
+At the kick stance the hip joint centre is 0.232 m above the floor, so the hip-to-ankle distance is
+``r = 0.232 - 0.04519 = 0.187 m``; by the law of cosines the knee is flexed by
+``acos((r^2 - L1^2 - L2^2) / (2 L1 L2)) = 45.7 deg`` (thigh 23.2 deg forward, tibia 22.5 deg back).
+
+Velocity (URDF joint speed limits: pitch joints 6.40 rad/s, roll / yaw-pitch joints 4.16 rad/s).
+The foot is kept flat, so AnklePitch must turn at minus the tibia's pitch rate and AnkleRoll at minus
+the HipRoll rate; each of those is itself limited to the joint limit.
+
+* x (forward): the sagittal Jacobian at the stance is ``dx = 0.187 dq_hip - 0.0951 dq_knee``; with
+  ``|dq_hip|, |dq_knee|, |dq_hip - dq_knee| <= 6.40`` (last term = ankle pitch compensation) the
+  maximum is ``0.187 * 6.40 = 1.197 m/s`` -> ``v_max[0] = 1.20 m/s``.
+* y (lateral): HipRoll about the hip with lever ``r``: ``0.187 * 4.16 = 0.778 m/s`` (the knee does
+  not help, AnkleRoll compensation is at the same limit) -> ``v_max[1] = 0.78 m/s``.
+* z (vertical): only knee flexion shortens the leg: ``dr/dq_knee = L1 L2 sin(q_knee) / r``, i.e.
+  0.0394 m/rad at the stance (0.252 m/s) growing to 0.075 m/rad with the foot 50 mm up
+  (0.48 m/s).  We use the state-dependent bound
+  ``|v_z| <= v_z0 + v_z_slope * z`` with ``v_z0 = 0.25 m/s``, ``v_z_slope = 4.5 1/s``, capped at
+  ``v_max[2] = 0.60 m/s`` (linear in the decision variables, so still a QP constraint).
+
+Acceleration (simulator torque limits: pitch joints 3.023 N m, roll 3.348 N m).  Lumped swing leg
+(thigh 0.38968 kg, tibia 0.30142 kg, ankle-pitch link 0.13416 kg, foot 0.17184 kg: 0.997 kg, CoM
+0.125 m from the hip), link inertias from the URDF CoM tensors:
+
+* hip pitch: links 0.0213 kg m^2 + reflected rotor ~0.005 kg m^2 = 0.0263 kg m^2.  Gravity torque of
+  the leg swung 30 deg: ``0.997 * 9.81 * 0.125 * sin 30 = 0.61 N m``; available
+  ``3.023 - 0.61 = 2.41 N m`` -> ``2.41 / 0.0263 = 92 rad/s^2`` -> ``92 * 0.187 = 17.1 m/s^2`` at
+  the foot.  Minus ~12 % for neglected velocity-product terms -> ``a_max[0] = 15 m/s^2``.
+* hip roll: links 0.0207 kg m^2 + rotor reflected through the 201.3 gear (x(201.3/130.85)^2 = 2.37
+  -> 0.012 kg m^2) = 0.0325 kg m^2; gravity ~0.35 N m; ``(3.348 - 0.35) / 0.0325 * 0.187 = 17.2``
+  -> ``a_max[1] = 15 m/s^2``.
+* vertical via the knee: tibia+foot about the knee 0.0058 + rotor 0.005 = 0.0108 kg m^2, gravity
+  ~0.3 N m -> ``(3.023 - 0.3) / 0.0108 = 252 rad/s^2`` times ``dr/dq = 0.0394 m`` = 9.9 m/s^2 at the
+  stance -> ``a_max[2] = 10 m/s^2``.
+
+These joint-level figures (computed with the URDF efforts; the simulator's servos, stall torque x ratio
+x 0.5 = 4.25 / 6.54 N m, allow more) ignore balance, which binds first.  Accelerating the swing leg
+pushes back on the body: with the leg's CoM moving at ~0.67 of the foot's acceleration ``a`` at
+~0.107 m height and its rotation about the hip (0.0213 kg m^2, ``alpha = a / 0.187``), the moment
+about the support sole is ``~0.185 a`` N m, which moves the support CoP by ``0.185 a / (m g) =
+0.0036 a`` m (m g = 52 N).  The controller keeps the CoP 15 mm inside the sole's flat part, leaving
+~0.020 m laterally (86 mm wide sole) and ~0.036 m forward/back of the CoM target, so
+``a_y <= 0.020 / 0.0036 = 5.6`` and ``a_x <= 0.036 / 0.0036 = 10`` m/s^2 from the leg alone; the arms
+and torso absorb part of the moment.  Defaults: ``a_max = (12, 6, 8) m/s^2``.  Measured in MuJoCo
+(tests/test_kick.py): with (15, 15, 10) the thesis's lateral cases put the support CoP on the sole's
+edge and tracked to 10-11 mm; with (12, 6, 8) every thesis case tracks within 4 mm with the CoP
+inside the sole, and forward kicks stay feasible up to 1.2 m/s.  The thesis's 1 m/s^2 is an order
+of magnitude lower.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from .errors import InvalidRequest
+
+#: Default derived bounds (see module docstring).
+V_MAX_DEFAULT = (1.20, 0.78, 0.60)
+A_MAX_DEFAULT = (12.0, 6.0, 8.0)
+
+
+def _vec(name: str, value, n: int = 3, positive: bool = False) -> tuple[float, ...]:
+    try:
+        out = tuple(float(v) for v in value)
+    except TypeError as exc:
+        msg = f"PlannerConfig.{name} must be a sequence of {n} numbers, got {value!r}"
+        raise InvalidRequest(msg) from exc
+    if len(out) != n:
+        raise InvalidRequest(f"PlannerConfig.{name} must have {n} elements, got {len(out)}")
+    if not all(math.isfinite(v) for v in out):
+        raise InvalidRequest(f"PlannerConfig.{name} must be finite, got {out}")
+    if positive and not all(v > 0 for v in out):
+        raise InvalidRequest(f"PlannerConfig.{name} must be > 0, got {out}")
+    return out
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Geometry, limits and search settings of the kick planner (SI units, kick frame).
+
+    Attributes:
+        dt: Control period [s].
+        left_sole: Default start position of the left sole point [m], (3,).
+        right_sole: Default start position of the right sole point [m], (3,).
+        ankle_height: Ankle centre above the sole point [m] (foot kept flat).
+        foot_x_back: Rear edge of the foot outline in the foot frame [m].
+        foot_x_toe: x of the toe cylinder axis in the foot frame [m].
+        toe_y_offset: Outward y offset of the toe cylinder axis [m] (+ for left, - for right foot).
+        toe_radius: Radius of the toe half-disc / cylinder [m].
+        toe_height: Height of the toe cylinder above the sole [m].
+        foot_inner_half_width: Sole point to inner foot edge [m].
+        ball_radius: Ball radius [m].
+        strike_height: Contact height above the sole at impact [m] (sole z = ball z - this).
+        max_kick_angle_deg: Max |angle| of the kick direction from +x [deg] (ball form).
+        max_vz_fraction: Max ``|v_z| / |v_xy|`` of the requested impact velocity (ball form).
+        foot_margin: Min lateral gap between the inner edges of the two feet [m].
+        hip_left: Hip joint centre (HipRoll/HipPitch) of the left leg [m], (3,).
+        hip_right: Hip joint centre of the right leg [m], (3,).
+        hip_shift_y: Lateral shift of the kicking hip toward the support foot during single support [m].
+        reach_max: Max hip-to-ankle distance [m] (stretched 0.2029 minus knee-singularity margin).
+        reach_cut_margin: The polyhedral reach cuts sit at ``reach_max - reach_cut_margin`` [m].
+        min_clearance: Min sole height once lifted [m].
+        max_height: Max sole height [m].
+        lift_time: Duration of the vertical-only lift-off / touch-down windows [s].
+        v_max: Per-axis foot velocity bound [m/s], (3,) (z entry is the cap of the z bound).
+        v_z0: Vertical speed bound at floor level [m/s].
+        v_z_slope: Increase of the vertical speed bound per metre of sole height [1/s].
+        a_max: Per-axis foot acceleration bound [m/s^2], (3,).
+        jerk_weight: Weight of the squared acceleration differences in the QP cost (acc. weight is 1).
+        max_steps: Max number of steps per phase explored by the minimum-time search.
+        max_cut_rounds: Max lazy-constraint / reach cutting-plane rounds per number of steps.
+        solver: qpsolvers backend name (``daqp``, ``proxqp`` or ``osqp``).  Measured on 300 random
+            kicks (benchmarks/bench_planner.py): daqp ~1.9 ms median per plan, proxqp ~2.5x
+            slower, osqp >10x slower and less accurate -> daqp is the default.
+        com_height: Default CoM height [m] (held constant).
+        com_offset_left: CoM target relative to the left (support) sole point [m], (2,); default the
+            centre of the FSR support rectangle.
+        com_offset_right: Same for the right support foot [m], (2,).
+        shift_time: Duration of the CoM shift onto the support foot before lift-off [s].
+        shift_back_time: Duration of the CoM shift back after touch-down [s].
+        qp_margin: Tightening of every QP inequality [SI units of the row] against solver tolerance.
+        verify_tol: Tolerance of :func:`verify` [SI units].
+
+    """
+
+    dt: float = 0.01
+    left_sole: tuple[float, float, float] = (0.0, 0.050, 0.0)
+    right_sole: tuple[float, float, float] = (0.0, -0.050, 0.0)
+    ankle_height: float = 0.04519
+    foot_x_back: float = -0.048
+    foot_x_toe: float = 0.071
+    toe_y_offset: float = 0.005
+    toe_radius: float = 0.043
+    toe_height: float = 0.040
+    foot_inner_half_width: float = 0.038
+    ball_radius: float = 0.05
+    strike_height: float = 0.030
+    max_kick_angle_deg: float = 60.0
+    max_vz_fraction: float = 0.25
+    foot_margin: float = 0.010
+    hip_left: tuple[float, float, float] = (0.0, 0.050, 0.232)
+    hip_right: tuple[float, float, float] = (0.0, -0.050, 0.232)
+    hip_shift_y: float = 0.0
+    reach_max: float = 0.195
+    reach_cut_margin: float = 0.0005
+    min_clearance: float = 0.005
+    max_height: float = 0.100
+    lift_time: float = 0.08
+    v_max: tuple[float, float, float] = V_MAX_DEFAULT
+    v_z0: float = 0.25
+    v_z_slope: float = 4.5
+    a_max: tuple[float, float, float] = A_MAX_DEFAULT
+    jerk_weight: float = 0.05
+    max_steps: int = 150
+    max_cut_rounds: int = 12
+    solver: str = "daqp"
+    com_height: float = 0.26
+    com_offset_left: tuple[float, float] = (0.020, 0.0034)
+    com_offset_right: tuple[float, float] = (0.020, -0.0034)
+    shift_time: float = 0.40
+    shift_back_time: float = 0.40
+    qp_margin: float = 1e-7
+    verify_tol: float = 1e-6
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name in ("left_sole", "right_sole", "hip_left", "hip_right"):
+                object.__setattr__(self, f.name, _vec(f.name, v))
+            elif f.name in ("v_max", "a_max"):
+                object.__setattr__(self, f.name, _vec(f.name, v, positive=True))
+            elif f.name in ("com_offset_left", "com_offset_right"):
+                object.__setattr__(self, f.name, _vec(f.name, v, n=2))
+            elif f.name in ("max_steps", "max_cut_rounds"):
+                if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                    raise InvalidRequest(f"PlannerConfig.{f.name} must be a positive int, got {v!r}")
+            elif f.name == "solver":
+                if v not in ("daqp", "proxqp", "osqp"):
+                    raise InvalidRequest(
+                        f"PlannerConfig.solver must be 'daqp', 'proxqp' or 'osqp', got {v!r}")
+            else:
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise InvalidRequest(f"PlannerConfig.{f.name} must be a finite number, got {v!r}")
+                object.__setattr__(self, f.name, float(v))
+        positive = (
+            "dt", "ankle_height", "foot_x_toe", "toe_radius", "toe_height", "foot_inner_half_width",
+            "ball_radius", "reach_max", "max_height", "com_height", "v_z0", "shift_time",
+            "shift_back_time", "lift_time",
+        )
+        for name in positive:
+            if getattr(self, name) <= 0:
+                raise InvalidRequest(f"PlannerConfig.{name} must be > 0, got {getattr(self, name)}")
+        nonneg = ("foot_margin", "reach_cut_margin", "min_clearance", "jerk_weight", "v_z_slope",
+                  "qp_margin", "verify_tol", "strike_height", "max_vz_fraction")
+        for name in nonneg:
+            if getattr(self, name) < 0:
+                raise InvalidRequest(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)}")
+        if self.foot_x_back >= 0:
+            raise InvalidRequest(f"PlannerConfig.foot_x_back must be < 0, got {self.foot_x_back}")
+        if not 0 < self.max_kick_angle_deg <= 90:
+            raise InvalidRequest(
+                f"PlannerConfig.max_kick_angle_deg must be in (0, 90], got {self.max_kick_angle_deg}")
+        if not self.min_clearance < self.max_height:
+            raise InvalidRequest(
+                f"PlannerConfig.max_height ({self.max_height}) must exceed min_clearance "
+                f"({self.min_clearance})")
+        if self.strike_height > self.toe_height:
+            raise InvalidRequest(
+                f"PlannerConfig.strike_height ({self.strike_height}) must be within the toe height "
+                f"({self.toe_height})")
+        if self.reach_cut_margin >= self.reach_max:
+            raise InvalidRequest("PlannerConfig.reach_cut_margin must be < reach_max")
+        if self.k_lift < 1:
+            raise InvalidRequest(f"PlannerConfig.lift_time ({self.lift_time}) must be at least one dt")
+
+    @property
+    def k_lift(self) -> int:
+        """Number of steps of the vertical-only lift-off / touch-down windows."""
+        return int(round(self.lift_time / self.dt))
+
+    @property
+    def foot_separation(self) -> float:
+        """Minimum centre-to-centre lateral distance of the two sole points [m]."""
+        return 2.0 * self.foot_inner_half_width + self.foot_margin

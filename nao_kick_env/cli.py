@@ -1,0 +1,168 @@
+"""``nao-kick`` command line interface.
+
+Only lightweight modules are imported at module level; each subcommand imports what it needs inside
+its handler.  To add a subcommand: write ``_add_<name>_parser(subparsers)`` that registers the parser
+and ``_cmd_<name>(args) -> int``, then add both to ``_PARSERS`` / ``_COMMANDS`` below.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+EXIT_OK = 0
+EXIT_INVALID = 2
+EXIT_INFEASIBLE = 3
+
+_PLAN_EPILOG = """\
+Kick frame: origin on the floor midway between the two sole points at the start of the kick,
+x forward, y left, z up.  Units: m, m/s.
+
+--ball X Y Z: ball centre; the planner chooses the strike point on the toe and the sole target.
+--foot-target DX DY DZ (thesis form): displacement of the kicking sole point at impact relative to
+  the point straight above its start at the lift clearance height (min_clearance = 0.005 m), i.e.
+  impact = start_sole + (0, 0, 0.005) + (DX, DY, DZ); z = 0 therefore skims the floor at 5 mm.
+--velocity VX VY VZ: foot velocity at impact (direction = kick direction, norm = speed).
+
+Exit status: 0 feasible, 3 infeasible (with --json a JSON object with feasible=false and reason
+is still printed), 2 invalid arguments.
+"""
+
+
+def _vec3(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from exc
+    if v != v or v in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return v
+
+
+def _add_plan_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "plan", help="plan a minimum-time kick-foot trajectory",
+        description="Plan the kicking foot's trajectory (CoM shift, lift-off, swing, impact, return, "
+                    "touch-down) at dt = 10 ms.",
+        epilog=_PLAN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    tgt = p.add_mutually_exclusive_group(required=True)
+    tgt.add_argument("--ball", nargs=3, type=_vec3, metavar=("X", "Y", "Z"), help="ball centre [m]")
+    tgt.add_argument("--foot-target", nargs=3, type=_vec3, metavar=("DX", "DY", "DZ"),
+                     help="thesis form: sole displacement at impact [m] (see below)")
+    p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
+                   help="foot velocity at impact [m/s]")
+    p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
+    p.add_argument("--solver", choices=("daqp", "proxqp", "osqp"), default=None, help="QP backend")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE", default=None, help="save position/velocity plots (PNG)")
+
+
+def _plot(plan, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 2, figsize=(10, 7), sharex=True)
+    for i, name in enumerate("xyz"):
+        axes[i, 0].plot(plan.t, plan.position[:, i])
+        axes[i, 0].set_ylabel(f"{name} [m]")
+        axes[i, 1].plot(plan.t, plan.velocity[:, i])
+        axes[i, 1].set_ylabel(f"v{name} [m/s]")
+        for ax in axes[i]:
+            ax.axvline(plan.t[plan.impact_index], color="r", lw=0.8, ls="--")
+            ax.grid(True, lw=0.3)
+    axes[0, 0].set_title(f"desired sole position ({plan.kick_foot} foot)")
+    axes[0, 1].set_title("desired sole velocity")
+    axes[2, 0].set_xlabel("t [s]")
+    axes[2, 1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from nao_kick.planner import (
+        InfeasibleRequest,
+        InvalidRequest,
+        KickRequest,
+        PlannerConfig,
+        PlannerError,
+        plan_kick,
+    )
+
+    try:
+        cfg = PlannerConfig() if args.solver is None else PlannerConfig(solver=args.solver)
+        req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity,
+                          foot=args.foot)
+        plan = plan_kick(req, cfg)
+    except InvalidRequest as exc:
+        if args.json:
+            print(json.dumps({"feasible": False, "reason": str(exc), "error": "invalid"}))
+        print(f"nao-kick plan: invalid request: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    except InfeasibleRequest as exc:
+        if args.json:
+            print(json.dumps({"feasible": False, "reason": str(exc), "limit": exc.limit}))
+        else:
+            print(f"infeasible: {exc}")
+        return EXIT_INFEASIBLE
+    except PlannerError as exc:  # e.g. ConstraintViolation: no valid trajectory, never printed as one
+        if args.json:
+            print(json.dumps({"feasible": False, "reason": str(exc), "limit": "verification"}))
+        else:
+            print(f"infeasible: {exc}")
+        return EXIT_INFEASIBLE
+    if args.plot:
+        _plot(plan, args.plot)
+    if args.json:
+        print(json.dumps(plan.to_json_dict()))
+    else:
+        print(f"kick foot: {plan.kick_foot}  impact after lift-off: {plan.impact_time_s:.2f} s  "
+              f"return: {plan.return_time_s:.2f} s  duration: {plan.duration_s:.2f} s")
+        print(f"impact position: {[round(float(v), 4) for v in plan.impact_position]} m  "
+              f"velocity: {[round(float(v), 4) for v in plan.impact_velocity]} m/s")
+        print(f"min floor clearance {plan.min_floor_clearance_m:.4f} m, min foot separation "
+              f"{plan.min_foot_separation_m:.4f} m, max reach {plan.max_reach_m:.4f} m, max |a| "
+              f"{plan.max_acceleration_mps2:.2f} m/s^2, solve {plan.solve_time_ms:.2f} ms ({plan.solver})")
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------------------------------
+# Subcommand registry.  >>> Add the `kick` subcommand here (another engineer): append
+# `_add_kick_parser` to _PARSERS and `"kick": _cmd_kick` to _COMMANDS. <<<
+# ---------------------------------------------------------------------------------------------
+_PARSERS = [_add_plan_parser]
+_COMMANDS = {"plan": _cmd_plan}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the top-level ``nao-kick`` argument parser."""
+    parser = argparse.ArgumentParser(prog="nao-kick", description="NAO V5 parametrised kick tools")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in _PARSERS:
+        add(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI.
+
+    Args:
+        argv: Arguments without the program name (default ``sys.argv[1:]``).
+
+    Returns:
+        Exit status: 0 ok/feasible, 2 invalid arguments, 3 infeasible.
+
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse error (2) or --help (0)
+        return int(exc.code) if isinstance(exc.code, int) else EXIT_INVALID
+    return _COMMANDS[args.command](args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,227 @@
+"""The whole-body QP against independent truth: m g, finite differences, equations of motion."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from nao_kick.controller import ControllerConfig, QPFailure, TickReference, WholeBodyController
+from nao_kick.controller.errors import InvalidState
+from nao_kick.robot import SOLE_FRAMES, keyframe_configuration, load_robot
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot()
+
+
+@pytest.fixture(scope="module")
+def controller(robot):
+    return WholeBodyController(robot)
+
+
+def _stand_reference(robot, terms, support=("l_sole", "r_sole"), kick=None, **over):
+    posture = terms.q[[robot.idx_q(n) for n in robot.joint_names]]
+    zero = np.zeros(3)
+    kw = dict(
+        support=support,
+        kick_frame=kick,
+        kick_position=terms.frames[kick].placement.translation.copy() if kick else zero,
+        kick_velocity=zero,
+        kick_acceleration=zero,
+        kick_rotation=terms.frames[kick].placement.rotation.copy() if kick else np.eye(3),
+        com_position=terms.com.copy(),
+        com_velocity=zero,
+        com_acceleration=zero,
+        torso_rotation=terms.frames["torso"].placement.rotation.copy(),
+        posture=posture,
+    )
+    kw.update(over)
+    return TickReference(**kw)
+
+
+def test_controller_imports_neither_gymnasium_nor_mujoco():
+    code = (
+        "import sys, nao_kick.controller, nao_kick.planner, nao_kick.robot\n"
+        "bad = [m for m in ('gymnasium', 'mujoco') if m in sys.modules]\n"
+        "assert not bad, bad\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_standing_contact_forces_carry_m_g(robot, controller):
+    q = keyframe_configuration(robot)
+    v = np.zeros(robot.nv)
+    terms = controller.evaluate(q, v)
+    cmd = controller.step(q, v, _stand_reference(robot, terms))
+    fz = sum(w[2] for w in cmd.wrenches.values())
+    mg = robot.total_mass * G
+    # Vertical force balance: sum f_z = m (g + a_com_z); a zero-motion reference gives a_com_z ~ 0.
+    a_com_z = (terms.com_jacobian @ cmd.accelerations + terms.com_drift)[2]
+    assert fz == pytest.approx(robot.total_mass * (G + a_com_z), rel=1e-6)
+    assert fz == pytest.approx(mg, rel=1e-3)
+    # Symmetric stance: each foot carries half the weight, CoP inside the sole.
+    for frame in SOLE_FRAMES.values():
+        assert cmd.wrenches[frame][2] == pytest.approx(mg / 2, rel=0.05)
+        cop = cmd.cop(frame)
+        assert -0.048 < cop[0] < 0.071
+
+
+def test_zero_motion_reference_gives_zero_tracking_error(robot, controller):
+    """At rest, asking for the current state yields (near) zero accelerations of every task."""
+    q = keyframe_configuration(robot)
+    v = np.zeros(robot.nv)
+    terms = controller.evaluate(q, v)
+    cmd = controller.step(q, v, _stand_reference(robot, terms))
+    x = np.concatenate([cmd.accelerations, *cmd.wrenches.values()])
+    for name, (a, b) in cmd.qp.task_rows.items():
+        assert np.linalg.norm(a @ x - b) < 1e-4, name
+    assert np.linalg.norm(cmd.accelerations) < 1e-3
+    # The servo targets reproduce the QP torque through the servo stiffness (gravity compensation).
+    names = list(robot.joint_names)
+    for n in ("LKneePitch", "RAnklePitch"):
+        i = names.index(n)
+        kp = robot.servos[n].kp
+        assert cmd.joint_targets[i] - q[robot.idx_q(n)] == pytest.approx(cmd.torques[i] / kp, abs=1e-6)
+
+
+def test_solution_satisfies_equations_of_motion_and_limits(robot, controller):
+    rng = np.random.default_rng(7)
+    q = keyframe_configuration(robot)
+    v = rng.normal(scale=0.05, size=robot.nv)
+    v[:6] = 0
+    terms = controller.evaluate(q, v)
+    ref = _stand_reference(robot, terms, com_position=terms.com + np.array([0.0, 0.02, 0.0]))
+    cmd = controller.step(q, v, ref)
+    # M q_dd + h = S^T tau + sum J^T w, computed independently with Pinocchio's RNEA.
+    tau_full = pin.rnea(robot.model, robot.model.createData(), q, v, cmd.accelerations)
+    ext = sum(terms.frames[c].jacobian_local.T @ w for c, w in cmd.wrenches.items())
+    gen = tau_full - ext
+    assert np.allclose(gen[:6], 0, atol=1e-6)  # unactuated floating base
+    joint_v = [robot.idx_v(n) for n in robot.joint_names]
+    assert np.allclose(gen[joint_v], cmd.torques, atol=1e-6)
+    # Motor torque limits (the coupled hip pair shares one motor).
+    s, s0 = cmd.qp.motor_map
+    x = np.concatenate([cmd.accelerations, *cmd.wrenches.values()])
+    assert np.all(np.abs(s @ x + s0) <= cmd.qp.motor_limit + 1e-6)
+    # Support soles do not accelerate (up to the drift damping).
+    for c in cmd.qp.support:
+        fr = terms.frames[c]
+        acc = fr.jacobian_local @ cmd.accelerations + fr.drift_local
+        assert np.allclose(acc, -controller.config.contact_kd * (fr.jacobian_local @ v), atol=1e-6)
+    # Coupled hip yaw-pitch joints accelerate together (up to the coupling feedback).
+    il, ir = robot.idx_v("LHipYawPitch"), robot.idx_v("RHipYawPitch")
+    e = q[robot.idx_q("RHipYawPitch")] - q[robot.idx_q("LHipYawPitch")]
+    assert cmd.accelerations[ir] - cmd.accelerations[il] == pytest.approx(-400 * e - 40 * (v[ir] - v[il]), abs=1e-6)
+
+
+def test_wrench_cone_holds_in_the_solution(robot, controller):
+    q = keyframe_configuration(robot)
+    v = np.zeros(robot.nv)
+    terms = controller.evaluate(q, v)
+    cfg = controller.config
+    # Ask for a CoM far outside the support: the QP must keep the CoP inside anyway.
+    ref = _stand_reference(robot, terms, com_position=terms.com + np.array([0.3, 0.0, 0.0]))
+    cmd = controller.step(q, v, ref)
+    for frame, w in cmd.wrenches.items():
+        fz = w[2]
+        assert fz >= -1e-7
+        assert abs(w[0]) <= cfg.friction / np.sqrt(2) * fz + 1e-6
+        cop = cmd.cop(frame)
+        assert cfg.sole_x[0] + cfg.cop_margin - 1e-6 <= cop[0] <= cfg.sole_x[1] - cfg.cop_margin + 1e-6
+
+
+def test_strict_and_fixed_balance_modes(robot):
+    q = keyframe_configuration(robot)
+    v = np.zeros(robot.nv)
+    strict = WholeBodyController(robot, ControllerConfig(balance="strict"))
+    terms = strict.evaluate(q, v)
+    cmd = strict.step(q, v, _stand_reference(robot, terms))
+    for w in cmd.wrenches.values():
+        assert np.allclose(w[[0, 1, 3, 4]], 0, atol=1e-7)  # thesis: no horizontal force or moment
+    fixed = WholeBodyController(robot, ControllerConfig(balance="fixed"))
+    cmd = fixed.step(q, v, _stand_reference(robot, terms, com_position=terms.com + np.array([0.3, 0, 0])))
+    assert cmd.qp.problem.G.shape[0] == 2 * 23  # only torque limits: the support wrench is free
+
+
+def test_qp_shapes_and_symmetry(robot, controller):
+    q = keyframe_configuration(robot)
+    v = np.zeros(robot.nv)
+    terms = controller.evaluate(q, v)
+    for support, kick in ((("l_sole", "r_sole"), None), (("l_sole",), "r_sole")):
+        wbc = controller.builder.build(terms, _stand_reference(robot, terms, support=support, kick=kick))
+        p = wbc.problem
+        n = robot.nv + 6 * len(support)
+        assert wbc.n_variables == n
+        assert p.P.shape == (n, n) and p.q.shape == (n,)
+        assert np.allclose(p.P, p.P.T, atol=1e-12)
+        assert np.linalg.eigvalsh(p.P).min() > 0  # strictly convex (min ||q_dd||^2 + force regularisation)
+        assert p.G.shape[1] == n and p.G.shape[0] == p.h.shape[0]
+        assert p.A.shape == (6 + 6 * len(support) + 1, n) and p.b.shape == (p.A.shape[0],)
+        assert p.lb.shape == p.ub.shape == (n,) and np.all(p.lb <= p.ub)
+        assert ("kick" in wbc.task_rows) == (kick is not None)
+
+
+def _fd_drift(robot, q, v, fn, h=1e-6):
+    """Finite-difference d/dt of fn(q) @ v along q(t) = q + v t (v constant)."""
+    qp = pin.integrate(robot.model, q, v * h)
+    qm = pin.integrate(robot.model, q, -v * h)
+    return (fn(qp) @ v - fn(qm) @ v) / (2 * h)
+
+
+def test_jacobian_drift_terms_match_finite_differences(robot, controller):
+    rng = np.random.default_rng(11)
+    data = robot.model.createData()
+    for _ in range(5):
+        q = pin.randomConfiguration(robot.model, robot.model.lowerPositionLimit.clip(-3, 3),
+                                    robot.model.upperPositionLimit.clip(-3, 3))  # fmt: skip
+        v = rng.normal(size=robot.nv)
+        terms = controller.evaluate(q, v)
+        for name in ("l_sole", "r_sole", "torso"):
+            fid = robot.frame_id(name)
+
+            def jac(qq, fid=fid):
+                pin.computeJointJacobians(robot.model, data, qq)
+                pin.updateFramePlacements(robot.model, data)
+                return pin.getFrameJacobian(robot.model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+
+            fd = _fd_drift(robot, q, v, jac)
+            assert np.allclose(terms.frames[name].drift_world, fd, atol=1e-5 * (1 + np.abs(fd).max())), name
+
+        def jcom(qq):
+            return pin.jacobianCenterOfMass(robot.model, data, qq)
+
+        fd = _fd_drift(robot, q, v, jcom)
+        assert np.allclose(terms.com_drift, fd, atol=1e-5 * (1 + np.abs(fd).max()))
+
+
+def test_bad_state_and_infeasible_qp_raise_typed_errors(robot, controller):
+    q = keyframe_configuration(robot)
+    v = np.zeros(robot.nv)
+    terms = controller.evaluate(q, v)
+    ref = _stand_reference(robot, terms)
+    with pytest.raises(InvalidState, match="NaN"):
+        controller.step(np.full(robot.nq, np.nan), v, ref)
+    with pytest.raises(InvalidState, match="shape"):
+        controller.step(q[:10], v, ref)
+    # 200 N per foot (4x the weight) with 1 % of the motor torque: no acceleration can produce it.
+    weak = WholeBodyController(robot, ControllerConfig(torque_margin=0.01, min_normal_force=200.0))
+    with pytest.raises(QPFailure, match="daqp"):
+        weak.step(q, v, ref)
+
+
+def test_config_rejects_bad_values():
+    with pytest.raises(ValueError, match="balance"):
+        ControllerConfig(balance="wobbly")
+    with pytest.raises(ValueError, match="cop_margin"):
+        ControllerConfig(cop_margin=0.2)
+    with pytest.raises(ValueError, match="solver"):
+        ControllerConfig(solver="nope")
+    with pytest.raises(ValueError, match="kick_kp"):
+        ControllerConfig(kick_kp=-1.0)

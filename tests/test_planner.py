@@ -1,0 +1,380 @@
+"""Independent constraint checks for planner tests (do not use the planner's own verify)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+DT = 0.01
+ANKLE = 0.04519
+R_MAX = 0.195
+Z_CLEAR = 0.005
+Z_MAX = 0.100
+SEP = 0.086
+V_MAX = np.array([1.20, 0.78, 0.60])
+A_MAX = np.array([12.0, 6.0, 8.0])
+K_LIFT = 8
+TOL = 1e-6
+
+
+def natural_ball(foot: str, angle_deg: float, lateral: float | None = None, forward: float = 0.04):
+    """Ball placed in front of ``foot`` so that the sole at impact is ``forward`` ahead of its start.
+
+    For angled kicks the impact sole is shifted outward by ``lateral`` (default 0.02 m) so there is
+    room for the lateral wind-up next to the support foot.
+    """
+    s = 1.0 if foot == "left" else -1.0
+    sole = np.array([0.0, s * 0.05, 0.0])
+    d = np.array([np.cos(np.radians(angle_deg)), np.sin(np.radians(angle_deg)), 0.0])
+    if lateral is None:
+        lateral = 0.02 if abs(d[1]) > 0.1 else 0.0
+    imp = sole + np.array([forward, s * lateral, 0.02])
+    ball = imp + np.array([0.071, s * 0.005, 0.0]) + 0.093 * d
+    ball[2] = 0.05
+    return ball, d
+
+
+def check_plan_independently(plan, tol: float = TOL) -> None:
+    """Assert every spatial/dynamic constraint at every sample, recomputed from the raw arrays."""
+    x, v, a, t = plan.position, plan.velocity, plan.acceleration, plan.t
+    n = len(t)
+    assert x.shape == v.shape == a.shape == (n, 3)
+    assert np.all(np.isfinite(x)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))
+    np.testing.assert_allclose(np.diff(t), DT, atol=1e-12)
+    # integrator equations: recompute x, v from a
+    xr = np.empty_like(x)
+    vr = np.empty_like(v)
+    xr[0], vr[0] = x[0], v[0]
+    for k in range(n - 1):
+        xr[k + 1] = xr[k] + vr[k] * DT + 0.5 * a[k] * DT**2
+        vr[k + 1] = vr[k] + a[k] * DT
+    np.testing.assert_allclose(xr, x, atol=1e-9)
+    np.testing.assert_allclose(vr, v, atol=1e-9)
+    il, ii, it = plan.lift_index, plan.impact_index, plan.touchdown_index
+    assert 0 < il < ii < it < n
+    p0 = x[0]
+    assert abs(p0[2]) < 1e-12
+    np.testing.assert_allclose(x[: il + 1], np.broadcast_to(p0, (il + 1, 3)), atol=tol)
+    np.testing.assert_allclose(x[it:], np.broadcast_to(p0, (n - it, 3)), atol=tol)
+    np.testing.assert_allclose(v[it:], 0.0, atol=tol)
+    np.testing.assert_allclose(v[: il + 1], 0.0, atol=tol)
+    z = x[:, 2]
+    assert z.min() >= -tol
+    assert z.max() <= Z_MAX + tol
+    assert z[il + K_LIFT: it - K_LIFT + 1].min() >= Z_CLEAR - tol
+    # vertical-only lift-off / touch-down windows
+    np.testing.assert_allclose(a[il: il + K_LIFT, :2], 0.0, atol=tol)
+    np.testing.assert_allclose(a[it - K_LIFT: it, :2], 0.0, atol=tol)
+    assert np.all(np.abs(a) <= A_MAX + 1e-6)
+    assert np.all(np.abs(v) <= V_MAX + tol)
+    assert np.all(np.abs(v[:, 2]) <= np.minimum(0.60, 0.25 + 4.5 * z) + tol)
+    # support-foot clearance: inner edges 0.038 + 0.038 + 0.010 apart
+    ys = plan.support_position[1]
+    if plan.kick_foot == "right":
+        assert np.all(x[:, 1] <= ys - SEP + tol)
+    else:
+        assert np.all(x[:, 1] >= ys + SEP - tol)
+    # reach
+    hip = np.array([0.0, 0.05 if plan.kick_foot == "left" else -0.05, 0.232])
+    reach = np.linalg.norm(x + np.array([0, 0, ANKLE]) - hip, axis=1)
+    assert reach.max() <= R_MAX + tol
+    assert abs(plan.max_reach_m - reach.max()) < 1e-9
+    # ball: nothing of the foot beyond the contact plane before impact, and the toe cylinder
+    # (radius 0.043) never intersects the ball (radius 0.05) before impact
+    if plan.ball is not None:
+        d = plan.kick_direction
+        s = 1.0 if plan.kick_foot == "left" else -1.0
+        toe = x[:ii, :2] + np.array([0.071, s * 0.005])
+        plane = plan.ball[:2] @ d[:2] - 0.05
+        assert np.all(toe @ d[:2] + 0.043 <= plane + tol)
+        dist = np.linalg.norm(toe - plan.ball[:2], axis=1)
+        assert np.all(dist >= 0.093 - tol)
+    # CoM
+    assert np.ptp(plan.com_position[:, 2]) < 1e-12
+    assert np.all(plan.support[:il] == "double") and np.all(plan.support[it:] == "double")
+    assert np.all(plan.support[il:it] == plan.support_foot)
+    assert plan.phase[ii] == "impact"
+
+
+# ------------------------------------------------------------------------------------------------
+# tests
+# ------------------------------------------------------------------------------------------------
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+
+import pytest  # noqa: E402
+
+from nao_kick.planner import (  # noqa: E402
+    ConstraintViolation,
+    InfeasibleRequest,
+    InvalidRequest,
+    KickPlan,
+    KickRequest,
+    PlannerConfig,
+    PlannerError,
+    build_problem,
+    plan_kick,
+    verify,
+)
+from nao_kick.planner.qp import PhaseSpec, solve_checked  # noqa: E402
+
+THESIS_CASES = [
+    ("right", (0.08, -0.06, 0.04), (0.3, 0.0, 0.0)),
+    ("right", (0.0, -0.06, 0.04), (0.3, 0.0, 0.0)),
+    ("right", (0.0, -0.06, 0.04), (0.0, 0.3, 0.0)),
+    ("right", (0.03, 0.0, 0.0), (0.2, 0.0, 0.0)),
+    ("left", (0.0, 0.03, 0.0), (0.0, 0.2, 0.0)),
+    ("left", (0.02, 0.02, 0.0), (0.1, 0.1, 0.0)),
+]
+
+
+@pytest.mark.parametrize("foot,target,vel", THESIS_CASES)
+def test_thesis_cases_meet_targets(foot, target, vel):
+    plan = plan_kick(KickRequest(foot_target=target, velocity=vel, foot=foot))
+    assert isinstance(plan, KickPlan)
+    assert plan.kick_foot == foot
+    start = np.array([0.0, 0.05 if foot == "left" else -0.05, 0.0])
+    expected = start + np.array([0.0, 0.0, Z_CLEAR]) + np.array(target)
+    np.testing.assert_allclose(plan.position[plan.impact_index], expected, atol=1e-6)
+    np.testing.assert_allclose(plan.velocity[plan.impact_index], vel, atol=1e-6)
+    check_plan_independently(plan)
+    verify(plan)
+    # much faster than the thesis's 0.3..2 s kick times with a 1 m/s^2 limit
+    assert 0.09 < plan.impact_time_s < 0.5
+    assert plan.max_acceleration_mps2 > 1.0
+
+
+# Forward and inward 45 deg kicks at 1 m/s; outward 45 deg kicks at 0.5 m/s (an outward kick at
+# 1 m/s needs a lateral run-up of v^2 / (2 a_y) = 0.08 m that the support foot and the reach leave no
+# room for).
+NATURAL_KICKS = [
+    ("left", 0.0, 1.0), ("right", 0.0, 1.0),
+    ("right", 45.0, 1.0), ("left", -45.0, 1.0),
+    ("right", -45.0, 0.5), ("left", 45.0, 0.5),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("foot,angle,speed", NATURAL_KICKS)
+def test_natural_kicks_feasible(foot, angle, speed):
+    inward = (foot == "right") == (angle > 0)
+    ball, d = natural_ball(foot, angle, lateral=0.035 if inward else None)
+    assert 0.15 < ball[0] < 0.22  # ball roughly 0.2 m ahead of the sole point
+    plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot="auto" if angle == 0 else foot))
+    assert plan.kick_foot == foot
+    check_plan_independently(plan)
+    np.testing.assert_allclose(plan.impact_velocity, speed * d, atol=1e-6)
+    # toe cylinder axis at ball - (r_ball + r_toe) d; strike point on the ball surface along -d
+    s = 1.0 if foot == "left" else -1.0
+    toe = plan.impact_position[:2] + np.array([0.071, s * 0.005])
+    np.testing.assert_allclose(toe, ball[:2] - 0.093 * d[:2], atol=1e-6)
+    np.testing.assert_allclose(plan.strike_point, [*(ball[:2] - 0.05 * d[:2]), ball[2]], atol=1e-9)
+    assert plan.impact_position[2] == pytest.approx(0.02, abs=1e-6)
+
+
+def test_plan_fields_and_timeline():
+    ball, d = natural_ball("right", 0.0)
+    plan = plan_kick(KickRequest(ball=ball, velocity=0.8 * d))
+    n = len(plan.t)
+    for arr in (plan.position, plan.velocity, plan.acceleration, plan.com_position,
+                plan.com_velocity, plan.com_acceleration):
+        assert arr.shape == (n, 3)
+    assert plan.phase.shape == plan.support.shape == (n,)
+    assert set(plan.phase) == {"shift", "lift", "swing", "impact", "return", "land", "shift_back"}
+    assert plan.impact_time_s == pytest.approx((plan.impact_index - plan.lift_index) * DT)
+    assert plan.duration_s == pytest.approx(plan.t[-1])
+    assert plan.support_foot == "left"
+    # CoM: from the kick-frame origin to above the support foot's support-rectangle centre and back
+    np.testing.assert_allclose(plan.com_position[0, :2], [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(plan.com_position[plan.lift_index, :2], [0.02, 0.05 + 0.0034], atol=1e-12)
+    np.testing.assert_allclose(plan.com_position[plan.touchdown_index, :2], [0.02, 0.0534], atol=1e-12)
+    np.testing.assert_allclose(plan.com_position[-1, :2], [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(plan.com_velocity[[0, plan.lift_index, -1]], 0.0, atol=1e-12)
+    assert plan.com_position[0, 2] == pytest.approx(0.26)
+    # metrics
+    assert plan.min_floor_clearance_m >= Z_CLEAR - 1e-6
+    assert plan.min_foot_separation_m >= SEP - 1e-6
+    assert plan.max_acceleration_mps2 <= 12.0 + 1e-6
+    d_json = plan.to_json_dict()
+    json.dumps(d_json)
+    assert len(d_json["trajectory"]["t"]) == n
+
+
+def test_minimum_time_is_minimal():
+    """One step fewer than the planned kick phase must be infeasible for the QP."""
+    cfg = PlannerConfig()
+    plan = plan_kick(KickRequest(foot_target=(0.08, -0.06, 0.04), velocity=(0.3, 0, 0), foot="right"), cfg)
+    n1 = plan.impact_index - plan.lift_index
+    p0 = plan.start_position
+    spec = PhaseSpec(x0=p0, v0=np.zeros(3), xf=plan.target_position, vf=plan.target_velocity,
+                     fixed_xy="start",
+                     clear_from=cfg.k_lift, clear_to_end=0, halfplane=None, sep_sign=-1.0,
+                     sep_bound=0.05 - cfg.foot_separation, hip=plan.hip_position, cuts=[])
+    prob, _ = build_problem(spec, n1 - 1, cfg)
+    assert solve_checked(prob, "daqp") is None
+    prob, _ = build_problem(spec, n1, cfg)
+    assert prob.P.shape[0] == prob.G.shape[1]
+    assert solve_checked(prob, "daqp") is not None
+
+
+@pytest.mark.parametrize("solver", ["daqp", "proxqp", "osqp"])
+def test_solvers_agree(solver):
+    cfg = PlannerConfig(solver=solver)
+    req = KickRequest(foot_target=(0.0, -0.06, 0.04), velocity=(0.3, 0, 0), foot="right")
+    ref = plan_kick(req)
+    plan = plan_kick(req, cfg)
+    check_plan_independently(plan)
+    assert abs(plan.impact_time_s - ref.impact_time_s) <= 0.011
+
+
+def test_verify_rejects_a_broken_plan():
+    plan = plan_kick(KickRequest(foot_target=(0.03, 0.0, 0.0), velocity=(0.2, 0, 0), foot="right"))
+    import dataclasses
+
+    pos = plan.position.copy()
+    pos[plan.impact_index - 3, 2] = -0.01
+    bad = dataclasses.replace(plan, position=pos)
+    with pytest.raises(ConstraintViolation, match="floor|integrator"):
+        verify(bad)
+
+
+# ---------------------------------------------------------------------------------- bad input
+def _req(**kw):
+    base = dict(ball=natural_ball("right", 0.0)[0], velocity=(1.0, 0.0, 0.0), foot="right")
+    base.update(kw)
+    return KickRequest(**base)
+
+
+@pytest.mark.parametrize("kw", [
+    dict(ball=(np.nan, -0.05, 0.05)),
+    dict(ball=(0.2, np.inf, 0.05)),
+    dict(velocity=(1.0, np.nan, 0.0)),
+    dict(ball=(0.2, -0.05)),
+    dict(velocity=[[1.0, 0.0, 0.0]]),
+    dict(ball="abc"),
+    dict(foot="both"),
+    dict(foot_target=(0.0, 0.0, 0.0)),        # both ball and foot_target
+    dict(ball=None),                          # neither
+    dict(left_sole=(0.0, 0.05, 0.02)),
+])
+def test_invalid_requests(kw):
+    with pytest.raises(InvalidRequest) as exc:
+        _req(**kw)
+    assert isinstance(exc.value, ValueError) and isinstance(exc.value, PlannerError)
+
+
+def test_zero_velocity_ball_form_invalid():
+    with pytest.raises(InvalidRequest, match="horizontal"):
+        plan_kick(_req(velocity=(0.0, 0.0, 0.0)))
+
+
+@pytest.mark.parametrize("kw,limit,text", [
+    (dict(velocity=(1.5, 0.0, 0.0)), "v_max_x", "v_max_x"),
+    (dict(ball=(0.5, -0.055, 0.05)), "reach", "reach"),
+    (dict(ball=(0.05, -0.055, 0.05)), "ball_behind_foot", "behind"),
+    (dict(ball=(-0.3, -0.055, 0.05), velocity=(-1.0, 0, 0)), "max_kick_angle_deg", "deg"),
+    (dict(velocity=(0.5, 0.0, 0.3)), "max_vz_fraction", "max_vz_fraction"),
+    (dict(ball=(0.2, -0.055, 0.02)), "min_clearance", "clearance"),
+    (dict(ball=(0.2, 0.0, 0.05)), "support_foot_clearance", "support"),
+])
+def test_infeasible_requests_name_the_limit(kw, limit, text):
+    with pytest.raises(InfeasibleRequest) as exc:
+        plan_kick(_req(**kw))
+    assert exc.value.limit == limit
+    assert text in str(exc.value)
+
+
+def test_lateral_speed_limit_foot_target_form():
+    with pytest.raises(InfeasibleRequest, match="v_max_y") as exc:
+        plan_kick(KickRequest(foot_target=(0, -0.06, 0.04), velocity=(0, 0.9, 0), foot="right"))
+    assert exc.value.bound == pytest.approx(0.78)
+
+
+def test_unreachable_in_time_raises_min_time_search():
+    cfg = PlannerConfig(max_steps=20)
+    with pytest.raises(InfeasibleRequest) as exc:
+        plan_kick(KickRequest(foot_target=(0.08, -0.06, 0.04), velocity=(0.3, 0, 0), foot="right"), cfg)
+    assert exc.value.limit == "min_time_search"
+
+
+@pytest.mark.parametrize("kw,field", [
+    (dict(dt=0.0), "dt"), (dict(v_max=(1.0, 1.0)), "v_max"), (dict(a_max=(1.0, -1.0, 1.0)), "a_max"),
+    (dict(reach_max=float("nan")), "reach_max"), (dict(solver="cvx"), "solver"),
+    (dict(max_steps=0), "max_steps"), (dict(strike_height=0.05), "strike_height"),
+])
+def test_config_validation_names_field(kw, field):
+    with pytest.raises(InvalidRequest, match=field):
+        PlannerConfig(**kw)
+
+
+# ---------------------------------------------------------------------------------------- CLI
+def test_cli_exit_codes(capsys, tmp_path):
+    from nao_kick_env.cli import main
+
+    assert main(["plan", "--foot-target", "0.08", "-0.06", "0.04", "--velocity", "0.3", "0", "0",
+                 "--foot", "right", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("feasible", "reason", "kick_foot", "dt_s", "impact_time_s", "duration_s", "solve_time_ms",
+                "impact_position", "impact_velocity", "min_floor_clearance_m", "min_foot_separation_m",
+                "max_reach_m", "max_acceleration_mps2", "trajectory"):
+        assert key in out
+    assert out["feasible"] is True and out["reason"] is None
+    tr = out["trajectory"]
+    assert len(tr["t"]) == len(tr["position"]) == len(tr["velocity"]) == len(tr["acceleration"])
+
+    assert main(["plan", "--ball", "0.5", "-0.055", "0.05", "--velocity", "1", "0", "0", "--json"]) == 3
+    out = json.loads(capsys.readouterr().out)
+    assert out["feasible"] is False and "reach" in out["reason"]
+
+    assert main(["plan", "--ball", "nan", "0", "0.05", "--velocity", "1", "0", "0"]) == 2
+    assert main(["plan", "--velocity", "1", "0", "0"]) == 2
+    assert main(["plan", "--ball", "0.2", "0", "--velocity", "1", "0", "0"]) == 2
+
+    png = tmp_path / "plan.png"
+    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0",
+                 "--plot", str(png)]) == 0
+    assert png.stat().st_size > 1000
+
+
+def test_cli_subprocess_and_light_import():
+    code = ("import sys, nao_kick_env.cli as c; "
+            "assert 'numpy' not in sys.modules and 'nao_kick.planner' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True)
+    r = subprocess.run([sys.executable, "-m", "nao_kick_env.cli", "plan", "--ball", "0.2", "-0.055", "0.05",
+                        "--velocity", "5", "0", "0", "--json"], capture_output=True, text=True)
+    assert r.returncode == 3
+    assert json.loads(r.stdout)["feasible"] is False
+
+
+def test_phase_specs_give_inspectable_problem():
+    from nao_kick.planner import phase_specs
+
+    req = KickRequest(ball=natural_ball("left", 0.0)[0], velocity=(1.0, 0, 0), foot="left")
+    s1, s2 = phase_specs(req)
+    prob, free = build_problem(s1, 20, PlannerConfig())
+    assert prob.G.shape[1] == free.size == 3 * 20 - 2 * 8
+    assert prob.A.shape == (6, free.size)
+    np.testing.assert_allclose(prob.ub, np.r_[np.full(12, 12.0), np.full(12, 6.0), np.full(20, 8.0)])
+    assert np.allclose(s2.x0, s1.xf) and np.allclose(s2.xf, s1.x0) and np.allclose(s2.vf, 0.0)
+
+
+def test_measured_soles_com_start_and_hip_shift():
+    cfg = PlannerConfig(hip_shift_y=0.01)
+    req = KickRequest(foot_target=(0.03, 0.0, 0.0), velocity=(0.4, 0, 0), foot="left",
+                      left_sole=(0.01, 0.055, 0.0005), right_sole=(-0.01, -0.052, 0.0),
+                      com_start=(0.005, 0.001, 0.25))
+    plan = plan_kick(req, cfg)
+    np.testing.assert_allclose(plan.position[0], [0.01, 0.055, 0.0])
+    np.testing.assert_allclose(plan.position[-1], [0.01, 0.055, 0.0], atol=1e-6)
+    np.testing.assert_allclose(plan.hip_position, [0.0, 0.04, 0.232])  # shifted toward the right foot
+    np.testing.assert_allclose(plan.com_position[0], [0.005, 0.001, 0.25])
+    np.testing.assert_allclose(plan.com_position[plan.lift_index], [-0.01 + 0.02, -0.052 - 0.0034, 0.25])
+    assert plan.support_foot == "right"
+    assert np.all(plan.position[:, 1] >= -0.052 + SEP - 1e-6)
+    np.testing.assert_allclose(plan.impact_position, [0.04, 0.055, 0.005], atol=1e-6)
+
+
+def test_ball_on_support_foot_rejected():
+    # ball right in front of the left (support) toe while kicking with the right foot toward +x
+    with pytest.raises(InfeasibleRequest) as exc:
+        plan_kick(KickRequest(ball=(0.13, 0.06, 0.05), velocity=(0.5, -0.5, 0.0), foot="right"))
+    assert exc.value.limit == "ball_on_support_foot"

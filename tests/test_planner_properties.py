@@ -1,0 +1,110 @@
+"""Property tests of the kick planner over the reachable request space (hypothesis)."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from test_planner import check_plan_independently, natural_ball
+
+from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerError, plan_kick
+
+SETTINGS = dict(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+A_Y = 6.0  # planner default lateral acceleration bound [m/s^2]
+INWARD_ROOM = 0.014  # 0.100 m start separation - 0.086 m minimum [m]
+
+feet = st.sampled_from(["left", "right"])
+
+
+def _assert_meets_request(plan, target_pos, target_vel):
+    ii = plan.impact_index
+    assert np.max(np.abs(plan.position[ii] - target_pos)) <= 1e-3
+    assert np.max(np.abs(plan.velocity[ii] - target_vel)) <= 1e-2
+
+
+@settings(**SETTINGS)
+@given(foot=feet, angle=st.floats(-45.0, 45.0), speed=st.floats(0.05, 1.0), forward=st.floats(0.03, 0.06))
+def test_ball_kicks_feasible_and_constrained(foot, angle, speed, forward):
+    # Steep (> 30 deg) kicks from these ball positions reach 0.9 m/s (lateral run-up under a_y).
+    assume(abs(angle) <= 30.0 or speed <= 0.85)
+    ball, d = natural_ball(foot, angle, forward=forward)
+    plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot=foot))
+    check_plan_independently(plan)
+    s = 1.0 if foot == "left" else -1.0
+    toe_imp = ball[:2] - 0.093 * d[:2]
+    target = np.array([toe_imp[0] - 0.071, toe_imp[1] - s * 0.005, ball[2] - 0.03])
+    _assert_meets_request(plan, target, speed * d)
+
+
+@settings(**SETTINGS)
+@given(foot=feet, dx=st.floats(-0.03, 0.06), dy_out=st.floats(-0.01, 0.05), dz=st.floats(0.0, 0.05),
+       vx=st.floats(-0.3, 0.8), vy=st.floats(-0.4, 0.4))
+def test_foot_target_kicks_feasible_and_constrained(foot, dx, dy_out, dz, vx, vy):
+    s = 1.0 if foot == "left" else -1.0
+    ft = np.array([dx, s * dy_out, dz])
+    vel = np.array([vx, vy, 0.0])
+    imp = np.array([0.0, s * 0.05, 0.005]) + ft
+    assume(np.linalg.norm(imp + [0, 0, 0.04519] - [0, s * 0.05, 0.232]) <= 0.193)  # reachable
+    # Moving inward at impact, the foot must stop before it reaches the support foot's clearance.
+    v_in = max(-s * vy, 0.0)
+    assume(-dy_out + v_in**2 / (2 * A_Y) <= INWARD_ROOM - 0.002)
+    plan = plan_kick(KickRequest(foot_target=ft, velocity=vel, foot=foot))
+    check_plan_independently(plan)
+    start = np.array([0.0, s * 0.05, 0.0])
+    _assert_meets_request(plan, start + np.array([0, 0, 0.005]) + ft, vel)
+
+
+@settings(**SETTINGS)
+@given(foot=feet, ball_xy=st.tuples(st.floats(-0.1, 0.4), st.floats(-0.25, 0.25)),
+       angle=st.floats(-70.0, 70.0), speed=st.floats(0.05, 1.6), vz=st.floats(-0.2, 0.2))
+def test_any_request_gives_valid_plan_or_typed_error(foot, ball_xy, angle, speed, vz):
+    d = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle)), 0.0])
+    try:
+        plan = plan_kick(KickRequest(ball=[*ball_xy, 0.05], velocity=speed * d + [0, 0, vz], foot=foot))
+    except InfeasibleRequest as exc:
+        assert exc.limit and exc.limit in str(exc)
+        return
+    check_plan_independently(plan)
+
+
+def _max_speed(foot, angle, forward):
+    ball, d = natural_ball(foot, angle, forward=forward)
+    lo, hi = 0.05, 2.0
+    for _ in range(14):
+        mid = 0.5 * (lo + hi)
+        try:
+            plan_kick(KickRequest(ball=ball, velocity=mid * d, foot=foot))
+            lo = mid
+        except PlannerError:
+            hi = mid
+    return lo, hi, ball, d
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(foot=feet, angle=st.floats(-45.0, 45.0), forward=st.floats(0.03, 0.06))
+def test_near_boundary_speed_is_feasible(foot, angle, forward):
+    lo, hi, ball, d = _max_speed(foot, angle, forward)
+    assert lo >= 1.0 - 1e-9 or abs(angle) > 30  # straight-ish kicks reach at least 1 m/s
+    plan = plan_kick(KickRequest(ball=ball, velocity=(lo - 1e-4) * d, foot=foot))
+    check_plan_independently(plan)
+    _assert_meets_request(plan, plan.target_position, (lo - 1e-4) * d)
+
+
+@settings(max_examples=8, deadline=None, derandomize=True)
+@given(foot=feet, angle=st.floats(-30.0, 30.0), speed=st.floats(0.3, 1.0))
+def test_near_boundary_distance_is_feasible(foot, angle, speed):
+    """Bisect the ball distance to the QP's reach/dynamics boundary; just inside must be feasible."""
+    lo, hi = 0.03, 0.3
+    for _ in range(14):
+        mid = 0.5 * (lo + hi)
+        ball, d = natural_ball(foot, angle, forward=mid)
+        try:
+            plan_kick(KickRequest(ball=ball, velocity=speed * d, foot=foot))
+            lo = mid
+        except InfeasibleRequest:
+            hi = mid
+    assert lo > 0.04
+    ball, d = natural_ball(foot, angle, forward=lo - 1e-4)
+    plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot=foot))
+    check_plan_independently(plan)
+    _assert_meets_request(plan, plan.target_position, speed * d)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import time
 import warnings
+
 import numpy as np
 
 from nao_kick.controller import ControllerConfig

@@ -54,6 +54,7 @@ class ServoSpec:
         kp: Stiffness [N m/rad].
         kv: Damping [N m s/rad].
         torque_limit: Symmetric torque saturation [N m].
+
     """
 
     joint: str
@@ -95,6 +96,7 @@ class Robot:
         model: The Pinocchio model (free-flyer torso + 24 revolute joints).
         path: The robot file it was built from.
         servos: Servo data per actuated joint name (23: ``RHipYawPitch`` has no motor of its own).
+
     """
 
     model: pin.Model
@@ -122,6 +124,7 @@ class Robot:
             name: Frame name (a site such as ``l_sole``, or a body name).
             kind: Frame type, needed where a body and a joint share a name (``LAnklePitch``);
                 default: an operational frame (site) if one has the name, else a body.
+
         """
         if kind is None:
             kind = pin.FrameType.OP_FRAME if self.model.existFrame(name, pin.FrameType.OP_FRAME) else pin.FrameType.BODY
@@ -179,6 +182,7 @@ class Robot:
 
         Returns:
             The selected entries, shape ``(len(names),)``.
+
         """
         names = self.joint_names if names is None else names
         idx = [self.idx_v(n) if velocity else self.idx_q(n) for n in names]
@@ -196,12 +200,14 @@ def load_robot(path: Path | str = MODEL_PATH) -> Robot:
 
     Raises:
         ValueError: If the file does not hold the 24 NAO body joints or the servo data.
+
     """
     path = Path(path)
     model = pin.buildModelFromMJCF(str(path))
     robot = Robot(model=model, path=path, servos=_parse_servos(path), velocity_limits=_parse_velocity_limits(path))
     if set(robot.velocity_limits) != set(JOINT_NAMES):
-        raise ValueError(f"{path.name}: velocity limits missing for {sorted(set(JOINT_NAMES) - set(robot.velocity_limits))}")
+        missing = sorted(set(JOINT_NAMES) - set(robot.velocity_limits))
+        raise ValueError(f"{path.name}: velocity limits missing for {missing}")
     if set(robot.joint_names) != set(JOINT_NAMES):
         raise ValueError(f"{path.name}: joints {robot.joint_names} are not the 24 NAO body joints")
     missing = set(JOINT_NAMES) - set(robot.servos) - {COUPLED_JOINTS[1]}
@@ -223,6 +229,7 @@ def read_keyframe(name: str = "stand", scene: Path | str = SCENE_PATH) -> dict[s
     Returns:
         ``{"torso_pos": (3,), "torso_quat_wxyz": (4,), joint_name: angle [rad], ...}`` as a dict whose
         torso entries are numpy arrays.
+
     """
     scene = Path(scene)
     root = ET.parse(scene).getroot()
@@ -248,6 +255,7 @@ def keyframe_configuration(robot: Robot, name: str = "stand", scene: Path | str 
 
     Returns:
         ``q`` with the torso quaternion in Pinocchio's ``xyzw`` order.
+
     """
     key = read_keyframe(name, scene)
     q = pin.neutral(robot.model)

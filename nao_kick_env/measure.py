@@ -16,6 +16,7 @@ class ContactReader:
 
     Args:
         model: The scene model (robot + floor + ball).
+
     """
 
     def __init__(self, model: mujoco.MjModel) -> None:
@@ -70,6 +71,7 @@ class ContactReader:
             ``(f_z [N], cop (2,) [m, world] or None, margin [m])``: the margin is the signed distance of
             the CoP to the edge of the convex hull of the feet's sole outlines (> 0 inside; ``nan``
             without load).
+
         """
         fz_total = 0.0
         moment = np.zeros(3)

@@ -19,6 +19,7 @@ class FrameRecorder:
         camera: Camera name in the scene.
         width: Image width [px].
         height: Image height [px].
+
     """
 
     def __init__(self, model: mujoco.MjModel, camera: str = "side", width: int = 640, height: int = 480) -> None:

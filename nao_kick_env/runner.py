@@ -40,6 +40,7 @@ class RunnerConfig:
         fall_tilt_deg: A torso tilted more than this [deg] counts as a fall.
         max_consecutive_failures: Consecutive QP failures after which the kick is aborted (the servos
             then hold the last good targets: the safe stance).
+
     """
 
     controller: ControllerConfig = field(default_factory=ControllerConfig)
@@ -72,6 +73,7 @@ class KickSimulation:
         config: Runner configuration.
         scene: Scene file (includes the one robot file).
         robot: Pinocchio robot (loaded from the robot file if not given).
+
     """
 
     def __init__(self, config: RunnerConfig | None = None, scene: Path | str = SCENE_PATH, robot: Robot | None = None):
@@ -129,6 +131,7 @@ class KickSimulation:
 
         Raises:
             PlannerError: The request is infeasible or invalid (nothing is simulated then).
+
         """
         m, d = self.model, self.data
         mujoco.mj_resetDataKeyframe(m, d, self._key)
@@ -293,6 +296,7 @@ class KickSimulation:
 
         Raises:
             ValueError: Targets of the wrong shape or not finite.
+
         """
         targets = np.asarray(targets, dtype=float)
         if targets.shape != (len(self.robot.joint_names),) or not np.all(np.isfinite(targets)):
@@ -475,6 +479,7 @@ def run_kick(
 
     Returns:
         ``(result, sim)``: the measured figures and the simulation (for traces and plots).
+
     """
     sim = sim or KickSimulation(config)
     sim.reset(request)

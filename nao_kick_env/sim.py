@@ -24,6 +24,7 @@ def load_scene(path: Path | str = SCENE_PATH) -> tuple[mujoco.MjModel, mujoco.Mj
 
     Returns:
         ``(model, data)``.
+
     """
     model = mujoco.MjModel.from_xml_path(str(path))
     return model, mujoco.MjData(model)
@@ -50,6 +51,7 @@ class StateMap:
         names: The joint names these arrays are aligned with.
         nq: Pinocchio ``n_q``.
         nv: Pinocchio ``n_v``.
+
     """
 
     root_qpos: int
@@ -73,6 +75,7 @@ class StateMap:
 
         Returns:
             The map.
+
         """
         jroot = mj_model.joint(root)
         names = JOINT_NAMES
@@ -122,6 +125,7 @@ class StateMap:
 
         Args:
             q: Pinocchio configuration ``(n_q,)``.
+
         """
         t = np.eye(self.nv)
         x, y, z, w = q[3:7]

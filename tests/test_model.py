@@ -165,7 +165,7 @@ def test_mujoco_and_pinocchio_dynamics_agree(robot, mj_robot):
         worst["M"] = max(worst["M"], _rel(m_pin, m_expected))
         worst["b"] = max(worst["b"], _rel(b_pin, b_expected))
         worst["com"] = max(worst["com"], _rel(com_pin, data.subtree_com[model.body("torso").id]))
-        for side, site in SOLE_FRAMES.items():
+        for site in SOLE_FRAMES.values():
             pose = pdata.oMf[robot.frame_id(site)]
             s = model.site(site).id
             worst["sole"] = max(

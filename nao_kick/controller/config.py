@@ -54,6 +54,7 @@ class ControllerConfig:
             servo stiffness (``ctrl = q_next + (tau + kv v_next) / kp``); if false, the targets are the
             integrated accelerations alone (the thesis's output).
         solver: qpsolvers backend.
+
     """
 
     dt: float = 0.01

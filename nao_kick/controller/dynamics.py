@@ -29,6 +29,7 @@ class FrameTerms:
         drift_local: Classical drift acceleration ``Jdot v`` ``(6,)`` in the frame's axes [m/s^2, rad/s^2].
         drift_world: The same in world axes.
         velocity_world: Velocity ``(6,)`` of the frame origin in world axes [m/s, rad/s].
+
     """
 
     placement: pin.SE3
@@ -53,6 +54,7 @@ class DynamicsTerms:
         com_jacobian: ``(3, n_v)``.
         com_drift: ``Jdot_com v`` ``(3,)`` [m/s^2].
         frames: Terms per requested frame name.
+
     """
 
     q: np.ndarray
@@ -72,6 +74,7 @@ class DynamicsEvaluator:
     Args:
         robot: The robot model.
         frames: Names of the frames whose kinematics are needed (e.g. ``l_sole``, ``r_sole``, ``torso``).
+
     """
 
     def __init__(self, robot: Robot, frames: tuple[str, ...]) -> None:
@@ -86,6 +89,7 @@ class DynamicsEvaluator:
         Args:
             q: Configuration ``(n_q,)`` (Pinocchio layout, unit quaternion).
             v: Velocity ``(n_v,)``.
+
         """
         model, data = self.robot.model, self.data
         pin.computeAllTerms(model, data, q, v)

@@ -13,6 +13,7 @@ class QPFailure(ControllerError):
     Attributes:
         solver: The qpsolvers backend.
         reason: What went wrong.
+
     """
 
     def __init__(self, solver: str, reason: str) -> None:

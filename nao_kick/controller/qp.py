@@ -50,6 +50,7 @@ class TickReference:
         posture: Joint posture reference ``(24,)`` [rad] in ``robot.joint_names`` order.
         normal_force_max: Upper bound on the normal force of each support sole [N] (``inf``: none);
             used to unload a foot before it lifts off.
+
     """
 
     support: tuple[str, ...]
@@ -78,6 +79,7 @@ class WbcProblem:
         motor_map: ``(S, s0)`` with motor torques ``(23,) = S @ x + s0`` (the coupled pair summed).
         motor_limit: Motor torque bounds used ``(23,)`` [N m].
         task_rows: Named task residuals ``name -> (A, b)`` (``A x - b``), for diagnostics.
+
     """
 
     problem: qpsolvers.Problem
@@ -148,6 +150,7 @@ class QPBuilder:
     Args:
         robot: The robot (limits, joint names).
         config: Controller configuration.
+
     """
 
     def __init__(self, robot: Robot, config: ControllerConfig) -> None:
@@ -199,6 +202,7 @@ class QPBuilder:
 
         Returns:
             The problem and its read-out maps.
+
         """
         cfg, robot = self.cfg, self.robot
         nv = robot.nv

@@ -28,6 +28,7 @@ class Command:
         solve_time_s: Build + solve time of the QP [s] (wall clock).
         terms: The dynamics the QP was built from.
         qp: The QP that was solved.
+
     """
 
     joint_targets: np.ndarray
@@ -52,6 +53,7 @@ class WholeBodyController:
     Args:
         robot: Pinocchio robot from the one robot file.
         config: Gains, weights, limits, solver.
+
     """
 
     def __init__(self, robot: Robot, config: ControllerConfig | None = None) -> None:
@@ -105,6 +107,7 @@ class WholeBodyController:
         Raises:
             InvalidState: Bad measured state.
             QPFailure: The QP could not be solved (the caller falls back to a safe stance).
+
         """
         t0 = time.perf_counter()
         q, v = self.check_state(q, v)

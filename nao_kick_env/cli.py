@@ -129,12 +129,121 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+EXIT_FELL = 1
+
+_KICK_EPILOG = _PLAN_EPILOG.replace(
+    "Exit status: 0 feasible, 3 infeasible (with --json a JSON object with feasible=false and reason\n"
+    "is still printed), 2 invalid arguments.",
+    "Simulates the kick in MuJoCo: stand, shift the weight, kick, return, stand (planner + balanced\n"
+    "whole-body QP at 10 ms). Every figure is measured in MuJoCo. The nominal simulation is\n"
+    "deterministic; --seed is recorded in the output.\n\n"
+    "Exit status: 0 kicked without falling, 1 fell, 3 infeasible request, 2 invalid arguments.",
+)
+
+
+def _add_kick_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "kick", help="simulate the model-based kick in MuJoCo",
+        description="Plan and execute a balanced kick of the NAO V5 in MuJoCo and report what happened.",
+        epilog=_KICK_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    tgt = p.add_mutually_exclusive_group(required=True)
+    tgt.add_argument("--ball", nargs=3, type=_vec3, metavar=("X", "Y", "Z"), help="ball centre [m]")
+    tgt.add_argument("--foot-target", nargs=3, type=_vec3, metavar=("DX", "DY", "DZ"),
+                     help="thesis form: sole displacement at impact [m] (see below)")
+    p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
+                   help="foot velocity at impact [m/s]")
+    p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--plot", metavar="FILE", default=None,
+                   help="PNG: planned vs achieved foot trajectory and the CoP inside the sole")
+    p.add_argument("--video", metavar="FILE", default=None, help="rendered video (animated .gif, headless)")
+    p.add_argument("--seed", type=int, default=0, help="recorded in the output (the simulation is deterministic)")
+
+
+def _plot_kick(sim, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from nao_kick_env.measure import SOLE_OUTLINE
+
+    t = np.array([e[0] for e in sim.foot_trace])
+    got = np.array([e[1] for e in sim.foot_trace])
+    want = np.array([e[2] for e in sim.foot_trace])
+    fig = plt.figure(figsize=(12, 7))
+    for i, name in enumerate("xyz"):
+        ax = fig.add_subplot(3, 2, 2 * i + 1)
+        ax.plot(t, want[:, i], label="planned")
+        ax.plot(t, got[:, i], "--", label="achieved (MuJoCo)")
+        ax.set_ylabel(f"{name} [m]")
+        ax.axvline(sim.plan.t[sim.plan.impact_index], color="r", lw=0.8, ls=":")
+        ax.grid(True, lw=0.3)
+        if i == 0:
+            ax.set_title(f"kick sole point ({sim.plan.kick_foot} foot), kick frame")
+            ax.legend(fontsize=8)
+    ax.set_xlabel("t [s]")
+    ax = fig.add_subplot(1, 2, 2)
+    side = sim.plan.support_foot
+    (x0, x1), (y0, y1) = SOLE_OUTLINE[side]
+    sole = sim.to_kick(sim.sole_position(side))
+    ax.plot(sole[0] + np.array([x0, x1, x1, x0, x0]), sole[1] + np.array([y0, y0, y1, y1, y0]), "k-",
+            label=f"{side} sole outline")
+    for support, style in (("double", "b."), (side, "r.")):
+        pts = np.array([sim.to_kick(np.array([e[2], e[3], 0.0]))[:2] for e in sim.cop_trace if e[1] == support])
+        if len(pts):
+            label = "CoP, double support" if support == "double" else "CoP, single support"
+            ax.plot(pts[:, 0], pts[:, 1], style, ms=3, label=label)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("centre of pressure from MuJoCo contact forces")
+    ax.legend(fontsize=8)
+    ax.grid(True, lw=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def _cmd_kick(args: argparse.Namespace) -> int:
+    from nao_kick.planner import InfeasibleRequest, InvalidRequest, KickRequest, PlannerError
+
+    if args.video is not None and not args.video.endswith(".gif"):
+        print("nao-kick kick: --video must name a .gif file", file=sys.stderr)
+        return EXIT_INVALID
+    from nao_kick_env.runner import run_kick
+
+    try:
+        req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity, foot=args.foot)
+        result, sim = run_kick(req, video=args.video)
+    except InvalidRequest as exc:
+        if args.json:
+            print(json.dumps({"feasible": False, "reason": str(exc), "error": "invalid"}))
+        print(f"nao-kick kick: invalid request: {exc}", file=sys.stderr)
+        return EXIT_INVALID
+    except (InfeasibleRequest, PlannerError) as exc:
+        if args.json:
+            print(json.dumps({"feasible": False, "reason": str(exc), "limit": getattr(exc, "limit", None)}))
+        else:
+            print(f"infeasible: {exc}")
+        return EXIT_INFEASIBLE
+    result = {"feasible": True, "reason": None, "seed": args.seed, **result}
+    if args.plot:
+        _plot_kick(sim, args.plot)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for key, value in result.items():
+            print(f"{key}: {value}")
+    return EXIT_FELL if result["fell"] else EXIT_OK
+
+
 # ---------------------------------------------------------------------------------------------
-# Subcommand registry.  >>> Add the `kick` subcommand here (another engineer): append
-# `_add_kick_parser` to _PARSERS and `"kick": _cmd_kick` to _COMMANDS. <<<
+# Subcommand registry.
 # ---------------------------------------------------------------------------------------------
-_PARSERS = [_add_plan_parser]
-_COMMANDS = {"plan": _cmd_plan}
+_PARSERS = [_add_plan_parser, _add_kick_parser]
+_COMMANDS = {"plan": _cmd_plan, "kick": _cmd_kick}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,5 @@
+"""Test configuration: headless rendering."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")

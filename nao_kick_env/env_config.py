@@ -1,0 +1,228 @@
+"""Configuration of the Gymnasium kick environment: task sampling, rewards, model mismatch, pushes.
+
+All configuration objects are frozen dataclasses validated in ``__post_init__``; an invalid value raises
+``ValueError`` (or ``TypeError`` for a wrong type) whose message starts with the field's name.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from nao_kick_env.runner import RunnerConfig
+
+#: Feet the task sampler may choose.
+FOOT_OPTIONS = ("left", "right", "both")
+
+
+def _range(owner: str, name: str, value: tuple[float, float], lo: float = -math.inf, hi: float = math.inf) -> None:
+    """Validate a closed range ``(low, high)`` with ``lo <= low <= high <= hi`` (an empty range is an error)."""
+    label = f"{owner}.{name}"
+    try:
+        a, b = (float(v) for v in value)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{label}: must be a pair (low, high) of numbers, got {value!r}") from exc
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise ValueError(f"{label}: must be finite, got {value!r}")
+    if a > b:
+        raise ValueError(f"{label}: empty range, low {a} > high {b}")
+    if a < lo or b > hi:
+        raise ValueError(f"{label}: {value!r} must lie within [{lo}, {hi}]")
+
+
+def _nonneg(owner: str, obj: object, names: tuple[str, ...]) -> None:
+    for name in names:
+        v = getattr(obj, name)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+            raise ValueError(f"{owner}.{name}: {v!r} must be a finite number >= 0")
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Ranges of the sampled kick task (kick frame: origin between the soles, x forward, y left).
+
+    The sampler draws the foot, the kick direction and the speed, then puts the ball at a natural
+    position for that foot and direction: ``x ~ U(ball_x)`` and ``y`` = the foot's sole ``y`` plus a
+    lateral offset that grows linearly with the angle (``inward_offset`` at ``+max`` inward angle, where the
+    ball must sit inside the foot so the toe meets it on its centre line; ``outward_offset`` at the maximum
+    outward angle), plus ``U(ball_y_jitter)``.  Outward kicks are slower: the speed's upper bound falls
+    linearly from ``speed[1]`` at 0 deg to ``outward_speed_at_max`` at ``direction_deg`` outward.
+
+    Attributes:
+        foot: ``"left"``, ``"right"`` or ``"both"`` (each with probability 1/2).
+        direction_deg: Range of the kick direction from +x [deg] (+ = to the left).
+        speed: Range of the requested foot speed at impact [m/s].
+        ball_x: Range of the ball centre's x [m].
+        inward_offset: Lateral ball offset from the sole point towards the other foot at a 45 deg inward
+            kick [m] (scaled linearly with the angle / 45 deg).
+        outward_offset: Lateral ball offset away from the other foot at a 45 deg outward kick [m].
+        ball_y_jitter: Extra lateral ball offset range [m].
+        outward_speed_at_max: Speed cap at a 45 deg outward kick [m/s].
+        max_retries: Resampling attempts when the planner reports an infeasible request.
+
+    """
+
+    foot: str = "both"
+    direction_deg: tuple[float, float] = (-45.0, 45.0)
+    speed: tuple[float, float] = (0.3, 1.0)
+    ball_x: tuple[float, float] = (0.19, 0.23)
+    inward_offset: float = 0.035
+    outward_offset: float = 0.065
+    ball_y_jitter: tuple[float, float] = (-0.005, 0.005)
+    outward_speed_at_max: float = 0.55
+    max_retries: int = 20
+
+    def __post_init__(self) -> None:
+        if self.foot not in FOOT_OPTIONS:
+            raise ValueError(f"TaskConfig.foot: unknown option {self.foot!r}, expected one of {FOOT_OPTIONS}")
+        _range("TaskConfig", "direction_deg", self.direction_deg, -60.0, 60.0)
+        _range("TaskConfig", "speed", self.speed, 0.0, 2.0)
+        if self.speed[0] <= 0:
+            raise ValueError(f"TaskConfig.speed: low {self.speed[0]} must be > 0")
+        _range("TaskConfig", "ball_x", self.ball_x, 0.0, 0.5)
+        _range("TaskConfig", "ball_y_jitter", self.ball_y_jitter, -0.05, 0.05)
+        _nonneg("TaskConfig", self, ("inward_offset", "outward_offset", "outward_speed_at_max"))
+        if isinstance(self.max_retries, bool) or not isinstance(self.max_retries, int) or self.max_retries < 0:
+            raise ValueError(f"TaskConfig.max_retries: {self.max_retries!r} must be an int >= 0")
+
+
+@dataclass(frozen=True)
+class RewardScales:
+    """Scales of the named reward terms (reward = sum of term x scale; each term is in ``info``).
+
+    Attributes:
+        direction: Once, when the ball leaves the foot: ``-direction * min(err_deg, 90) / 10`` (a ball never
+            kicked: 90 deg, charged at the episode's end).
+        speed: Once, then: ``-speed * min(|v_ball - v_req| / v_req, 1)`` (never kicked: 1).
+        tracking: Per tick in single support: ``-tracking * |p_sole - p_plan| / 0.01 m``.
+        balance: Per tick: ``balance * clip(cop_margin / 0.02 m, -1, 1)`` (-1 when nothing carries the
+            robot).
+        fall: Once, on a fall: ``-fall``.
+        residual: Per tick: ``-residual * mean(action^2)``.
+
+    """
+
+    direction: float = 1.0
+    speed: float = 1.0
+    tracking: float = 0.1
+    balance: float = 0.02
+    fall: float = 10.0
+    residual: float = 0.05
+
+    def __post_init__(self) -> None:
+        _nonneg("RewardScales", self, tuple(f.name for f in fields(self)))
+
+
+@dataclass(frozen=True)
+class RandomizationConfig:
+    """Model mismatch drawn per episode (the controller keeps its nominal Pinocchio model).
+
+    Every factor is drawn uniformly from ``[1 - x, 1 + x]`` and offsets from ``[-x, x]``.
+
+    Attributes:
+        mass: Relative link mass error (inertia scaled alike).
+        com: Link CoM offset per axis [m].
+        friction: Relative sliding friction error of the floor and of the feet (each drawn).
+        servo_strength: Relative torque limit (``actuator_forcerange``) error per servo.
+        servo_stiffness: Relative servo stiffness ``kp`` error per servo.
+        latency: Range of the actuation latency [s]; rounded to the 2 ms MuJoCo timestep.
+        joint_angle_noise: Standard deviation of the measured joint angles [rad] (observation).
+        joint_velocity_noise: Standard deviation of the measured joint rates [rad/s] (observation).
+        gyro_noise: Standard deviation of the gyro [rad/s] (observation).
+        imu_noise: Standard deviation of the measured gravity direction (unit vector components).
+        ball_position: Physical ball displacement per horizontal axis from where the controller plans [m].
+
+    """
+
+    mass: float = 0.10
+    com: float = 0.005
+    friction: float = 0.20
+    servo_strength: float = 0.20
+    servo_stiffness: float = 0.20
+    latency: tuple[float, float] = (0.0, 0.020)
+    joint_angle_noise: float = 0.002
+    joint_velocity_noise: float = 0.05
+    gyro_noise: float = 0.01
+    imu_noise: float = 0.005
+    ball_position: float = 0.01
+
+    def __post_init__(self) -> None:
+        names = tuple(f.name for f in fields(self) if f.name != "latency")
+        _nonneg("RandomizationConfig", self, names)
+        for name in ("mass", "friction", "servo_strength", "servo_stiffness"):
+            if getattr(self, name) >= 1.0:
+                raise ValueError(f"RandomizationConfig.{name}: {getattr(self, name)} must be < 1")
+        _range("RandomizationConfig", "latency", self.latency, 0.0, 0.1)
+
+
+@dataclass(frozen=True)
+class PushConfig:
+    """Optional horizontal pushes on the torso during the kick (robustness evaluation).
+
+    Attributes:
+        probability: Probability of a push per episode (0 = off).
+        force: Range of the push force magnitude [N] (horizontal, direction uniform).
+        duration: Push duration [s].
+        start: Range of the push start after the kick starts [s].
+
+    """
+
+    probability: float = 0.0
+    force: tuple[float, float] = (5.0, 15.0)
+    duration: float = 0.1
+    start: tuple[float, float] = (0.2, 1.0)
+
+    def __post_init__(self) -> None:
+        _nonneg("PushConfig", self, ("probability", "duration"))
+        if self.probability > 1:
+            raise ValueError(f"PushConfig.probability: {self.probability} must be <= 1")
+        _range("PushConfig", "force", self.force, 0.0)
+        _range("PushConfig", "start", self.start, 0.0)
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Configuration of :class:`nao_kick_env.env.NaoKickEnv`.
+
+    Attributes:
+        residual_bound: Residual joint correction at action +-1 [rad].
+        include_arms: Also correct the 10 arm joints (default: the 11 servo-driven leg joints only).
+        max_steps: Truncation limit [control ticks of 10 ms].
+        randomize: Draw a model mismatch per episode (see ``randomization``).
+        metrics_every_step: Attach the kick metrics (``sim.result()``) to every step's info, not only the
+            last one.
+        task: Task sampling ranges.
+        rewards: Reward scales.
+        randomization: Model mismatch ranges (used when ``randomize``).
+        push: External pushes (off by default).
+        runner: Simulation / controller / planner configuration.
+
+    """
+
+    residual_bound: float = 0.05
+    include_arms: bool = False
+    max_steps: int = 400
+    randomize: bool = False
+    metrics_every_step: bool = False
+    task: TaskConfig = field(default_factory=TaskConfig)
+    rewards: RewardScales = field(default_factory=RewardScales)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    push: PushConfig = field(default_factory=PushConfig)
+    runner: RunnerConfig = field(default_factory=RunnerConfig)
+
+    def __post_init__(self) -> None:
+        b = self.residual_bound
+        if isinstance(b, bool) or not isinstance(b, (int, float)) or not math.isfinite(b) or b < 0:
+            raise ValueError(f"EnvConfig.residual_bound: {b!r} must be a finite number >= 0")
+        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
+            raise ValueError(f"EnvConfig.max_steps: {self.max_steps!r} must be an int >= 1")
+        for name in ("include_arms", "randomize", "metrics_every_step"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"EnvConfig.{name}: {getattr(self, name)!r} must be a bool")
+        types = {
+            "task": TaskConfig, "rewards": RewardScales, "randomization": RandomizationConfig,
+            "push": PushConfig, "runner": RunnerConfig,
+        }  # fmt: skip
+        for name, cls in types.items():
+            if not isinstance(getattr(self, name), cls):
+                raise TypeError(f"EnvConfig.{name}: expected {cls.__name__}, got {type(getattr(self, name)).__name__}")

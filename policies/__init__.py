@@ -1,0 +1,5 @@
+"""Residual policies on top of the model-based kick."""
+
+from policies.residual import ResidualPolicy, ZeroPolicy, load_policy, policy_kwargs, zero_action_head
+
+__all__ = ["ResidualPolicy", "ZeroPolicy", "load_policy", "policy_kwargs", "zero_action_head"]

@@ -1,0 +1,132 @@
+"""The residual PPO policy: network, near-zero initial output, observation normalisation, loading.
+
+A trained run directory holds ``model.zip`` (stable-baselines3 PPO), ``vecnormalize.pkl`` (the running
+observation statistics) and ``config.json``. :func:`load_policy` turns it into a plain callable
+``observation (n_obs,) -> action (n_act,)`` for evaluation, without a vectorised environment.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+
+def policy_kwargs(net_arch: tuple[int, ...] = (128, 128), log_std_init: float = -1.0) -> dict:
+    """``policy_kwargs`` for SB3's ``MlpPolicy``: separate tanh MLPs for actor and critic.
+
+    Args:
+        net_arch: Hidden layer sizes of each network. The observation has ~120 entries and the action
+            11; two layers of 128 are ample for a correction conditioned on the target and phase.
+        log_std_init: Initial log standard deviation of the Gaussian policy: ``exp(-1) = 0.37`` of the
+            residual bound, so exploration starts gentle around the model-based kick.
+
+    """
+    return {
+        "net_arch": {"pi": list(net_arch), "vf": list(net_arch)},
+        "activation_fn": nn.Tanh,
+        "log_std_init": log_std_init,
+        "ortho_init": True,
+    }
+
+
+def zero_action_head(model) -> None:
+    """Zero the last layer of the actor so that the policy's mean action is exactly 0 at the start.
+
+    Training then starts from the pure model-based kick (action 0 reproduces it exactly); the gradient
+    still reaches the zeroed layer through its inputs.
+    """
+    with torch.no_grad():
+        model.policy.action_net.weight.zero_()
+        model.policy.action_net.bias.zero_()
+
+
+@dataclass
+class ZeroPolicy:
+    """The pure model-based kick as a policy: always the zero residual.
+
+    Args:
+        n_actions: Action size.
+
+    """
+
+    n_actions: int
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """Zero action ``(n_actions,)``."""
+        return np.zeros(self.n_actions, dtype=np.float32)
+
+
+class ResidualPolicy:
+    """A trained residual policy as a deterministic callable.
+
+    Args:
+        model: The SB3 PPO model.
+        obs_mean: Observation running mean ``(n_obs,)`` (``None``: no normalisation).
+        obs_var: Observation running variance ``(n_obs,)``.
+        clip_obs: Clip of the normalised observation.
+        epsilon: Variance floor of the normalisation.
+
+    """
+
+    def __init__(self, model, obs_mean: np.ndarray | None, obs_var: np.ndarray | None,
+                 clip_obs: float = 10.0, epsilon: float = 1e-8) -> None:  # fmt: skip
+        self.model = model
+        self.obs_mean = obs_mean
+        self.obs_var = obs_var
+        self.clip_obs = clip_obs
+        self.epsilon = epsilon
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        """Normalised observation (as VecNormalize does at evaluation)."""
+        if self.obs_mean is None:
+            return np.asarray(obs, dtype=np.float32)
+        z = (np.asarray(obs, dtype=np.float64) - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon)
+        return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic action ``(n_act,)`` in ``[-1, 1]``."""
+        action, _ = self.model.predict(self.normalize(obs), deterministic=True)
+        return np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
+
+
+def load_policy(run_dir: Path | str, checkpoint: str = "model.zip") -> ResidualPolicy:
+    """Load a trained residual policy from a run directory.
+
+    Args:
+        run_dir: Directory with ``model.zip`` and ``vecnormalize.pkl`` (as written by ``train.residual_ppo``).
+        checkpoint: Model file inside ``run_dir``.
+
+    Returns:
+        The policy.
+
+    Raises:
+        FileNotFoundError: If the model file is missing.
+
+    """
+    from stable_baselines3 import PPO
+
+    run_dir = Path(run_dir)
+    path = run_dir / checkpoint
+    if not path.exists():
+        raise FileNotFoundError(f"no trained policy at {path}")
+    model = PPO.load(str(path), device="cpu")
+    stats = run_dir / "vecnormalize.pkl"
+    mean = var = None
+    clip, eps = 10.0, 1e-8
+    if stats.exists():
+        with stats.open("rb") as fh:
+            vn = pickle.load(fh)
+        mean, var = vn.obs_rms.mean.copy(), vn.obs_rms.var.copy()
+        clip, eps = float(vn.clip_obs), float(vn.epsilon)
+    return ResidualPolicy(model, mean, var, clip, eps)
+
+
+def load_run_config(run_dir: Path | str) -> dict:
+    """The full config a run saved beside its artifacts (``config.json``)."""
+    return json.loads((Path(run_dir) / "config.json").read_text())

@@ -1,0 +1,99 @@
+"""Smoke runs of training (artifacts, loading, resuming) and of the benchmark, end to end."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from train.residual_ppo import TrainConfig, train
+
+SMALL = dict(total_timesteps=256, n_envs=1, n_steps=128, batch_size=64, n_epochs=1, eval_freq=10**9,
+             eval_episodes=1, checkpoint_freq=128)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    train(TrainConfig(**SMALL), out, progress=False, command="pytest smoke")
+    return out
+
+
+def test_training_writes_artifacts_that_load(run_dir):
+    from policies.residual import load_policy
+    from train.residual_ppo import _latest_checkpoint
+
+    for name in ("model.zip", "vecnormalize.pkl", "config.json", "command.txt", "train_time.json"):
+        assert (run_dir / name).exists(), name
+    cfg = json.loads((run_dir / "config.json").read_text())
+    assert cfg["train"]["total_timesteps"] == 256 and cfg["env"]["randomize"] is True
+    assert _latest_checkpoint(run_dir / "checkpoints") is not None
+    policy = load_policy(run_dir)
+    obs_dim = policy.obs_mean.shape[0]
+    a = policy(np.zeros(obs_dim, dtype=np.float32))
+    assert a.shape == (11,) and np.all(np.isfinite(a)) and np.all(np.abs(a) <= 1)
+    timing = json.loads((run_dir / "train_time.json").read_text())
+    assert timing["total_timesteps"] >= 256
+
+
+def test_resume_continues_from_the_checkpoint(run_dir):
+    train(TrainConfig(**{**SMALL, "total_timesteps": 384}), run_dir, resume=True, progress=False)
+    timing = json.loads((run_dir / "train_time.json").read_text())
+    assert len(timing["segments"]) == 2
+    assert timing["segments"][1]["resumed_from"] >= 256
+    assert timing["total_timesteps"] >= 384
+
+
+def test_fresh_policy_outputs_zero_residual():
+    """Training starts from the model-based kick: the initial mean action is exactly zero."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+
+    import nao_kick_env  # noqa: F401
+    from policies.residual import policy_kwargs, zero_action_head
+
+    env = gym.make("NaoKick-v0")
+    model = PPO("MlpPolicy", env, policy_kwargs=policy_kwargs(), n_steps=64, batch_size=64, device="cpu", seed=0)
+    zero_action_head(model)
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert np.array_equal(action, np.zeros_like(action))
+    env.close()
+
+
+def test_train_config_rejects_bad_values(tmp_path):
+    with pytest.raises(ValueError, match="batch_size"):
+        TrainConfig(n_steps=100, n_envs=1, batch_size=64)
+    with pytest.raises(ValueError, match="env_id"):
+        TrainConfig(env_id="CartPole-v1")
+    bad = tmp_path / "c.json"
+    bad.write_text(json.dumps({"learning_rat": 1e-3}))
+    with pytest.raises(ValueError, match="learning_rat"):
+        TrainConfig.from_file(bad)
+
+
+def test_benchmark_end_to_end(run_dir, tmp_path):
+    from eval.benchmark import main
+
+    out = tmp_path / "bench"
+    assert main(["--episodes", "2", "--seed", "3", "--out", str(out), "--policy", str(run_dir),
+                 "--workers", "1", "--conditions", "nominal", "randomized"]) == 0  # fmt: skip
+    results = json.loads((out / "results.json").read_text())
+    assert set(results) == {"nominal", "randomized"}
+    for cond in results.values():
+        assert set(cond) == {"model_based", "residual"}
+        for metrics in cond.values():
+            for key in ("episodes", "success_rate", "fall_rate", "direction_error_deg_mean", "direction_error_deg_p95",
+                        "speed_error_pct_mean", "speed_error_pct_p95", "foot_tracking_rmse_m", "controller_failures"):
+                assert key in metrics, key
+            assert metrics["episodes"] == 2
+    report = (out / "report.md").read_text()
+    assert "| success_rate |" in report
+    for png in ("error_distributions.png", "direction_accuracy.png", "foot_trajectory.png"):
+        assert (out / png).stat().st_size > 1000
+    # Same held-out episodes for both controllers.
+    eps = json.loads((out / "episodes.json").read_text())
+    seeds = {(e["condition"], e["controller"]): sorted(x["seed"] for x in eps if x["condition"] == e["condition"]
+                                                       and x["controller"] == e["controller"]) for e in eps}
+    assert seeds[("nominal", "model_based")] == seeds[("nominal", "residual")]

@@ -25,6 +25,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+import torch  # noqa: F401
+import torch._dynamo  # noqa: F401  (imports triton before any MuJoCo GL context: it crashes after one)
 
 CONDITIONS = ("nominal", "randomized")
 CONTROLLERS = ("model_based", "residual")

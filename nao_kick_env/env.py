@@ -21,6 +21,7 @@ from gymnasium import spaces
 from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig
 from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS
 from nao_kick_env.env_config import EnvConfig, RewardScales, TaskConfig
+from nao_kick_env.measure import polygon_margin
 from nao_kick_env.randomize import ModelRandomizer
 from nao_kick_env.runner import SIDES, KickSimulation
 
@@ -81,31 +82,6 @@ def sample_request(rng: np.random.Generator, task: TaskConfig, planner: PlannerC
         velocity=(speed * math.cos(rad), speed * math.sin(rad), 0.0),
         foot=foot,
     )
-
-
-def hull_margin(point: np.ndarray, corners: np.ndarray) -> float:
-    """Signed distance [m] of a 2-D point to the boundary of the convex hull of ``corners`` ``(k, 2)`` (> 0 inside).
-
-    Andrew's monotone chain in numpy (the few sole corners make scipy's Qhull the slower choice); the same
-    value as :func:`nao_kick_env.measure.polygon_margin`.
-    """
-    pts = sorted(map(tuple, np.asarray(corners, float)))
-
-    def half(seq: list) -> list:
-        out: list = []
-        for p in seq:
-            while len(out) >= 2 and (
-                (out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])
-            ) <= 0:
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = half(pts), half(pts[::-1])
-    hull = np.array(lower[:-1] + upper[:-1])  # counter-clockwise
-    edges = np.roll(hull, -1, axis=0) - hull
-    inward = np.stack([-edges[:, 1], edges[:, 0]], axis=1) / np.linalg.norm(edges, axis=1)[:, None]
-    return float(np.min(np.sum((np.asarray(point) - hull) * inward, axis=1)))
 
 
 class NaoKickEnv(gym.Env):
@@ -249,11 +225,6 @@ class NaoKickEnv(gym.Env):
             self.observation_structure[name] = slice(i, i + size)
             i += size
         self.observation_space = spaces.Box(-np.inf, np.inf, (i,), np.float32)
-        self._f6 = np.zeros(6)
-        self._floor = sim.contacts.floor
-        self._side_of_geom = np.full(sim.model.ngeom, -1)
-        for k, side in enumerate(SIDES):
-            self._side_of_geom[list(sim.contacts.foot_geoms[side])] = k
         self._sole_site = sim.contacts.sole_site
         self._loads: dict[str, tuple[float, np.ndarray]] = {side: (0.0, np.zeros(3)) for side in SIDES}
         self._renderer: mujoco.Renderer | None = None
@@ -455,7 +426,7 @@ class NaoKickEnv(gym.Env):
                 margin = sim.contacts.cop_margin(feet[0], local[:2])
             else:
                 cop = sum(loads[f][0] * loads[f][1] for f in feet)[:2] / fz
-                margin = hull_margin(cop, sim.contacts.outline_corners(sim.data, feet))
+                margin = polygon_margin(cop, sim.contacts.outline_corners(sim.data, feet))
             terms["balance"] = float(np.clip(margin / 0.02, -1.0, 1.0))
         terms["fall"] = -1.0 if sim.fell else 0.0
         terms["residual"] = -float(np.mean(a**2)) if a.size else 0.0
@@ -467,32 +438,7 @@ class NaoKickEnv(gym.Env):
 
         The same contact-force sums as :meth:`ContactReader.foot_floor`, in one pass over the contacts.
         """
-        sim, d = self.sim, self.sim.data
-        zero = {side: (0.0, np.zeros(3)) for side in SIDES}
-        if d.ncon == 0:
-            return zero
-        con = d.contact
-        g1, g2 = con.geom1, con.geom2
-        on_floor_1 = g1 == self._floor
-        side = self._side_of_geom[np.where(on_floor_1, g2, g1)]
-        sel = np.flatnonzero((on_floor_1 | (g2 == self._floor)) & (side >= 0))
-        if sel.size == 0:
-            return zero
-        f_contact = np.empty((sel.size, 3))
-        f6 = self._f6
-        for j, i in enumerate(sel):
-            mujoco.mj_contactForce(sim.model, d, int(i), f6)
-            f_contact[j] = f6[:3]
-        # Contact frame rows are its axes (world); the force on geom2, flipped when the foot is geom1.
-        frame = con.frame[sel].reshape(-1, 3, 3)
-        fz = np.einsum("kj,kj->k", f_contact, frame[:, :, 2]) * np.where(on_floor_1[sel], 1.0, -1.0)
-        pos = con.pos[sel]
-        out = {}
-        for k, name in enumerate(SIDES):
-            mask = side[sel] == k
-            total = float(fz[mask].sum())
-            out[name] = (total, fz[mask] @ pos[mask] / total) if total > 1e-6 else zero[name]
-        return out
+        return self.sim.contacts.floor_loads(self.sim.data)
 
     def _phase_name(self) -> str:
         k, sim = self.sim.phase_tick, self.sim

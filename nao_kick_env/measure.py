@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -29,36 +31,50 @@ class ContactReader:
         self.robot_geoms = {
             g for g in range(model.ngeom) if model.body_rootid[model.geom_bodyid[g]] == robot_root
         }
-        self._f6 = np.zeros(6)
+        # Lookup tables geom id -> membership, one extra False slot so that index -1 ("none") is False.
+        def table(ids: set[int]) -> np.ndarray:
+            t = np.zeros(model.ngeom + 1, dtype=bool)
+            t[list(ids)] = True
+            return t
 
-    def _force_world(self, data: mujoco.MjData, i: int) -> np.ndarray:
-        """Force ``(3,)`` that contact ``i`` applies on its ``geom2`` (world axes)."""
-        mujoco.mj_contactForce(self.model, data, i, self._f6)
-        return data.contact[i].frame.reshape(3, 3).T @ self._f6[:3]
+        self._outline_local = {}
+        for side, ((x0, x1), (y0, y1)) in SOLE_OUTLINE.items():
+            self._outline_local[side] = np.array([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]])
+        self._is_foot = {side: table(ids) for side, ids in self.foot_geoms.items()}
+        self._is_robot = table(self.robot_geoms)
+        self._is_non_foot_robot = table(self.robot_geoms - set().union(*self.foot_geoms.values()))
+
+    def floor_loads(self, data: mujoco.MjData) -> dict[str, tuple[float, np.ndarray]]:
+        """Normal force [N] and force-weighted contact point ``(3,)`` [m, world] of each foot on the floor.
+
+        Vectorised over MuJoCo's contact list: with elliptic cones the first constraint row of a contact
+        is its normal force (what ``mj_contactForce`` returns as its first entry). The floor is flat,
+        so the contact normal is vertical and the CoP is the normal-force-weighted mean of the points.
+        """
+        out = {side: (0.0, np.zeros(3)) for side in self.foot_geoms}
+        n = data.ncon
+        if n == 0:
+            return out
+        con = data.contact
+        g1, g2 = con.geom1, con.geom2
+        other = np.where(g1 == self.floor, g2, np.where(g2 == self.floor, g1, -1))
+        fn = data.efc_force[con.efc_address]
+        pos = con.pos
+        for side, is_foot in self._is_foot.items():
+            mask = is_foot[other]
+            fz = float(fn[mask].sum())
+            if fz > 1e-6:
+                out[side] = (fz, (fn[mask, None] * pos[mask]).sum(axis=0) / fz)
+        return out
 
     def foot_floor(self, data: mujoco.MjData, side: str) -> tuple[float, np.ndarray | None]:
-        """Normal force [N] and centre of pressure ``(2,)`` [m, sole axes] of one foot on the floor.
-
-        The CoP is the force-weighted mean of the contact points (the floor is flat, contact forces
-        are applied at the contact points), expressed relative to the sole point in the foot's axes.
-        """
-        fz_total = 0.0
-        moment = np.zeros(3)
-        geoms = self.foot_geoms[side]
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if {c.geom1, c.geom2} & geoms and self.floor in (c.geom1, c.geom2):
-                f = self._force_world(data, i)
-                if c.geom1 != self.floor:  # force on the floor -> force on the foot
-                    f = -f
-                fz_total += f[2]
-                moment += f[2] * np.asarray(c.pos)
-        if fz_total <= 1e-6:
+        """Normal force [N] and centre of pressure ``(2,)`` [m, sole axes] of one foot on the floor."""
+        fz, p = self.floor_loads(data)[side]
+        if fz <= 1e-6:
             return 0.0, None
-        p = moment / fz_total
         s = self.sole_site[side]
         local = data.site_xmat[s].reshape(3, 3).T @ (p - data.site_xpos[s])
-        return fz_total, local[:2]
+        return fz, local[:2]
 
     def support_cop(self, data: mujoco.MjData, sides: tuple[str, ...]) -> tuple[float, np.ndarray | None, float]:
         """Centre of pressure of the given feet together, and its margin to their support polygon.
@@ -73,32 +89,21 @@ class ContactReader:
             without load).
 
         """
-        fz_total = 0.0
-        moment = np.zeros(3)
-        geoms = set().union(*(self.foot_geoms[s] for s in sides))
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if {c.geom1, c.geom2} & geoms and self.floor in (c.geom1, c.geom2):
-                f = self._force_world(data, i)
-                if c.geom1 != self.floor:
-                    f = -f
-                fz_total += f[2]
-                moment += f[2] * np.asarray(c.pos)
+        loads = self.floor_loads(data)
+        fz_total = sum(loads[s][0] for s in sides)
         if fz_total <= 1e-6:
             return 0.0, None, float("nan")
-        cop = (moment / fz_total)[:2]
+        cop = (sum(loads[s][0] * loads[s][1] for s in sides) / fz_total)[:2]
         return fz_total, cop, polygon_margin(cop, self.outline_corners(data, sides))
 
     def outline_corners(self, data: mujoco.MjData, sides: tuple[str, ...]) -> np.ndarray:
         """World xy corners ``(4 * len(sides), 2)`` of the sole outlines of the given feet."""
-        pts = []
+        out = []
         for side in sides:
-            (x0, x1), (y0, y1) = SOLE_OUTLINE[side]
             s = self.sole_site[side]
-            rot = data.site_xmat[s].reshape(3, 3)
-            for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1)):
-                pts.append((data.site_xpos[s] + rot @ np.array([x, y, 0.0]))[:2])
-        return np.array(pts)
+            world = data.site_xpos[s] + self._outline_local[side] @ data.site_xmat[s].reshape(3, 3).T
+            out.append(world[:, :2])
+        return np.concatenate(out)
 
     def cop_margin(self, side: str, cop: np.ndarray) -> float:
         """Signed distance [m] of a CoP (sole axes) to the edge of the sole outline (> 0 inside)."""
@@ -107,40 +112,54 @@ class ContactReader:
 
     def ball_touches(self, data: mujoco.MjData, side: str) -> bool:
         """Whether the ball touches the given foot."""
-        geoms = self.foot_geoms[side]
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if self.ball in (c.geom1, c.geom2) and {c.geom1, c.geom2} & geoms:
-                return True
-        return False
+        if data.ncon == 0:
+            return False
+        return self._touches(data, self.ball, self._is_foot[side])
 
     def robot_touches_ball(self, data: mujoco.MjData) -> bool:
         """Whether any robot geom touches the ball."""
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if self.ball in (c.geom1, c.geom2) and (c.geom1 in self.robot_geoms or c.geom2 in self.robot_geoms):
-                return True
-        return False
+        if data.ncon == 0:
+            return False
+        return self._touches(data, self.ball, self._is_robot)
 
     def non_foot_floor_contact(self, data: mujoco.MjData) -> bool:
         """Whether anything of the robot but its feet touches the floor (a fall)."""
-        feet = self.foot_geoms["left"] | self.foot_geoms["right"]
-        for i in range(data.ncon):
-            c = data.contact[i]
-            if self.floor in (c.geom1, c.geom2):
-                other = c.geom2 if c.geom1 == self.floor else c.geom1
-                if other in self.robot_geoms and other not in feet:
-                    return True
-        return False
+        if data.ncon == 0:
+            return False
+        return self._touches(data, self.floor, self._is_non_foot_robot)
+
+    @staticmethod
+    def _touches(data: mujoco.MjData, geom: int, members: np.ndarray) -> bool:
+        """Whether ``geom`` is in contact with any geom flagged in ``members``."""
+        g1, g2 = data.contact.geom1, data.contact.geom2
+        return bool(np.any(((g1 == geom) & members[g2]) | ((g2 == geom) & members[g1])))
 
 
 def polygon_margin(point: np.ndarray, corners: np.ndarray) -> float:
-    """Signed distance [m] of a 2-D point to the boundary of the convex hull of ``corners`` (> 0 inside)."""
-    from scipy.spatial import ConvexHull
+    """Signed distance [m] of a 2-D point to the boundary of the convex hull of ``corners`` ``(k, 2)`` (> 0 inside).
 
-    hull = ConvexHull(corners)
-    # equations: n . x + c <= 0 inside, with unit outward normals n.
-    return float(np.min(-(hull.equations[:, :2] @ point + hull.equations[:, 2])))
+    Andrew's monotone chain in plain Python: for the 4-8 sole corners of one tick this is much faster
+    than scipy's Qhull or vectorised numpy (``tests/test_env.py`` checks it against Qhull).
+    """
+    pts = sorted(map(tuple, np.asarray(corners, dtype=float).tolist()))
+    px, py = (float(v) for v in point)
+
+    def half(seq: list) -> list:
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and (
+                (out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])
+            ) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    hull = half(pts)[:-1] + half(pts[::-1])[:-1]  # counter-clockwise
+    best = math.inf
+    for (ax, ay), (bx, by) in zip(hull, hull[1:] + hull[:1], strict=True):
+        ex, ey = bx - ax, by - ay
+        best = min(best, (ex * (py - ay) - ey * (px - ax)) / math.hypot(ex, ey))  # > 0 left of the edge
+    return best
 
 
 def tilt_deg(rotation: np.ndarray) -> float:

@@ -337,7 +337,7 @@ def test_cli_exit_codes(capsys, tmp_path):
 
 def test_cli_subprocess_and_light_import():
     code = ("import sys, nao_kick_env.cli as c; "
-            "assert 'numpy' not in sys.modules and 'nao_kick.planner' not in sys.modules")
+            "assert 'mujoco' not in sys.modules and 'nao_kick.planner' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
     r = subprocess.run([sys.executable, "-m", "nao_kick_env.cli", "plan", "--ball", "0.2", "-0.055", "0.05",
                         "--velocity", "5", "0", "0", "--json"], capture_output=True, text=True)

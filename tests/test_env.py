@@ -1,0 +1,317 @@
+"""The Gymnasium environment: API contract, determinism, zero action == model-based kick, bad input."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import nao_kick_env  # noqa: F401  (registers the environments)
+from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig, plan_kick
+from nao_kick.robot import JOINT_NAMES
+from nao_kick_env.env import REWARD_TERMS, TIMING_METRICS, NaoKickEnv, sample_request
+from nao_kick_env.env_config import EnvConfig, PushConfig, RandomizationConfig, RewardScales, TaskConfig
+from nao_kick_env.measure import polygon_margin
+from nao_kick_env.randomize import ModelRandomizer
+from nao_kick_env.runner import KickSimulation, run_kick
+
+
+def _metrics(m: dict) -> dict:
+    return {k: v for k, v in m.items() if k not in TIMING_METRICS}
+
+
+def _episode(env: NaoKickEnv, seed: int, policy, max_steps: int = 10_000):
+    obs, info = env.reset(seed=seed)
+    out = [(obs, 0.0, info)]
+    for _ in range(max_steps):
+        obs, r, term, trunc, info = env.step(policy(obs))
+        out.append((obs, r, info))
+        if term or trunc:
+            break
+    return out, term, trunc
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = gym.make("NaoKick-v0").unwrapped
+    yield e
+    e.close()
+
+
+def test_registered_spaces_and_layout(env):
+    n = len(env.residual_joints)
+    assert n == 11 and "RHipYawPitch" not in env.residual_joints
+    assert env.action_space.shape == (n,) and env.observation_space.dtype == np.float32
+    # The slices tile the observation exactly, in order.
+    pos = 0
+    for sl in env.observation_structure.values():
+        assert sl.start == pos
+        pos = sl.stop
+    assert pos == env.observation_space.shape[0] == 77 + 2 * n
+    arms = NaoKickEnv(EnvConfig(include_arms=True))
+    assert arms.action_space.shape == (21,)
+    assert gym.spec("NaoKickRandomized-v0").kwargs == {"randomize": True}
+
+
+def test_check_env_passes():
+    # Built directly (no spec): check_env does not re-make the env in "human" mode, which raises on a
+    # headless machine by design. The rgb_array env gets the render checks.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(NaoKickEnv())
+        check_env(NaoKickEnv(randomize=True))
+        check_env(NaoKickEnv(render_mode="rgb_array"))
+
+
+def test_zero_action_reproduces_model_based_kick_exactly(env):
+    steps, term, _ = _episode(env, 7, lambda o: np.zeros(env.action_space.shape))
+    assert term and not steps[-1][2]["fell"] and not steps[-1][2]["aborted"]
+    got = _metrics(steps[-1][2]["metrics"])
+    ref, _ = run_kick(env.request, sim=KickSimulation())
+    assert got == _metrics(ref)  # bit-identical: ball velocity, tracking, slip, CoP margin, ...
+    assert got["ball_touched"] and got["ball_velocity"] is not None
+
+
+def test_observation_matches_the_simulator(env):
+    obs, _ = env.reset(seed=3)
+    s, sim = env.observation_structure, env.sim
+    q = [sim.data.joint(n).qpos[0] for n in JOINT_NAMES]
+    np.testing.assert_allclose(obs[s["joint_pos"]], q, atol=1e-6)
+    # Standing: gravity points down the torso's z; both feet together carry the robot's weight.
+    assert obs[s["gravity"]][2] < -0.99
+    assert obs[s["left_foot"]][0] + obs[s["right_foot"]][0] == pytest.approx(1.0, abs=0.03)
+    assert obs[s["phase"]].tolist() == [1, 0, 0, 0, 0, 0, 0, 0] and obs[s["time"]][0] == 0.0
+    # Ball relative to the kicking sole, kick frame: sole + relative = the requested ball.
+    sole = sim.to_kick(sim.sole_position(sim.plan.kick_foot))
+    np.testing.assert_allclose(obs[s["ball"]] + sole, env.request.ball, atol=1e-6)
+    np.testing.assert_allclose(obs[s["target_velocity"]], env.request.velocity, atol=1e-6)
+    # In the swing the kick foot carries nothing and the support foot everything.
+    while env._phase_name() != "swing":
+        obs, *_ = env.step(np.zeros(env.action_space.shape))
+    kick, support = sim.plan.kick_foot, sim.plan.support_foot
+    assert obs[s[f"{kick}_foot"]].tolist() == [0.0, 0.0, 0.0]
+    assert obs[s[f"{support}_foot"]][0] == pytest.approx(1.0, abs=0.3)
+    assert obs[s["phase"]][2] == 1.0
+
+
+def test_same_seed_bit_identical_and_reset_independent():
+    cfg = EnvConfig(randomize=True, max_steps=60, metrics_every_step=True)
+    a, b = NaoKickEnv(cfg), NaoKickEnv(cfg)
+
+    def policy_factory():
+        rng = np.random.default_rng(5)
+        return lambda o: rng.uniform(-1, 1, 11)
+
+    # Dirty env a first: a different episode, then the same seed as the fresh env b.
+    _episode(a, 99, policy_factory(), max_steps=25)
+    ea, *_ = _episode(a, 11, policy_factory())
+    eb, *_ = _episode(b, 11, policy_factory())
+    assert len(ea) == len(eb) == 61
+    for (oa, ra, ia), (ob, rb, ib) in zip(ea, eb, strict=True):
+        assert np.array_equal(oa, ob) and ra == rb
+        if "metrics" in ia:
+            ia, ib = dict(ia), dict(ib)
+            assert _metrics(ia.pop("metrics")) == _metrics(ib.pop("metrics"))
+        assert ia == ib
+    assert "randomization" in ea[0][2] and "metrics" in ea[-1][2]
+
+
+def test_observations_share_no_memory(env):
+    o0, _ = env.reset(seed=1)
+    o1, *_ = env.step(np.zeros(11))
+    o2, *_ = env.step(np.zeros(11))
+    assert not np.shares_memory(o0, o1) and not np.shares_memory(o1, o2)
+    keep = o1.copy()
+    o1[:] = 1e6
+    o3, *_ = env.step(np.zeros(11))
+    assert not np.array_equal(keep, o1) and np.all(np.abs(o3) < 1e5)
+
+
+def test_random_actions_finite_and_reward_is_sum_of_terms(env):
+    rng = np.random.default_rng(0)
+    steps, term, trunc = _episode(env, 2, lambda o: rng.uniform(-1, 1, 11))
+    assert term or trunc
+    for obs, r, info in steps[1:]:
+        assert np.all(np.isfinite(obs)) and np.isfinite(r)
+        assert r == sum(info[f"reward_{t}"] for t in REWARD_TERMS)
+    assert "metrics" in steps[-1][2] and "metrics" not in steps[1][2]
+    # Terms are scaled: the residual term is -scale * mean(a^2) <= 0, the ball terms are paid once.
+    assert all(info["reward_residual"] <= 0 for _, _, info in steps[1:])
+    assert sum(info["reward_direction"] != 0 for _, _, info in steps[1:]) <= 1
+
+
+def test_randomized_env_draws_and_restores_the_model():
+    env = gym.make("NaoKickRandomized-v0").unwrapped
+    m = env.sim.model
+    nominal = {f: getattr(m, f).copy() for f in ModelRandomizer._FIELDS}
+    _, info = env.reset(seed=4)
+    r = info["randomization"]
+    assert 0.0 <= r["latency_s"] <= 0.020 and max(abs(x) for x in r["ball_offset_m"]) <= 0.01
+    assert not np.array_equal(m.body_mass, nominal["body_mass"])
+    np.testing.assert_array_equal(m.actuator_biasprm[:, 1], -m.actuator_gainprm[:, 0])
+    ratio = m.body_mass[1:-1] / nominal["body_mass"][1:-1]
+    assert np.all((ratio >= 0.9) & (ratio <= 1.1))
+    assert m.body_mass[m.body("ball").id] == nominal["body_mass"][m.body("ball").id]
+    # The physical ball is displaced from where the controller plans it.
+    ball = env.sim.to_kick(env.sim.ball_position())
+    np.testing.assert_allclose(ball[:2] - np.asarray(env.request.ball)[:2], r["ball_offset_m"][:2], atol=1e-9)
+    steps, term, trunc = _episode(env, 4, lambda o: np.zeros(11))
+    assert (term or trunc) and all(np.all(np.isfinite(o)) for o, _, _ in steps)
+    env.randomizer.restore()
+    for f, v in nominal.items():
+        assert np.array_equal(getattr(m, f), v), f
+
+
+def test_push_knocks_the_robot_over_and_costs_the_fall_penalty():
+    cfg = EnvConfig(push=PushConfig(probability=1.0, force=(15.0, 15.0), duration=0.2, start=(0.0, 0.0)))
+    env = NaoKickEnv(cfg)
+    steps, term, _ = _episode(env, 0, lambda o: np.zeros(11), max_steps=200)
+    info = steps[-1][2]
+    assert term and info["fell"] and info["metrics"]["fell"]
+    assert info["reward_fall"] == -cfg.rewards.fall
+    assert np.linalg.norm(steps[0][2]["push"]["force_n"]) == pytest.approx(15.0)
+
+
+def test_controller_failure_aborts_the_episode(env, monkeypatch):
+    from nao_kick.controller import QPFailure
+
+    env.reset(seed=1)
+
+    def fail(*_a, **_k):
+        raise QPFailure("daqp", "forced for the test")
+
+    monkeypatch.setattr(env.sim.controller, "solve", fail)
+    for _ in range(5):
+        _, _, term, _, info = env.step(np.zeros(11))
+        if term:
+            break
+    assert term and info["aborted"] and info["qp_failures"] == 3 and "metrics" in info
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step(np.zeros(11))
+
+
+def test_sampler_is_structured_and_mostly_feasible():
+    rng = np.random.default_rng(1)
+    task, pc = TaskConfig(), PlannerConfig()
+    ok = 0
+    for _ in range(60):
+        req = sample_request(rng, task, pc)
+        ang = np.degrees(np.arctan2(req.velocity[1], req.velocity[0]))
+        assert -45 <= ang <= 45 and 0.3 <= np.linalg.norm(req.velocity) <= 1.0
+        sole_y = pc.left_sole[1] if req.foot == "left" else pc.right_sole[1]
+        assert 0.19 <= req.ball[0] <= 0.23 and abs(req.ball[1] - sole_y) < 0.08
+        try:
+            plan_kick(req, pc)
+            ok += 1
+        except InfeasibleRequest:
+            pass
+    assert ok >= 54  # >= 90 % (measured 97.7 % over 600 draws, see the report)
+
+
+def test_infeasible_draws_are_resampled_with_a_bound():
+    hopeless = TaskConfig(foot="right", direction_deg=(-45, -45), speed=(1.0, 1.0), outward_speed_at_max=1.0,
+                          max_retries=1)  # fmt: skip
+    env = NaoKickEnv(EnvConfig(task=hopeless))
+    with pytest.raises(RuntimeError, match="no feasible request after 2 draws"):
+        env.reset(seed=0)
+    mixed = TaskConfig(foot="right", direction_deg=(-45, -40), speed=(0.4, 1.0), outward_speed_at_max=1.0)
+    env = NaoKickEnv(EnvConfig(task=mixed))
+    retries = [env.reset(seed=s)[1]["sample_retries"] for s in range(4)]
+    assert any(r > 0 for r in retries)
+
+
+def test_given_request_option(env):
+    req = KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.5, 0.0, 0.0), foot="right")
+    _, info = env.reset(seed=0, options={"request": req})
+    assert info["request"]["velocity"] == [0.5, 0.0, 0.0] and info["sample_retries"] == 0
+    with pytest.raises(ValueError, match="options"):
+        env.reset(seed=0, options={"speed": 1})
+
+
+@pytest.mark.parametrize(
+    "action,match",
+    [(np.zeros(10), "action: expected shape"), (np.full(11, np.nan), "action: must be finite"),
+     ("abc", "action")],
+)  # fmt: skip
+def test_bad_actions_raise(env, action, match):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=match):
+        env.step(action)
+
+
+@pytest.mark.parametrize(
+    "make,field",
+    [
+        (lambda: EnvConfig(residual_bound=-0.1), "residual_bound"),
+        (lambda: EnvConfig(max_steps=0), "max_steps"),
+        (lambda: TaskConfig(speed=(1.0, 0.5)), "speed"),
+        (lambda: TaskConfig(foot="middle"), "foot"),
+        (lambda: TaskConfig(direction_deg=(10.0, -10.0)), "direction_deg"),
+        (lambda: RewardScales(fall=-1.0), "fall"),
+        (lambda: RandomizationConfig(mass=-0.1), "mass"),
+        (lambda: RandomizationConfig(latency=(0.02, 0.0)), "latency"),
+        (lambda: PushConfig(probability=1.5), "probability"),
+        (lambda: NaoKickEnv(render_mode="video"), "render_mode"),
+    ],
+)
+def test_bad_configs_fail_at_construction_naming_the_field(make, field):
+    with pytest.raises((ValueError, TypeError), match=field):
+        make()
+
+
+def test_residual_corrections_reach_the_servos(env):
+    env.reset(seed=0)
+    base = env._baseline.copy()
+    a = np.zeros(11)
+    a[2] = 1.0  # LHipPitch
+    env.step(a)
+    i = JOINT_NAMES.index("LHipPitch")
+    ctrl = env.sim.data.ctrl[env.sim.model.actuator("LHipPitch").id]
+    assert ctrl == pytest.approx(base[i] + env.config.residual_bound)
+
+
+def test_polygon_margin_matches_qhull():
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        corners = rng.uniform(-0.1, 0.1, (8, 2))
+        p = rng.uniform(-0.1, 0.1, 2)
+        eq = ConvexHull(corners).equations  # n . x + c <= 0 inside, unit outward normals
+        expected = float(np.min(-(eq[:, :2] @ p + eq[:, 2])))
+        assert polygon_margin(p, corners) == pytest.approx(expected, abs=1e-12)
+
+
+def test_render_rgb_array_and_human_without_display(monkeypatch):
+    env = NaoKickEnv(render_mode="rgb_array")
+    env.reset(seed=0)
+    try:
+        frame = env.render()
+    except mujoco.FatalError as exc:  # no GL backend on this machine
+        pytest.skip(f"no offscreen GL: {exc}")
+    assert frame.shape == (480, 640, 3) and frame.dtype == np.uint8 and frame.std() > 1
+    env.close()
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    human = NaoKickEnv(render_mode="human")
+    with pytest.raises(RuntimeError, match="needs a display"):
+        human.reset(seed=0)
+
+
+def test_foot_loads_match_the_contact_reader(env):
+    env.reset(seed=2)
+    for _ in range(60):
+        env.step(np.zeros(11))
+        for side in ("left", "right"):
+            fz, cop = env.sim.contacts.foot_floor(env.sim.data, side)
+            got_fz, got_p = env._loads[side]
+            assert got_fz == pytest.approx(fz, rel=1e-9, abs=1e-9)
+            if cop is not None:
+                site = env.sim.contacts.sole_site[side]
+                d = env.sim.data
+                local = d.site_xmat[site].reshape(3, 3).T @ (got_p - d.site_xpos[site])
+                np.testing.assert_allclose(local[:2], cop, atol=1e-9)

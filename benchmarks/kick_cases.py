@@ -28,7 +28,8 @@ def main() -> None:
         r, _ = run_kick(req, sim=sim)
         ball = f"{r['ball_speed_mps']:.2f}" if r["ball_touched"] else "-"
         err = f"{r['direction_error_deg']:.1f}" if r["direction_error_deg"] is not None and r["ball_touched"] else "-"
-        print(f"| {name} | {r['fell']} | {r['foot_tracking_max_m'] * 1e3:.2f} | {r['foot_tracking_rmse_m'] * 1e3:.2f} | "
+        track = f"{r['foot_tracking_max_m'] * 1e3:.2f} | {r['foot_tracking_rmse_m'] * 1e3:.2f}"
+        print(f"| {name} | {r['fell']} | {track} | "
               f"{r['support_slip_m'] * 1e3:.2f} | {r['min_cop_margin_m'] * 1e3:.1f} | {ball} | {err} |")
 
 

@@ -40,12 +40,8 @@ def _vec3(text: str) -> float:
     return v
 
 
-def _add_plan_parser(subparsers) -> None:
-    p = subparsers.add_parser(
-        "plan", help="plan a minimum-time kick-foot trajectory",
-        description="Plan the kicking foot's trajectory (CoM shift, lift-off, swing, impact, return, "
-                    "touch-down) at dt = 10 ms.",
-        epilog=_PLAN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+def _add_request_args(p: argparse.ArgumentParser) -> None:
+    """The kick request's arguments, shared by ``plan`` and ``kick``."""
     tgt = p.add_mutually_exclusive_group(required=True)
     tgt.add_argument("--ball", nargs=3, type=_vec3, metavar=("X", "Y", "Z"), help="ball centre [m]")
     tgt.add_argument("--foot-target", nargs=3, type=_vec3, metavar=("DX", "DY", "DZ"),
@@ -53,6 +49,15 @@ def _add_plan_parser(subparsers) -> None:
     p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
                    help="foot velocity at impact [m/s]")
     p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
+
+
+def _add_plan_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "plan", help="plan a minimum-time kick-foot trajectory",
+        description="Plan the kicking foot's trajectory (CoM shift, lift-off, swing, impact, return, "
+                    "touch-down) at dt = 10 ms.",
+        epilog=_PLAN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    _add_request_args(p)
     p.add_argument("--solver", choices=("daqp", "proxqp", "osqp"), default=None, help="QP backend")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", default=None, help="save position/velocity plots (PNG)")
@@ -146,13 +151,7 @@ def _add_kick_parser(subparsers) -> None:
         "kick", help="simulate the model-based kick in MuJoCo",
         description="Plan and execute a balanced kick of the NAO V5 in MuJoCo and report what happened.",
         epilog=_KICK_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    tgt = p.add_mutually_exclusive_group(required=True)
-    tgt.add_argument("--ball", nargs=3, type=_vec3, metavar=("X", "Y", "Z"), help="ball centre [m]")
-    tgt.add_argument("--foot-target", nargs=3, type=_vec3, metavar=("DX", "DY", "DZ"),
-                     help="thesis form: sole displacement at impact [m] (see below)")
-    p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
-                   help="foot velocity at impact [m/s]")
-    p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
+    _add_request_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", default=None,
                    help="PNG: planned vs achieved foot trajectory and the CoP inside the sole")

@@ -4,21 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_planner import THESIS_CASES  # the thesis's six cases: (foot, foot_target, velocity)
 
 from nao_kick.planner import KickRequest
 from nao_kick_env.runner import KickSimulation, run_kick
 
 S = 0.5**0.5
-
-# The thesis's six cases (foot_target [m], velocity [m/s]).
-THESIS_CASES = [
-    ("right", (0.08, -0.06, 0.04), (0.3, 0.0, 0.0)),
-    ("right", (0.0, -0.06, 0.04), (0.3, 0.0, 0.0)),
-    ("right", (0.0, -0.06, 0.04), (0.0, 0.3, 0.0)),
-    ("right", (0.03, 0.0, 0.0), (0.2, 0.0, 0.0)),
-    ("left", (0.0, 0.03, 0.0), (0.0, 0.2, 0.0)),
-    ("left", (0.02, 0.02, 0.0), (0.1, 0.1, 0.0)),
-]
 
 # Far beyond the thesis: 1 m/s forward kicks and +-45 deg kicks from natural ball positions.
 BALL_CASES = [

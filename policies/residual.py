@@ -17,14 +17,16 @@ import torch
 from torch import nn
 
 
-def policy_kwargs(net_arch: tuple[int, ...] = (128, 128), log_std_init: float = -1.0) -> dict:
+def policy_kwargs(net_arch: tuple[int, ...] = (128, 128), log_std_init: float = -2.3) -> dict:
     """``policy_kwargs`` for SB3's ``MlpPolicy``: separate tanh MLPs for actor and critic.
 
     Args:
         net_arch: Hidden layer sizes of each network. The observation has ~120 entries and the action
             11; two layers of 128 are ample for a correction conditioned on the target and phase.
-        log_std_init: Initial log standard deviation of the Gaussian policy: ``exp(-1) = 0.37`` of the
-            residual bound, so exploration starts gentle around the model-based kick.
+        log_std_init: Initial log standard deviation of the Gaussian policy: ``exp(-2.3) = 0.10`` of the
+            residual bound (5 mrad of noise on every leg joint every tick). A first run with
+            ``exp(-1) = 0.37`` made the robot fall more often than the model-based kick and did not
+            improve in 120 k steps.
 
     """
     return {

@@ -63,25 +63,25 @@ class TrainConfig:
     randomize: bool = True
     residual_bound: float = 0.05
     include_arms: bool = False
-    total_timesteps: int = 300_000
+    total_timesteps: int = 800_000
     n_envs: int = 2
     seed: int = 0
     n_steps: int = 1024
     batch_size: int = 256
     n_epochs: int = 5
-    learning_rate: float = 3e-4
+    learning_rate: float = 1e-4
     gamma: float = 0.99
     gae_lambda: float = 0.95
     clip_range: float = 0.2
     ent_coef: float = 0.0
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
-    target_kl: float | None = 0.03
+    target_kl: float | None = 0.02
     net_arch: tuple[int, ...] = field(default=(128, 128))
-    log_std_init: float = -1.0
-    eval_freq: int = 20_000
+    log_std_init: float = -2.3
+    eval_freq: int = 80_000
     eval_episodes: int = 8
-    checkpoint_freq: int = 20_000
+    checkpoint_freq: int = 80_000
 
     def __post_init__(self) -> None:
         if self.env_id not in ENV_IDS:

@@ -179,7 +179,9 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
     ecfg = env_config(cfg)
     full = {"train": dataclasses.asdict(cfg), "env": dataclasses.asdict(ecfg)}
     (out / "config.json").write_text(json.dumps(full, indent=2, default=str))
-    (out / "command.txt").write_text((command or shlex.join([sys.executable, *sys.argv])) + "\n")
+    if command is None:  # the command line as `python -m train.residual_ppo ...`
+        command = shlex.join([sys.executable, "-m", "train.residual_ppo", *sys.argv[1:]])
+    (out / "command.txt").write_text(command + "\n")
 
     fns = [_make_env(cfg, ecfg, i, out) for i in range(cfg.n_envs)]
     venv = SubprocVecEnv(fns, start_method="forkserver") if cfg.n_envs > 1 else DummyVecEnv(fns)

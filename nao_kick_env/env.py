@@ -436,7 +436,7 @@ class NaoKickEnv(gym.Env):
     def _foot_loads(self) -> dict[str, tuple[float, np.ndarray]]:
         """Per foot: floor normal force [N] and centre of pressure ``(3,)`` [m, world] (0 when unloaded).
 
-        The same contact-force sums as :meth:`ContactReader.foot_floor`, in one pass over the contacts.
+        Read through :meth:`ContactReader.floor_loads` (MuJoCo's normal contact forces).
         """
         return self.sim.contacts.floor_loads(self.sim.data)
 

@@ -110,12 +110,6 @@ class ContactReader:
         (x0, x1), (y0, y1) = SOLE_OUTLINE[side]
         return float(min(cop[0] - x0, x1 - cop[0], cop[1] - y0, y1 - cop[1]))
 
-    def ball_touches(self, data: mujoco.MjData, side: str) -> bool:
-        """Whether the ball touches the given foot."""
-        if data.ncon == 0:
-            return False
-        return self._touches(data, self.ball, self._is_foot[side])
-
     def robot_touches_ball(self, data: mujoco.MjData) -> bool:
         """Whether any robot geom touches the ball."""
         if data.ncon == 0:

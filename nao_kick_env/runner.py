@@ -146,7 +146,6 @@ class KickSimulation:
         c, s = np.cos(yaw), np.sin(yaw)
         self._origin = origin
         self._rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        self._stand_rot = self._rot.copy()
         # Park the ball away while settling.
         self._set_ball(np.array([5.0, 3.0, 0.05]))
         terms = self.controller.evaluate(*self.state())
@@ -320,10 +319,6 @@ class KickSimulation:
         self.tick += 1
         self.phase_tick += 1
 
-    def targets_within_limits(self, targets: np.ndarray) -> np.ndarray:
-        """Targets ``(24,)`` clipped to the joint position limits (used for residual corrections)."""
-        return np.clip(targets, self.robot.q_lower, self.robot.q_upper)
-
     @property
     def done(self) -> bool:
         """Whether the kick is over (plan and hold time elapsed) or the robot fell."""
@@ -368,12 +363,11 @@ class KickSimulation:
             if support != "double":
                 self.track_err.append(float(np.linalg.norm(p - desired)))
         feet = SIDES if support == "double" else (support,)
-        stance = (self.plan.support_foot,) if self.plan is not None else SIDES
-        for side in stance:
-            slip = np.linalg.norm((self.sole_position(side) - self._start_soles[side])[:2])
-            self.max_slip = max(self.max_slip, float(slip))
-            rot = d.site_xmat[self._sole_site[side]].reshape(3, 3)
-            self.max_support_tilt = max(self.max_support_tilt, tilt_deg(rot))
+        side = self.plan.support_foot
+        slip = np.linalg.norm((self.sole_position(side) - self._start_soles[side])[:2])
+        self.max_slip = max(self.max_slip, float(slip))
+        rot = d.site_xmat[self._sole_site[side]].reshape(3, 3)
+        self.max_support_tilt = max(self.max_support_tilt, tilt_deg(rot))
         fz, cop, margin = self.contacts.support_cop(d, feet)
         if cop is not None:
             self.cop_trace.append((k * self.dt, support, float(cop[0]), float(cop[1]), margin))

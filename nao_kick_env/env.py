@@ -21,7 +21,6 @@ from gymnasium import spaces
 from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig
 from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS
 from nao_kick_env.env_config import EnvConfig, RewardScales, TaskConfig
-from nao_kick_env.measure import polygon_margin
 from nao_kick_env.randomize import ModelRandomizer
 from nao_kick_env.runner import SIDES, KickSimulation
 
@@ -140,7 +139,8 @@ class NaoKickEnv(gym.Env):
     - ``speed`` (once, then): ``-speed * min(|v_ball - v_req| / v_req, 1)``; a ball never kicked counts as
       90 deg and 100 % error at the episode's end;
     - ``tracking`` (per tick in single support): ``-tracking * |p_sole - p_plan| / 0.01 m``;
-    - ``balance`` (per tick): ``balance * clip(CoP margin / 0.02 m, -1, 1)`` (-1 when airborne);
+    - ``balance`` (per tick): ``balance * clip(CoP margin / 0.02 m, -1, 1)``: the signed distance of the
+      measured CoP to the edge of the supporting soles' outline hull (-1 when nothing carries the robot);
     - ``fall`` (once): ``-fall``;
     - ``residual`` (per tick): ``-residual * mean(action^2)``.
 
@@ -337,19 +337,19 @@ class NaoKickEnv(gym.Env):
             raise ValueError(f"action: must be numeric with shape {self.action_space.shape}, got {action!r}") from exc
         if a.shape != self.action_space.shape:
             raise ValueError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise ValueError(f"action: must be finite (no NaN/inf), got {a.tolist()}")
         sim = self.sim
         if sim.plan is None:
             raise RuntimeError("step before reset")
         if self._ended:
             raise RuntimeError("step after the episode ended (terminated or truncated): call reset first")
-        a = np.clip(a, -1.0, 1.0)
+        a = np.minimum(np.maximum(a, -1.0), 1.0)
         base = self._baseline
         targets = base.copy()
         targets[self._res_idx] += self.config.residual_bound * a
         targets[self._ir] = targets[self._il]
-        targets = np.clip(targets, np.minimum(self._q_lo, base), np.maximum(self._q_hi, base))
+        targets = np.minimum(np.maximum(targets, np.minimum(self._q_lo, base)), np.maximum(self._q_hi, base))
         sim.apply(targets)
         self._loads = self._foot_loads()
         self._steps += 1
@@ -412,33 +412,22 @@ class NaoKickEnv(gym.Env):
         k = sim.phase_tick
         support = sim.support_at(k)
         if support != "double" and k < sim.plan_length:
-            err = float(np.linalg.norm(sim.sole_position(sim.plan.kick_foot) - sim.to_world(sim.plan.position[k])))
+            err = math.dist(sim.sole_position(sim.plan.kick_foot), sim.to_world(sim.plan.position[k]))
             terms["tracking"] = -err / 0.01
-        feet = SIDES if support == "double" else (support,)
-        loads = self._loads
-        fz = sum(loads[f][0] for f in feet)
-        if fz <= 1e-6:
-            terms["balance"] = -1.0
-        else:
-            if len(feet) == 1:  # the sole outline is a rectangle in the sole frame
-                site = self._sole_site[feet[0]]
-                local = sim.data.site_xmat[site].reshape(3, 3).T @ (loads[feet[0]][1] - sim.data.site_xpos[site])
-                margin = sim.contacts.cop_margin(feet[0], local[:2])
-            else:
-                cop = sum(loads[f][0] * loads[f][1] for f in feet)[:2] / fz
-                margin = polygon_margin(cop, sim.contacts.outline_corners(sim.data, feet))
-            terms["balance"] = float(np.clip(margin / 0.02, -1.0, 1.0))
+        _, cop, margin = sim.support_cop()  # shared with the runner's CoP metric (same state and support)
+        terms["balance"] = -1.0 if cop is None else min(max(margin / 0.02, -1.0), 1.0)
         terms["fall"] = -1.0 if sim.fell else 0.0
-        terms["residual"] = -float(np.mean(a**2)) if a.size else 0.0
+        terms["residual"] = -float(a @ a) / a.size if a.size else 0.0
         return terms
 
     # ------------------------------------------------------------------ observation
     def _foot_loads(self) -> dict[str, tuple[float, np.ndarray]]:
         """Per foot: floor normal force [N] and centre of pressure ``(3,)`` [m, world] (0 when unloaded).
 
-        Read through :meth:`ContactReader.floor_loads` (MuJoCo's normal contact forces).
+        Read through :meth:`KickSimulation.floor_loads` (MuJoCo's normal contact forces, shared with the
+        runner's metrics).
         """
-        return self.sim.contacts.floor_loads(self.sim.data)
+        return self.sim.floor_loads()
 
     def _phase_name(self) -> str:
         k, sim = self.sim.phase_tick, self.sim

@@ -31,18 +31,16 @@ class ContactReader:
         self.robot_geoms = {
             g for g in range(model.ngeom) if model.body_rootid[model.geom_bodyid[g]] == robot_root
         }
-        # Lookup tables geom id -> membership, one extra False slot so that index -1 ("none") is False.
-        def table(ids: set[int]) -> np.ndarray:
-            t = np.zeros(model.ngeom + 1, dtype=bool)
-            t[list(ids)] = True
-            return t
-
-        self._outline_local = {}
-        for side, ((x0, x1), (y0, y1)) in SOLE_OUTLINE.items():
-            self._outline_local[side] = np.array([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]])
-        self._is_foot = {side: table(ids) for side, ids in self.foot_geoms.items()}
-        self._is_robot = table(self.robot_geoms)
-        self._is_non_foot_robot = table(self.robot_geoms - set().union(*self.foot_geoms.values()))
+        # Sole outline corners in the sole frame (xy; z = 0), counter-clockwise.
+        self._outline_xy = {
+            side: [(x0, y0), (x1, y0), (x1, y1), (x0, y1)] for side, ((x0, x1), (y0, y1)) in SOLE_OUTLINE.items()
+        }
+        # Lookup lists by geom id (plain lists: the contact loops below index them per contact).
+        foot_of = {g: i for i, ids in enumerate(self.foot_geoms.values(), start=1) for g in ids}
+        self._foot_index_list = [foot_of.get(g, 0) for g in range(model.ngeom)]  # 1 left, 2 right, 0 other
+        feet = set().union(*self.foot_geoms.values())
+        self._is_robot_list = [g in self.robot_geoms for g in range(model.ngeom)]
+        self._is_non_foot_robot_list = [g in self.robot_geoms and g not in feet for g in range(model.ngeom)]
 
     def floor_loads(self, data: mujoco.MjData) -> dict[str, tuple[float, np.ndarray]]:
         """Normal force [N] and force-weighted contact point ``(3,)`` [m, world] of each foot on the floor.
@@ -52,19 +50,27 @@ class ContactReader:
         so the contact normal is vertical and the CoP is the normal-force-weighted mean of the points.
         """
         out = {side: (0.0, np.zeros(3)) for side in self.foot_geoms}
-        n = data.ncon
-        if n == 0:
+        if data.ncon == 0:
             return out
         con = data.contact
-        g1, g2 = con.geom1, con.geom2
-        other = np.where(g1 == self.floor, g2, np.where(g2 == self.floor, g1, -1))
+        # Contacts of each foot with the floor (a plain loop: there are only ~10 contacts).
+        rows: tuple[list[int], ...] = ([], [], [])  # by foot index: 0 other, 1 left, 2 right
+        floor, foot_index = self.floor, self._foot_index_list
+        for i, (a, b) in enumerate(zip(con.geom1.tolist(), con.geom2.tolist(), strict=True)):
+            if a == floor:
+                rows[foot_index[b]].append(i)
+            elif b == floor:
+                rows[foot_index[a]].append(i)
+        if not (rows[1] or rows[2]):
+            return out
         fn = data.efc_force[con.efc_address]
         pos = con.pos
-        for side, is_foot in self._is_foot.items():
-            mask = is_foot[other]
-            fz = float(fn[mask].sum())
-            if fz > 1e-6:
-                out[side] = (fz, (fn[mask, None] * pos[mask]).sum(axis=0) / fz)
+        for side, sel in zip(self.foot_geoms, rows[1:], strict=True):
+            if sel:
+                f = fn[sel]
+                fz = float(f.sum())
+                if fz > 1e-6:
+                    out[side] = (fz, f @ pos[sel] / fz)
         return out
 
     def foot_floor(self, data: mujoco.MjData, side: str) -> tuple[float, np.ndarray | None]:
@@ -76,12 +82,15 @@ class ContactReader:
         local = data.site_xmat[s].reshape(3, 3).T @ (p - data.site_xpos[s])
         return fz, local[:2]
 
-    def support_cop(self, data: mujoco.MjData, sides: tuple[str, ...]) -> tuple[float, np.ndarray | None, float]:
+    def support_cop(
+        self, data: mujoco.MjData, sides: tuple[str, ...], loads: dict[str, tuple[float, np.ndarray]] | None = None
+    ) -> tuple[float, np.ndarray | None, float]:
         """Centre of pressure of the given feet together, and its margin to their support polygon.
 
         Args:
             data: Simulation state.
             sides: The supporting feet (one or both).
+            loads: :meth:`floor_loads` of this state if already known (computed otherwise).
 
         Returns:
             ``(f_z [N], cop (2,) [m, world] or None, margin [m])``: the margin is the signed distance of
@@ -89,21 +98,27 @@ class ContactReader:
             without load).
 
         """
-        loads = self.floor_loads(data)
+        loads = self.floor_loads(data) if loads is None else loads
         fz_total = sum(loads[s][0] for s in sides)
         if fz_total <= 1e-6:
             return 0.0, None, float("nan")
         cop = (sum(loads[s][0] * loads[s][1] for s in sides) / fz_total)[:2]
-        return fz_total, cop, polygon_margin(cop, self.outline_corners(data, sides))
+        return fz_total, cop, polygon_margin(cop, self._outline_points(data, sides))
 
     def outline_corners(self, data: mujoco.MjData, sides: tuple[str, ...]) -> np.ndarray:
         """World xy corners ``(4 * len(sides), 2)`` of the sole outlines of the given feet."""
+        return np.array(self._outline_points(data, sides))
+
+    def _outline_points(self, data: mujoco.MjData, sides: tuple[str, ...]) -> list[tuple[float, float]]:
+        """:meth:`outline_corners` as a list of ``(x, y)`` (plain floats: it feeds :func:`polygon_margin`)."""
         out = []
         for side in sides:
             s = self.sole_site[side]
-            world = data.site_xpos[s] + self._outline_local[side] @ data.site_xmat[s].reshape(3, 3).T
-            out.append(world[:, :2])
-        return np.concatenate(out)
+            px, py, _ = data.site_xpos[s].tolist()
+            r00, r01, _, r10, r11, _, _, _, _ = data.site_xmat[s].tolist()
+            for cx, cy in self._outline_xy[side]:  # corners lie in the sole plane (z = 0 in the sole frame)
+                out.append((px + r00 * cx + r01 * cy, py + r10 * cx + r11 * cy))
+        return out
 
     def cop_margin(self, side: str, cop: np.ndarray) -> float:
         """Signed distance [m] of a CoP (sole axes) to the edge of the sole outline (> 0 inside)."""
@@ -114,28 +129,33 @@ class ContactReader:
         """Whether any robot geom touches the ball."""
         if data.ncon == 0:
             return False
-        return self._touches(data, self.ball, self._is_robot)
+        return self._touches(data, self.ball, self._is_robot_list)
 
     def non_foot_floor_contact(self, data: mujoco.MjData) -> bool:
         """Whether anything of the robot but its feet touches the floor (a fall)."""
         if data.ncon == 0:
             return False
-        return self._touches(data, self.floor, self._is_non_foot_robot)
+        return self._touches(data, self.floor, self._is_non_foot_robot_list)
 
     @staticmethod
-    def _touches(data: mujoco.MjData, geom: int, members: np.ndarray) -> bool:
-        """Whether ``geom`` is in contact with any geom flagged in ``members``."""
-        g1, g2 = data.contact.geom1, data.contact.geom2
-        return bool(np.any(((g1 == geom) & members[g2]) | ((g2 == geom) & members[g1])))
+    def _touches(data: mujoco.MjData, geom: int, members: list[bool]) -> bool:
+        """Whether ``geom`` is in contact with any geom flagged in ``members`` (a lookup list by geom id)."""
+        con = data.contact
+        for a, b in zip(con.geom1.tolist(), con.geom2.tolist(), strict=True):
+            if (a == geom and members[b]) or (b == geom and members[a]):
+                return True
+        return False
 
 
-def polygon_margin(point: np.ndarray, corners: np.ndarray) -> float:
+def polygon_margin(point: np.ndarray, corners: np.ndarray | list[tuple[float, float]]) -> float:
     """Signed distance [m] of a 2-D point to the boundary of the convex hull of ``corners`` ``(k, 2)`` (> 0 inside).
 
     Andrew's monotone chain in plain Python: for the 4-8 sole corners of one tick this is much faster
     than scipy's Qhull or vectorised numpy (``tests/test_env.py`` checks it against Qhull).
     """
-    pts = sorted(map(tuple, np.asarray(corners, dtype=float).tolist()))
+    if isinstance(corners, np.ndarray):
+        corners = corners.tolist()
+    pts = sorted(map(tuple, corners))
     px, py = (float(v) for v in point)
 
     def half(seq: list) -> list:
@@ -158,4 +178,4 @@ def polygon_margin(point: np.ndarray, corners: np.ndarray) -> float:
 
 def tilt_deg(rotation: np.ndarray) -> float:
     """Angle [deg] between a frame's z axis and the world's vertical."""
-    return float(np.degrees(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0))))
+    return math.degrees(math.acos(min(max(float(rotation[2, 2]), -1.0), 1.0)))

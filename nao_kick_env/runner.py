@@ -11,6 +11,7 @@ whole kick with the pure model-based controller.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -102,6 +103,10 @@ class KickSimulation:
         #: Optional push on the torso: ``(start [s after kick start], duration [s], force (3,) [N, world])``.
         self.push: tuple[float, float, np.ndarray] | None = None
         self._pending: list[np.ndarray] = []
+        #: Counts state changes (reset, ball placement, ticks): the key of the per-state caches below.
+        self._state_version = 0
+        self._loads_cache: tuple[int, dict] | None = None
+        self._cop_cache: tuple[tuple[int, int], tuple[float, np.ndarray | None, float]] | None = None
 
     # ------------------------------------------------------------------ state
     def state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -136,6 +141,7 @@ class KickSimulation:
         m, d = self.model, self.data
         mujoco.mj_resetDataKeyframe(m, d, self._key)
         mujoco.mj_forward(m, d)
+        self._state_version += 1
         self._pending = []
         q, _ = self.state()
         self._posture = q[[self.robot.idx_q(n) for n in self.robot.joint_names]]
@@ -178,6 +184,7 @@ class KickSimulation:
         self.phase_tick = 0
         self._reset_metrics()
         self._start_soles = {sd: d.site_xpos[self._sole_site[sd]].copy() for sd in SIDES}
+        self._state_version += 1  # a new plan: new support states
         return plan
 
     def _set_ball(self, p: np.ndarray) -> None:
@@ -186,6 +193,7 @@ class KickSimulation:
         self.data.qpos[a + 3 : a + 7] = (1, 0, 0, 0)
         self.data.qvel[dv : dv + 6] = 0
         mujoco.mj_forward(self.model, self.data)
+        self._state_version += 1
 
     def ball_position(self) -> np.ndarray:
         """Ball centre ``(3,)`` [m], world."""
@@ -196,6 +204,30 @@ class KickSimulation:
         """Ball linear velocity ``(3,)`` [m/s], world."""
         dv = self._ball_jnt.dofadr[0]
         return self.data.qvel[dv : dv + 3].copy()
+
+    def floor_loads(self) -> dict[str, tuple[float, np.ndarray]]:
+        """Per foot: floor normal force [N] and CoP ``(3,)`` [m, world] of the current state (cached per state).
+
+        See :meth:`ContactReader.floor_loads`; the runner's metrics and the environment share one evaluation.
+        """
+        if self._loads_cache is None or self._loads_cache[0] != self._state_version:
+            self._loads_cache = (self._state_version, self.contacts.floor_loads(self.data))
+        return self._loads_cache[1]
+
+    def support_cop(self) -> tuple[float, np.ndarray | None, float]:
+        """CoP of the feet that support the robot at the current tick, and its margin (cached per state).
+
+        Returns:
+            ``(f_z [N], cop (2,) [m, world] or None, margin [m])`` of :meth:`ContactReader.support_cop` for the
+            feet of :meth:`support_at` ``(phase_tick)``: the margin to the edge of their sole outlines' hull.
+
+        """
+        key = (self._state_version, self.phase_tick)
+        if self._cop_cache is None or self._cop_cache[0] != key:
+            support = self.support_at(self.phase_tick)
+            feet = SIDES if support == "double" else (support,)
+            self._cop_cache = (key, self.contacts.support_cop(self.data, feet, self.floor_loads()))
+        return self._cop_cache[1]
 
     def sole_position(self, side: str) -> np.ndarray:
         """Sole point ``(3,)`` [m], world."""
@@ -298,7 +330,7 @@ class KickSimulation:
 
         """
         targets = np.asarray(targets, dtype=float)
-        if targets.shape != (len(self.robot.joint_names),) or not np.all(np.isfinite(targets)):
+        if targets.shape != (len(self.robot.joint_names),) or not np.isfinite(targets).all():
             raise ValueError(f"joint targets must be finite with shape (24,), got {targets.shape}")
         self._measure_tick()
         ctrl = targets[self.actuator_joint_index]
@@ -314,6 +346,7 @@ class KickSimulation:
                 torso_force[:3] = force if start <= t < start + duration else 0.0
             mujoco.mj_step(self.model, self.data)
             self._measure_substep()
+        self._state_version += 1
         if self.recorder is not None and self.tick % 4 == 0:
             self.recorder.render(self.data)
         self.tick += 1
@@ -361,14 +394,13 @@ class KickSimulation:
             desired = self.to_world(self.plan.position[k])
             self.foot_trace.append((k * self.dt, self.to_kick(p), self.plan.position[k].copy()))
             if support != "double":
-                self.track_err.append(float(np.linalg.norm(p - desired)))
-        feet = SIDES if support == "double" else (support,)
+                self.track_err.append(math.dist(p, desired))
         side = self.plan.support_foot
-        slip = np.linalg.norm((self.sole_position(side) - self._start_soles[side])[:2])
+        slip = math.dist(self.sole_position(side)[:2], self._start_soles[side][:2])
         self.max_slip = max(self.max_slip, float(slip))
         rot = d.site_xmat[self._sole_site[side]].reshape(3, 3)
         self.max_support_tilt = max(self.max_support_tilt, tilt_deg(rot))
-        fz, cop, margin = self.contacts.support_cop(d, feet)
+        fz, cop, margin = self.support_cop()
         if cop is not None:
             self.cop_trace.append((k * self.dt, support, float(cop[0]), float(cop[1]), margin))
             self.min_cop_margin = min(self.min_cop_margin, margin)

@@ -302,16 +302,91 @@ def test_render_rgb_array_and_human_without_display(monkeypatch):
         human.reset(seed=0)
 
 
-def test_foot_loads_match_the_contact_reader(env):
+def _reference_floor_loads(model: mujoco.MjModel, data: mujoco.MjData, foot_geoms: dict[str, set[int]]):
+    """Per-foot floor load from MuJoCo's own ``mj_contactForce``, contact by contact (the independent truth)."""
+    floor = model.geom("floor").id
+    out = {}
+    f6 = np.zeros(6)
+    for side, geoms in foot_geoms.items():
+        fz, moment = 0.0, np.zeros(3)
+        for i in range(data.ncon):
+            c = data.contact[i]
+            if {c.geom1, c.geom2} & {floor} and {c.geom1, c.geom2} & geoms:
+                mujoco.mj_contactForce(model, data, i, f6)
+                fz += f6[0]
+                moment += f6[0] * c.pos
+        out[side] = (fz, moment / fz if fz > 1e-6 else None)
+    return out
+
+
+def test_foot_loads_match_mujoco_contact_forces(env):
+    """Vectorised floor loads (shared by reward, observation and metrics) vs ``mj_contactForce`` per contact."""
     env.reset(seed=2)
-    for _ in range(60):
+    sim = env.sim
+    checked_single = checked_double = 0
+    for _ in range(80):
         env.step(np.zeros(11))
+        ref = _reference_floor_loads(sim.model, sim.data, sim.contacts.foot_geoms)
+        loaded = 0
         for side in ("left", "right"):
-            fz, cop = env.sim.contacts.foot_floor(env.sim.data, side)
-            got_fz, got_p = env._loads[side]
-            assert got_fz == pytest.approx(fz, rel=1e-9, abs=1e-9)
-            if cop is not None:
-                site = env.sim.contacts.sole_site[side]
-                d = env.sim.data
-                local = d.site_xmat[site].reshape(3, 3).T @ (got_p - d.site_xpos[site])
-                np.testing.assert_allclose(local[:2], cop, atol=1e-9)
+            fz, p = env._loads[side]
+            assert fz == pytest.approx(ref[side][0], rel=1e-9, abs=1e-9)
+            if ref[side][1] is not None:
+                np.testing.assert_allclose(p, ref[side][1], atol=1e-9)
+                loaded += 1
+        checked_single += loaded == 1
+        checked_double += loaded == 2
+    assert checked_single > 10 and checked_double > 10  # both support states were exercised
+
+
+def _kick_with_swing_residual(env: NaoKickEnv, request: KickRequest, gains: dict[str, float]):
+    """One episode with a fixed residual on some joints during the swing and impact phases."""
+    obs, info = env.reset(seed=0, options={"request": request})
+    names = list(env.residual_joints)
+    total, done = 0.0, False
+    while not done:
+        a = np.zeros(env.action_space.shape)
+        if info["phase"] in ("swing", "impact"):
+            for joint, g in gains.items():
+                a[names.index(joint)] = g
+        obs, r, term, trunc, info = env.step(a)
+        total += r
+        done = term or trunc
+    return total, info["metrics"]
+
+
+def test_reward_prefers_outcome(env):
+    """The default scales reward closing the ball-speed gap even though it leaves the planned path.
+
+    A slow kick (0.4 m/s) leaves the ball too slow; hip pitch back + knee forward during the swing lengthens the
+    leg's last push: the speed error falls (measured in MuJoCo) and, with the default scales, the return rises
+    although the foot departs from the plan. Guards the reward design against tracking dominating again.
+    """
+    req = KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.4, 0.0, 0.0), foot="right")
+    r0, m0 = _kick_with_swing_residual(env, req, {})
+    r1, m1 = _kick_with_swing_residual(env, req, {"RHipPitch": 0.5, "RKneePitch": -0.5})
+    err0 = abs(m0["ball_speed_mps"] - 0.4) / 0.4
+    err1 = abs(m1["ball_speed_mps"] - 0.4) / 0.4
+    assert not m0["fell"] and not m1["fell"]
+    assert err1 < 0.5 * err0
+    assert m1["foot_tracking_rmse_m"] > m0["foot_tracking_rmse_m"]
+    assert r1 > r0
+
+
+def test_sole_outline_corners_follow_the_sole_pose(env):
+    """Outline corners (plain-float fast path) vs the sole site's full 3-D pose, on a tilted swing foot."""
+    from nao_kick_env.measure import SOLE_OUTLINE
+
+    env.reset(seed=3)
+    sim = env.sim
+    for _ in range(70):  # well into single support: the kick foot is off the floor and turned
+        env.step(np.zeros(11))
+    d = sim.data
+    for side in ("left", "right"):
+        (x0, x1), (y0, y1) = SOLE_OUTLINE[side]
+        local = np.array([[x0, y0, 0], [x1, y0, 0], [x1, y1, 0], [x0, y1, 0]], float)
+        s = sim.contacts.sole_site[side]
+        expected = (d.site_xpos[s] + local @ d.site_xmat[s].reshape(3, 3).T)[:, :2]
+        np.testing.assert_allclose(sim.contacts.outline_corners(d, (side,)), expected, atol=1e-12)
+    both = sim.contacts.outline_corners(d, ("left", "right"))
+    assert both.shape == (8, 2)

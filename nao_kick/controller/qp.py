@@ -19,6 +19,7 @@ The QP is built here (an inspectable :class:`qpsolvers.Problem`) and solved in :
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -174,6 +175,11 @@ class QPBuilder:
         self._coupling[robot.idx_v(COUPLED_JOINTS[0])] = -1.0
         self._il, self._ir = il, ir
         self._v_limit = robot.v_limit * config.velocity_limit_scale
+        # Wrench cone rows per sole, without and with the unloading bound f_z <= fz_max (last row).
+        self._cones = {side: _wrench_cone(config, side, np.inf) for side in ("left", "right")}
+        self._cones_capped = {side: _wrench_cone(config, side, 0.0) for side in ("left", "right")}
+        self._iq_coupled = (robot.idx_q(COUPLED_JOINTS[1]), robot.idx_q(COUPLED_JOINTS[0]))
+        self._diag_qdd = np.arange(nv)
 
     def acceleration_bounds(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint acceleration bounds ``(24,), (24,)`` [rad/s^2] that respect position and velocity limits.
@@ -233,7 +239,7 @@ class QPBuilder:
         # Coupled hip yaw-pitch: q_dd_R - q_dd_L = -kp e - kd e_dot.
         row = np.zeros((1, n))
         row[0, :nv] = self._coupling
-        e = q[robot.idx_q(COUPLED_JOINTS[1])] - q[robot.idx_q(COUPLED_JOINTS[0])]
+        e = q[self._iq_coupled[0]] - q[self._iq_coupled[1]]
         ed = self._coupling @ v
         a_eq.append(row)
         b_eq.append(np.array([-400.0 * e - 40.0 * ed]))
@@ -250,7 +256,13 @@ class QPBuilder:
             sl = slice(nv + 6 * i, nv + 6 * i + 6)
             if cfg.balance == "fixed":
                 continue
-            gw, hw = _wrench_cone(cfg, side, ref.normal_force_max.get(c, np.inf))
+            fz_max = ref.normal_force_max.get(c, math.inf)
+            if math.isfinite(fz_max):  # unloading before lift-off: f_z <= fz_max
+                gw, hw = self._cones_capped[side]
+                hw = hw.copy()
+                hw[-1] = fz_max
+            else:
+                gw, hw = self._cones[side]
             rows = np.zeros((gw.shape[0], n))
             rows[:, sl] = gw
             g_in.append(rows)
@@ -261,7 +273,7 @@ class QPBuilder:
                 a_eq.append(row)
                 b_eq.append(np.zeros(4))
 
-        # Tasks (weighted least squares).
+        # Tasks (weighted least squares) on q_dd: name -> (J (k, n_v), b (k,), weight).
         tasks: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
         if ref.kick_frame is not None:
             ft = terms.frames[ref.kick_frame]
@@ -270,42 +282,46 @@ class QPBuilder:
                 + cfg.kick_kp * (ref.kick_position - ft.placement.translation)
                 + cfg.kick_kd * (ref.kick_velocity - ft.velocity_world[:3])
             )
-            a = np.zeros((3, n))
-            a[:, :nv] = ft.jacobian_world[:3]
-            tasks["kick"] = (a, a_des - ft.drift_world[:3], cfg.w_kick)
+            tasks["kick"] = (ft.jacobian_world[:3], a_des - ft.drift_world[:3], cfg.w_kick)
             alpha = cfg.foot_rot_kp * _rotation_error(ref.kick_rotation, ft.placement.rotation) - (
                 cfg.foot_rot_kd * ft.velocity_world[3:]
             )
-            a = np.zeros((3, n))
-            a[:, :nv] = ft.jacobian_world[3:]
-            tasks["kick_rot"] = (a, alpha - ft.drift_world[3:], cfg.w_kick_rot)
+            tasks["kick_rot"] = (ft.jacobian_world[3:], alpha - ft.drift_world[3:], cfg.w_kick_rot)
         c_des = (
             ref.com_acceleration
             + cfg.com_kp * (ref.com_position - terms.com)
             + cfg.com_kd * (ref.com_velocity - terms.com_velocity)
         )
-        a = np.zeros((3, n))
-        a[:, :nv] = terms.com_jacobian
-        tasks["com"] = (a, c_des - terms.com_drift, cfg.w_com)
+        tasks["com"] = (terms.com_jacobian, c_des - terms.com_drift, cfg.w_com)
         tt = terms.frames["torso"]
         alpha = cfg.torso_kp * _rotation_error(ref.torso_rotation, tt.placement.rotation) - (
             cfg.torso_kd * tt.velocity_world[3:]
         )
-        a = np.zeros((3, n))
-        a[:, :nv] = tt.jacobian_world[3:]
-        tasks["torso"] = (a, alpha - tt.drift_world[3:], cfg.w_torso)
-        a = np.zeros((nv - 6, n))
-        a[np.arange(nv - 6), self._joint_v] = 1.0
+        tasks["torso"] = (tt.jacobian_world[3:], alpha - tt.drift_world[3:], cfg.w_torso)
+        # The posture task selects the joint rows of q_dd: it adds to the diagonal only.
         post = cfg.posture_kp * (ref.posture - q[self._q_idx]) - cfg.posture_kd * v[self._joint_v]
-        tasks["posture"] = (a, post, cfg.w_posture)
 
         p = np.zeros((n, n))
         lin = np.zeros(n)
+        pv = p[:nv, :nv]  # view
         for a, b, w in tasks.values():
-            p += w * a.T @ a
-            lin -= w * a.T @ b
-        p[np.arange(nv), np.arange(nv)] += cfg.w_qdd
-        p[np.arange(nv, n), np.arange(nv, n)] += cfg.w_force
+            wa = w * a
+            pv += wa.T @ a
+            lin[:nv] -= wa.T @ b
+        p[self._joint_v, self._joint_v] += cfg.w_posture
+        lin[self._joint_v] -= cfg.w_posture * post
+        dq = self._diag_qdd
+        p[dq, dq] += cfg.w_qdd
+        df = np.arange(nv, n)
+        p[df, df] += cfg.w_force
+        task_rows = {}
+        for name, (a, b, _) in tasks.items():
+            full = np.zeros((a.shape[0], n))
+            full[:, :nv] = a
+            task_rows[name] = (full, b)
+        full = np.zeros((nv - 6, n))
+        full[np.arange(nv - 6), self._joint_v] = 1.0
+        task_rows["posture"] = (full, post)
         lo, hi = self.acceleration_bounds(q, v)
         lb = np.full(n, -INF)
         ub = np.full(n, INF)
@@ -328,5 +344,5 @@ class QPBuilder:
             torque_map=(tau_map, tau0),
             motor_map=(s_map, s0),
             motor_limit=self._motor_limit,
-            task_rows={k: (a, b) for k, (a, b, _) in tasks.items()},
+            task_rows=task_rows,
         )

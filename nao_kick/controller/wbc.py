@@ -75,7 +75,7 @@ class WholeBodyController:
         v = np.asarray(v, dtype=float)
         if q.shape != (self.robot.nq,) or v.shape != (self.robot.nv,):
             raise InvalidState(f"state shapes {q.shape}, {v.shape}; expected ({self.robot.nq},), ({self.robot.nv},)")
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
             raise InvalidState("state contains NaN or inf")
         return q, v
 
@@ -89,7 +89,7 @@ class WholeBodyController:
         if not solution.found or solution.x is None:
             raise QPFailure(solver, "no solution found (infeasible or not converged)")
         x = np.asarray(solution.x)
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             raise QPFailure(solver, "non-finite solution")
         return x
 
@@ -139,6 +139,6 @@ class WholeBodyController:
             motor_tau[self._il] = tau[self._il] + tau[self._ir]
             target = qj + vj * dt / 2 + aj * dt**2 / 6 + (motor_tau + self._kv * (vj + aj * dt / 2)) / self._kp
         target[self._ir] = target[self._il]
-        if not np.all(np.isfinite(target)):
+        if not np.isfinite(target).all():
             raise QPFailure(self.config.solver, "non-finite joint targets")
         return target

@@ -82,6 +82,7 @@ def run(episodes: int, randomize: bool, profile: bool) -> None:
     print(f"  step: {steps / step_time:.0f} steps/s ({1e3 * step_time / steps:.2f} ms/step, "
           f"{steps / step_time * env.sim.dt:.1f}x real time)")  # fmt: skip
     print(f"  reset: {1e3 * reset_time / episodes:.1f} ms/episode (settle 0.2 s under the controller + plan)")
+    print(f"  with resets: {steps / (step_time + reset_time):.0f} steps/s (what training sees)")
     if profile:
         ep_steps = env._steps
         total = sum(split.values())

@@ -41,11 +41,30 @@ def episode_seed(seed: int, i: int) -> int:
 
 
 # ---------------------------------------------------------------------------------------------- running
-def _make_env(condition: str):
-    from nao_kick_env.env import NaoKickEnv
+def env_config(condition: str, policy_dir: str | None):
+    """The environment configuration of a benchmark condition.
+
+    The policy run's own env config (its residual bound, corrected joints, rewards: a run directory alone
+    evaluates it) with ``randomize`` set by the condition; the defaults without a policy.
+    """
+    from dataclasses import replace
+
     from nao_kick_env.env_config import EnvConfig
 
-    return NaoKickEnv(EnvConfig(randomize=condition == "randomized"))
+    base = EnvConfig()
+    if policy_dir is not None and (Path(policy_dir) / "config.json").exists():
+        from policies.residual import load_run_config
+
+        env_dict = load_run_config(policy_dir).get("env")
+        if env_dict is not None:
+            base = EnvConfig.from_dict(env_dict)
+    return replace(base, randomize=condition == "randomized")
+
+
+def _make_env(condition: str, policy_dir: str | None = None):
+    from nao_kick_env.env import NaoKickEnv
+
+    return NaoKickEnv(env_config(condition, policy_dir))
 
 
 def _policy(controller: str, policy_dir: str | None, n_actions: int):
@@ -106,7 +125,7 @@ def _worker(job: tuple[str, str, str | None, list[int]]) -> list[dict]:
     import torch
 
     torch.set_num_threads(1)
-    env = _make_env(condition)
+    env = _make_env(condition, policy_dir)
     policy = _policy(controller, policy_dir, env.action_space.shape[0])
     out = []
     for s in seeds:
@@ -285,7 +304,7 @@ def render_video(path: Path, policy_dir: str | None, seed: int) -> None:
     """Render one held-out kick (residual policy if given, else model-based) to an animated GIF."""
     from nao_kick_env.render import FrameRecorder
 
-    env = _make_env("nominal")
+    env = _make_env("nominal", policy_dir)
     controller = "residual" if policy_dir else "model_based"
     policy = _policy(controller, policy_dir, env.action_space.shape[0])
     sim = env.unwrapped.sim

@@ -6,8 +6,10 @@ All configuration objects are frozen dataclasses validated in ``__post_init__``;
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 from nao_kick_env.runner import RunnerConfig
 
@@ -28,6 +30,36 @@ def _range(owner: str, name: str, value: tuple[float, float], lo: float = -math.
         raise ValueError(f"{label}: empty range, low {a} > high {b}")
     if a < lo or b > hi:
         raise ValueError(f"{label}: {value!r} must lie within [{lo}, {hi}]")
+
+
+def config_from_dict(cls: type, data: dict[str, Any]) -> Any:
+    """Rebuild a (nested) frozen config dataclass from ``dataclasses.asdict`` output (e.g. a run's ``config.json``).
+
+    Nested configs are recognised by their ``default_factory`` being a dataclass; JSON lists become tuples.
+    Every ``__post_init__`` validation runs again.
+
+    Args:
+        cls: The dataclass to build.
+        data: Its fields by name (missing fields keep their defaults).
+
+    Raises:
+        ValueError: A key that is not a field of ``cls`` (named).
+
+    """
+    known = {f.name: f for f in fields(cls)}
+    unknown = set(data) - set(known)
+    if unknown:
+        raise ValueError(f"{cls.__name__}: unknown keys {sorted(unknown)}")
+    kwargs = {}
+    for name, value in data.items():
+        factory = known[name].default_factory
+        if dataclasses.is_dataclass(factory) and isinstance(value, dict):
+            kwargs[name] = config_from_dict(factory, value)
+        elif isinstance(value, list):
+            kwargs[name] = tuple(tuple(v) if isinstance(v, list) else v for v in value)
+        else:
+            kwargs[name] = value
+    return cls(**kwargs)
 
 
 def _nonneg(owner: str, obj: object, names: tuple[str, ...]) -> None:
@@ -216,6 +248,11 @@ class EnvConfig:
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     push: PushConfig = field(default_factory=PushConfig)
     runner: RunnerConfig = field(default_factory=RunnerConfig)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> EnvConfig:
+        """The configuration ``dataclasses.asdict(config)`` was made from (see :func:`config_from_dict`)."""
+        return config_from_dict(cls, data)
 
     def __post_init__(self) -> None:
         b = self.residual_bound

@@ -390,3 +390,17 @@ def test_sole_outline_corners_follow_the_sole_pose(env):
         np.testing.assert_allclose(sim.contacts.outline_corners(d, (side,)), expected, atol=1e-12)
     both = sim.contacts.outline_corners(d, ("left", "right"))
     assert both.shape == (8, 2)
+
+
+def test_env_config_round_trips_through_json():
+    """A run's saved env config rebuilds the same frozen config (nested dataclasses, tuples); typos are errors."""
+    import dataclasses
+    import json
+
+    cfg = EnvConfig(randomize=True, residual_bound=0.03, task=TaskConfig(speed=(0.4, 0.9)),
+                    push=PushConfig(probability=0.5))  # fmt: skip
+    data = json.loads(json.dumps(dataclasses.asdict(cfg)))
+    assert EnvConfig.from_dict(data) == cfg
+    data["task"]["sped"] = (0.1, 0.2)
+    with pytest.raises(ValueError, match="sped"):
+        EnvConfig.from_dict(data)

@@ -261,7 +261,9 @@ class NaoKickEnv(gym.Env):
             raise ValueError(f"options: unknown keys {sorted(unknown)}, expected 'request'")
         cfg, sim, rng = self.config, self.sim, self.np_random
         info: dict[str, Any] = {}
-        if cfg.randomize:
+        # (no draw for p = 1: the random stream of NaoKickRandomized-v0 stays as it always was)
+        mismatch = cfg.randomize and (cfg.randomize_probability >= 1.0 or rng.uniform() < cfg.randomize_probability)
+        if mismatch:
             draw = self.randomizer.sample(rng, sim.model.opt.timestep)
             sim.latency_substeps = draw.latency_substeps
             self._ball_offset = draw.ball_offset
@@ -281,7 +283,7 @@ class NaoKickEnv(gym.Env):
         retries = 0
         while True:
             request = given if given is not None else sample_request(rng, cfg.task, cfg.runner.planner)
-            ball_actual = None if not cfg.randomize else np.asarray(request.ball) + self._ball_offset
+            ball_actual = None if not mismatch else np.asarray(request.ball) + self._ball_offset
             try:
                 sim.reset(request, ball_actual=ball_actual)
                 break

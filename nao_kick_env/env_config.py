@@ -228,6 +228,10 @@ class EnvConfig:
         include_arms: Also correct the 10 arm joints (default: the 11 servo-driven leg joints only).
         max_steps: Truncation limit [control ticks of 10 ms].
         randomize: Draw a model mismatch per episode (see ``randomization``).
+        randomize_probability: With ``randomize``, the probability that an episode gets a mismatch (the rest
+            run the nominal model); 1 = every episode (``NaoKickRandomized-v0``). Training mixes to keep a
+            clean learning signal: the mismatch alone makes the outcome of a kick vary more than a residual
+            can change it.
         metrics_every_step: Attach the kick metrics (``sim.result()``) to every step's info, not only the
             last one.
         task: Task sampling ranges.
@@ -242,6 +246,7 @@ class EnvConfig:
     include_arms: bool = False
     max_steps: int = 400
     randomize: bool = False
+    randomize_probability: float = 1.0
     metrics_every_step: bool = False
     task: TaskConfig = field(default_factory=TaskConfig)
     rewards: RewardScales = field(default_factory=RewardScales)
@@ -258,6 +263,9 @@ class EnvConfig:
         b = self.residual_bound
         if isinstance(b, bool) or not isinstance(b, (int, float)) or not math.isfinite(b) or b < 0:
             raise ValueError(f"EnvConfig.residual_bound: {b!r} must be a finite number >= 0")
+        p = self.randomize_probability
+        if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0.0 <= p <= 1.0:
+            raise ValueError(f"EnvConfig.randomize_probability: {p!r} must be a number in [0, 1]")
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"EnvConfig.max_steps: {self.max_steps!r} must be an int >= 1")
         for name in ("include_arms", "randomize", "metrics_every_step"):

@@ -35,6 +35,7 @@ class TrainConfig:
     Attributes:
         env_id: Registered environment id.
         randomize: Model mismatch per episode (the gap the residual is meant to close).
+        randomize_probability: Fraction of the training episodes with a mismatch (the rest nominal).
         residual_bound: Residual joint correction at action 1 [rad].
         include_arms: Whether the action also corrects the arm joints.
         total_timesteps: Environment steps (control ticks, all environments together).
@@ -61,6 +62,7 @@ class TrainConfig:
 
     env_id: str = "NaoKickRandomized-v0"
     randomize: bool = True
+    randomize_probability: float = 1.0
     residual_bound: float = 0.05
     include_arms: bool = False
     total_timesteps: int = 800_000
@@ -94,6 +96,8 @@ class TrainConfig:
         if (self.n_steps * self.n_envs) % self.batch_size:
             total = self.n_steps * self.n_envs
             raise ValueError(f"batch_size: {self.batch_size} must divide n_steps * n_envs = {total}")
+        if not 0.0 <= self.randomize_probability <= 1.0:
+            raise ValueError(f"randomize_probability: {self.randomize_probability} must be in [0, 1]")
         if not self.residual_bound > 0:
             raise ValueError(f"residual_bound: {self.residual_bound} must be > 0")
         if not 0 < self.gamma <= 1 or not 0 < self.gae_lambda <= 1:
@@ -119,7 +123,8 @@ def env_config(cfg: TrainConfig):
     """The :class:`~nao_kick_env.env_config.EnvConfig` of a run."""
     from nao_kick_env.env_config import EnvConfig
 
-    return EnvConfig(randomize=cfg.randomize, residual_bound=cfg.residual_bound, include_arms=cfg.include_arms)
+    return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability,
+                     residual_bound=cfg.residual_bound, include_arms=cfg.include_arms)  # fmt: skip
 
 
 def _make_env(cfg: TrainConfig, env_cfg, rank: int, log_dir: Path | None):

@@ -404,3 +404,17 @@ def test_env_config_round_trips_through_json():
     data["task"]["sped"] = (0.1, 0.2)
     with pytest.raises(ValueError, match="sped"):
         EnvConfig.from_dict(data)
+
+
+def test_randomize_probability_mixes_nominal_and_mismatched_episodes():
+    env = NaoKickEnv(EnvConfig(randomize=True, randomize_probability=0.5))
+    drawn = []
+    for seed in range(16):
+        _, info = env.reset(seed=seed)
+        drawn.append("randomization" in info)
+        if not drawn[-1]:  # a nominal episode runs the nominal model: nothing of a draw is left behind
+            assert env.sim.latency_substeps == 0 and not env._noise
+            np.testing.assert_array_equal(env.sim.model.body_mass, env.randomizer._nominal["body_mass"])
+    assert 3 <= sum(drawn) <= 13
+    with pytest.raises(ValueError, match="randomize_probability"):
+        EnvConfig(randomize_probability=1.5)

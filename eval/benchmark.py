@@ -45,7 +45,8 @@ def env_config(condition: str, policy_dir: str | None):
     """The environment configuration of a benchmark condition.
 
     The policy run's own env config (its residual bound, corrected joints, rewards: a run directory alone
-    evaluates it) with ``randomize`` set by the condition; the defaults without a policy.
+    evaluates it) with the model set by the condition (nominal, or a mismatch in every episode); the
+    defaults without a policy.
     """
     from dataclasses import replace
 
@@ -58,7 +59,8 @@ def env_config(condition: str, policy_dir: str | None):
         env_dict = load_run_config(policy_dir).get("env")
         if env_dict is not None:
             base = EnvConfig.from_dict(env_dict)
-    return replace(base, randomize=condition == "randomized")
+    # The condition decides the model: every randomized episode gets a mismatch, whatever the run trained on.
+    return replace(base, randomize=condition == "randomized", randomize_probability=1.0)
 
 
 def _make_env(condition: str, policy_dir: str | None = None):

@@ -45,6 +45,23 @@ def test_resume_continues_from_the_checkpoint(run_dir):
     assert timing["total_timesteps"] >= 384
 
 
+def test_init_from_fine_tunes_another_run_and_records_its_lineage(run_dir, tmp_path):
+    from stable_baselines3 import PPO
+
+    out = tmp_path / "ft"
+    cfg = TrainConfig(**{**SMALL, "total_timesteps": 128, "learning_rate": 5e-5, "randomize_probability": 0.5})
+    train(cfg, out, progress=False, command="pytest fine-tune", init_from=run_dir)
+    assert (out / "parent" / "config.json").read_text() == (run_dir / "config.json").read_text()
+    assert (out / "parent" / "source.txt").read_text().strip() == str(run_dir)
+    parent, child = PPO.load(str(run_dir / "model.zip")), PPO.load(str(out / "model.zip"))
+    assert child.learning_rate == 5e-5 and child.num_timesteps >= 128
+    # It started from the parent's weights: one tiny update leaves them close, unlike a fresh initialisation.
+    wp = parent.policy.state_dict()["mlp_extractor.policy_net.0.weight"]
+    wc = child.policy.state_dict()["mlp_extractor.policy_net.0.weight"]
+    assert float((wp - wc).abs().max()) < 0.05
+    assert json.loads((out / "config.json").read_text())["env"]["randomize_probability"] == 0.5
+
+
 def test_fresh_policy_outputs_zero_residual():
     """Training starts from the model-based kick: the initial mean action is exactly zero."""
     import gymnasium as gym

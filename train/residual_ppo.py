@@ -3,12 +3,15 @@
 Usage::
 
     python -m train.residual_ppo --config train/configs/residual_ppo.json --out runs/residual_ppo \
-        [--total-timesteps N] [--seed S] [--n-envs K] [--resume] [--no-progress]
+        [--total-timesteps N] [--seed S] [--n-envs K] [--resume] [--init-from RUN] [--no-progress]
 
 The run directory gets ``config.json`` (the full configuration, environment included), ``command.txt``,
 ``model.zip`` and ``vecnormalize.pkl`` (the final policy and its observation statistics),
 ``checkpoints/`` (periodic, for ``--resume``), ``eval/`` (periodic evaluation), ``tb/`` (TensorBoard) and
 ``train_time.json`` (wall-clock cost). ``--resume`` continues from the newest checkpoint of ``--out``.
+``--init-from RUN`` fine-tunes: it starts from another run's final policy and observation statistics with
+this config's environment and PPO settings, and copies that run's config and cost into ``parent/`` so the
+run directory alone tells the whole lineage.
 """
 
 from __future__ import annotations
@@ -153,7 +156,7 @@ def _latest_checkpoint(ckpt_dir: Path) -> tuple[Path, Path, int] | None:
 
 
 def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool = True,
-          command: str | None = None) -> Path:  # fmt: skip
+          command: str | None = None, init_from: Path | None = None) -> Path:  # fmt: skip
     """Train a residual PPO policy into the run directory ``out``.
 
     Args:
@@ -162,6 +165,8 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
         resume: Continue from the newest checkpoint in ``out/checkpoints``.
         progress: Show a progress bar.
         command: The command line to record (default: this process's).
+        init_from: Run directory whose final policy (``model.zip``) and statistics (``vecnormalize.pkl``)
+            start this run (fine-tuning); ignored when resuming from a checkpoint of ``out``.
 
     Returns:
         The run directory.
@@ -195,21 +200,45 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
     eval_env.seed(cfg.seed + 10_000)
 
     latest = _latest_checkpoint(ckpt_dir) if resume else None
+    ppo_kwargs = dict(
+        n_steps=cfg.n_steps, batch_size=cfg.batch_size, n_epochs=cfg.n_epochs, learning_rate=cfg.learning_rate,
+        gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
+        vf_coef=cfg.vf_coef, max_grad_norm=cfg.max_grad_norm, target_kl=cfg.target_kl,
+    )  # fmt: skip
+    if latest is None and init_from is not None:
+        import shutil
+
+        init_from = Path(init_from)
+        for name in ("model.zip", "vecnormalize.pkl"):
+            if not (init_from / name).exists():
+                raise FileNotFoundError(f"--init-from {init_from}: no {name} there")
+        parent = out / "parent"
+        parent.mkdir(exist_ok=True)
+        for name in ("config.json", "command.txt", "train_time.json"):
+            if (init_from / name).exists():
+                shutil.copy(init_from / name, parent / name)
+        (parent / "source.txt").write_text(f"{init_from}\n")
     if latest is not None:
         model_path, stats_path, done_steps = latest
         venv = VecNormalize.load(str(stats_path), venv)
         model = PPO.load(str(model_path), env=venv, device="cpu")
         print(f"resuming from {model_path.name} ({done_steps} steps done)")
+    elif init_from is not None:
+        done_steps = 0
+        venv = VecNormalize.load(str(init_from / "vecnormalize.pkl"), venv)
+        venv.training, venv.norm_reward = True, True
+        # This run's PPO settings replace the parent's (the schedule is rebuilt from learning_rate).
+        model = PPO.load(str(init_from / "model.zip"), env=venv, device="cpu", tensorboard_log=str(out / "tb"),
+                         custom_objects={**ppo_kwargs, "lr_schedule": lambda _: cfg.learning_rate,
+                                         "clip_range": lambda _: cfg.clip_range})  # fmt: skip
+        model.set_random_seed(cfg.seed)
+        print(f"fine-tuning from {init_from}")
     else:
         done_steps = 0
         venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=cfg.gamma)
         model = PPO(
-            "MlpPolicy", venv, n_steps=cfg.n_steps, batch_size=cfg.batch_size, n_epochs=cfg.n_epochs,
-            learning_rate=cfg.learning_rate, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda,
-            clip_range=cfg.clip_range, ent_coef=cfg.ent_coef, vf_coef=cfg.vf_coef,
-            max_grad_norm=cfg.max_grad_norm, target_kl=cfg.target_kl,
-            policy_kwargs=policy_kwargs(cfg.net_arch, cfg.log_std_init), tensorboard_log=str(out / "tb"),
-            seed=cfg.seed, device="cpu", verbose=0,
+            "MlpPolicy", venv, **ppo_kwargs, policy_kwargs=policy_kwargs(cfg.net_arch, cfg.log_std_init),
+            tensorboard_log=str(out / "tb"), seed=cfg.seed, device="cpu", verbose=0,
         )  # fmt: skip
         zero_action_head(model)
     eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, clip_obs=10.0, training=False)
@@ -253,13 +282,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--eval-freq", type=int, default=None)
     ap.add_argument("--checkpoint-freq", type=int, default=None)
     ap.add_argument("--resume", action="store_true", help="continue from the newest checkpoint in --out")
+    ap.add_argument("--init-from", type=Path, default=None,
+                    help="fine-tune: start from this run directory's final policy and statistics")  # fmt: skip
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     cfg = TrainConfig.from_file(args.config, total_timesteps=args.total_timesteps, seed=args.seed,
                                 n_envs=args.n_envs, eval_freq=args.eval_freq,
                                 checkpoint_freq=args.checkpoint_freq)  # fmt: skip
     np.set_printoptions(precision=4)
-    train(cfg, args.out, resume=args.resume, progress=not args.no_progress)
+    train(cfg, args.out, resume=args.resume, progress=not args.no_progress, init_from=args.init_from)
     return 0
 
 

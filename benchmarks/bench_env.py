@@ -58,8 +58,7 @@ def run(episodes: int, randomize: bool, profile: bool) -> None:
         sim._measure_tick = timer.wrap("runner metrics per tick (contacts, CoP hull)", sim._measure_tick)
         sim._measure_substep = timer.wrap("runner ball-contact check per substep", sim._measure_substep)
         env._observation = timer.wrap("env observation", env._observation)
-        env._reward_terms = timer.wrap("env reward terms", env._reward_terms)
-        env._foot_loads = timer.wrap("env foot loads", env._foot_loads)
+        env._reward_terms = timer.wrap("env reward terms (incl. the shared floor loads + CoP)", env._reward_terms)
         runner_mod.mujoco = _MujocoProxy(timer.wrap("MuJoCo mj_step (5 substeps)", mujoco.mj_step))
     steps, step_time, reset_time = 0, 0.0, 0.0
     for ep in range(episodes):

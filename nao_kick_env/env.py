@@ -226,7 +226,6 @@ class NaoKickEnv(gym.Env):
             i += size
         self.observation_space = spaces.Box(-np.inf, np.inf, (i,), np.float32)
         self._sole_site = sim.contacts.sole_site
-        self._loads: dict[str, tuple[float, np.ndarray]] = {side: (0.0, np.zeros(3)) for side in SIDES}
         self._renderer: mujoco.Renderer | None = None
         self._viewer = None
         self._baseline = np.zeros(len(names))
@@ -307,7 +306,6 @@ class NaoKickEnv(gym.Env):
         self._ball_rewarded = False
         self._prev_action = np.zeros(self.action_space.shape[0])
         self._baseline = sim.baseline()
-        self._loads = self._foot_loads()
         info.update(
             request={"ball": np.asarray(request.ball).tolist(), "velocity": np.asarray(request.velocity).tolist(),
                      "foot": sim.plan.kick_foot},
@@ -353,7 +351,6 @@ class NaoKickEnv(gym.Env):
         targets[self._ir] = targets[self._il]
         targets = np.minimum(np.maximum(targets, np.minimum(self._q_lo, base)), np.maximum(self._q_hi, base))
         sim.apply(targets)
-        self._loads = self._foot_loads()
         self._steps += 1
         self._prev_action = a
 
@@ -423,14 +420,6 @@ class NaoKickEnv(gym.Env):
         return terms
 
     # ------------------------------------------------------------------ observation
-    def _foot_loads(self) -> dict[str, tuple[float, np.ndarray]]:
-        """Per foot: floor normal force [N] and centre of pressure ``(3,)`` [m, world] (0 when unloaded).
-
-        Read through :meth:`KickSimulation.floor_loads` (MuJoCo's normal contact forces, shared with the
-        runner's metrics).
-        """
-        return self.sim.floor_loads()
-
     def _phase_name(self) -> str:
         k, sim = self.sim.phase_tick, self.sim
         return str(sim.plan.phase[k]) if 0 <= k < sim.plan_length else "hold"
@@ -457,8 +446,9 @@ class NaoKickEnv(gym.Env):
         obs[s["joint_vel"]] = qd
         obs[s["gravity"]] = gravity
         obs[s["gyro"]] = gyro
+        loads = sim.floor_loads()  # cached per state: shared with the reward and the runner's metrics
         for side in SIDES:
-            fz, p = self._loads[side]
+            fz, p = loads[side]
             if fz > 1e-6:
                 site = self._sole_site[side]
                 cop = d.site_xmat[site].reshape(3, 3).T @ (p - d.site_xpos[site])

@@ -73,15 +73,6 @@ class ContactReader:
                     out[side] = (fz, f @ pos[sel] / fz)
         return out
 
-    def foot_floor(self, data: mujoco.MjData, side: str) -> tuple[float, np.ndarray | None]:
-        """Normal force [N] and centre of pressure ``(2,)`` [m, sole axes] of one foot on the floor."""
-        fz, p = self.floor_loads(data)[side]
-        if fz <= 1e-6:
-            return 0.0, None
-        s = self.sole_site[side]
-        local = data.site_xmat[s].reshape(3, 3).T @ (p - data.site_xpos[s])
-        return fz, local[:2]
-
     def support_cop(
         self, data: mujoco.MjData, sides: tuple[str, ...], loads: dict[str, tuple[float, np.ndarray]] | None = None
     ) -> tuple[float, np.ndarray | None, float]:
@@ -119,11 +110,6 @@ class ContactReader:
             for cx, cy in self._outline_xy[side]:  # corners lie in the sole plane (z = 0 in the sole frame)
                 out.append((px + r00 * cx + r01 * cy, py + r10 * cx + r11 * cy))
         return out
-
-    def cop_margin(self, side: str, cop: np.ndarray) -> float:
-        """Signed distance [m] of a CoP (sole axes) to the edge of the sole outline (> 0 inside)."""
-        (x0, x1), (y0, y1) = SOLE_OUTLINE[side]
-        return float(min(cop[0] - x0, x1 - cop[0], cop[1] - y0, y1 - cop[1]))
 
     def robot_touches_ball(self, data: mujoco.MjData) -> bool:
         """Whether any robot geom touches the ball."""

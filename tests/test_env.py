@@ -329,7 +329,7 @@ def test_foot_loads_match_mujoco_contact_forces(env):
         ref = _reference_floor_loads(sim.model, sim.data, sim.contacts.foot_geoms)
         loaded = 0
         for side in ("left", "right"):
-            fz, p = env._loads[side]
+            fz, p = sim.floor_loads()[side]
             assert fz == pytest.approx(ref[side][0], rel=1e-9, abs=1e-9)
             if ref[side][1] is not None:
                 np.testing.assert_allclose(p, ref[side][1], atol=1e-9)

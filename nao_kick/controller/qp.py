@@ -79,7 +79,8 @@ class WbcProblem:
         torque_map: ``(T, t0)`` with joint torques ``tau (24,) = T @ x + t0`` in ``robot.joint_names`` order.
         motor_map: ``(S, s0)`` with motor torques ``(23,) = S @ x + s0`` (the coupled pair summed).
         motor_limit: Motor torque bounds used ``(23,)`` [N m].
-        task_rows: Named task residuals ``name -> (A, b)`` (``A x - b``), for diagnostics.
+        tasks: Named tasks on the accelerations ``name -> (J (k, n_v), b (k,))`` (the QP minimises the
+            weighted ``|J q_dd - b|^2``); :attr:`task_rows` widens them to all of ``x`` for diagnostics.
 
     """
 
@@ -89,12 +90,22 @@ class WbcProblem:
     torque_map: tuple[np.ndarray, np.ndarray]
     motor_map: tuple[np.ndarray, np.ndarray]
     motor_limit: np.ndarray
-    task_rows: dict[str, tuple[np.ndarray, np.ndarray]]
+    tasks: dict[str, tuple[np.ndarray, np.ndarray]]
 
     @property
     def n_variables(self) -> int:
         """Number of decision variables."""
         return self.nv + 6 * len(self.support)
+
+    @property
+    def task_rows(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Named task residuals ``name -> (A (k, n_variables), b (k,))`` with residual ``A x - b`` (diagnostics)."""
+        rows = {}
+        for name, (j, b) in self.tasks.items():
+            a = np.zeros((j.shape[0], self.n_variables))
+            a[:, : self.nv] = j
+            rows[name] = (a, b)
+        return rows
 
     def accelerations(self, x: np.ndarray) -> np.ndarray:
         """``q_dd`` ``(n_v,)`` of a solution."""
@@ -180,6 +191,8 @@ class QPBuilder:
         self._cones_capped = {side: _wrench_cone(config, side, 0.0) for side in ("left", "right")}
         self._iq_coupled = (robot.idx_q(COUPLED_JOINTS[1]), robot.idx_q(COUPLED_JOINTS[0]))
         self._diag_qdd = np.arange(nv)
+        self._posture_rows = np.zeros((nv - 6, nv))  # the posture task selects the joint accelerations
+        self._posture_rows[np.arange(nv - 6), self._joint_v] = 1.0
 
     def acceleration_bounds(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint acceleration bounds ``(24,), (24,)`` [rad/s^2] that respect position and velocity limits.
@@ -314,14 +327,8 @@ class QPBuilder:
         p[dq, dq] += cfg.w_qdd
         df = np.arange(nv, n)
         p[df, df] += cfg.w_force
-        task_rows = {}
-        for name, (a, b, _) in tasks.items():
-            full = np.zeros((a.shape[0], n))
-            full[:, :nv] = a
-            task_rows[name] = (full, b)
-        full = np.zeros((nv - 6, n))
-        full[np.arange(nv - 6), self._joint_v] = 1.0
-        task_rows["posture"] = (full, post)
+        task_list = {name: (a, b) for name, (a, b, _) in tasks.items()}
+        task_list["posture"] = (self._posture_rows, post)
         lo, hi = self.acceleration_bounds(q, v)
         lb = np.full(n, -INF)
         ub = np.full(n, INF)
@@ -344,5 +351,5 @@ class QPBuilder:
             torque_map=(tau_map, tau0),
             motor_map=(s_map, s0),
             motor_limit=self._motor_limit,
-            task_rows=task_rows,
+            tasks=task_list,
         )

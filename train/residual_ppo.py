@@ -155,6 +155,20 @@ def _latest_checkpoint(ckpt_dir: Path) -> tuple[Path, Path, int] | None:
     return best
 
 
+def _record_parent(run: Path, parent: Path) -> None:
+    """Check that ``run`` holds a final policy, and copy its config, command and cost into ``parent``."""
+    import shutil
+
+    for name in ("model.zip", "vecnormalize.pkl"):
+        if not (run / name).exists():
+            raise FileNotFoundError(f"--init-from {run}: no {name} there")
+    parent.mkdir(exist_ok=True)
+    for name in ("config.json", "command.txt", "train_time.json"):
+        if (run / name).exists():
+            shutil.copy(run / name, parent / name)
+    (parent / "source.txt").write_text(f"{run}\n")
+
+
 def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool = True,
           command: str | None = None, init_from: Path | None = None) -> Path:  # fmt: skip
     """Train a residual PPO policy into the run directory ``out``.
@@ -205,25 +219,14 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
         gamma=cfg.gamma, gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
         vf_coef=cfg.vf_coef, max_grad_norm=cfg.max_grad_norm, target_kl=cfg.target_kl,
     )  # fmt: skip
-    if latest is None and init_from is not None:
-        import shutil
-
-        init_from = Path(init_from)
-        for name in ("model.zip", "vecnormalize.pkl"):
-            if not (init_from / name).exists():
-                raise FileNotFoundError(f"--init-from {init_from}: no {name} there")
-        parent = out / "parent"
-        parent.mkdir(exist_ok=True)
-        for name in ("config.json", "command.txt", "train_time.json"):
-            if (init_from / name).exists():
-                shutil.copy(init_from / name, parent / name)
-        (parent / "source.txt").write_text(f"{init_from}\n")
     if latest is not None:
         model_path, stats_path, done_steps = latest
         venv = VecNormalize.load(str(stats_path), venv)
         model = PPO.load(str(model_path), env=venv, device="cpu")
         print(f"resuming from {model_path.name} ({done_steps} steps done)")
     elif init_from is not None:
+        init_from = Path(init_from)
+        _record_parent(init_from, out / "parent")
         done_steps = 0
         venv = VecNormalize.load(str(init_from / "vecnormalize.pkl"), venv)
         venv.training, venv.norm_reward = True, True

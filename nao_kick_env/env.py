@@ -107,7 +107,7 @@ class NaoKickEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(-inf, inf, (77 + 2 n,), float32)`` (99 by default): what a real NAO senses plus the task;
+    ``Box(-inf, inf, (83 + 2 n,), float32)`` (105 by default): what a real NAO senses plus the task;
     :attr:`observation_structure` maps each name to its slice (``n`` = number of residual joints):
 
     | slice | name | unit |
@@ -124,11 +124,21 @@ class NaoKickEnv(gym.Env):
     | 72:75 | ``ball``: perceived ball centre relative to the kicking sole (kick frame) | m |
     | 75:75+n | ``baseline_command``: baseline targets of the residual joints minus their angles | rad |
     | 75+n:77+n | ``kick_foot``: one-hot (left, right) | - |
-    | 77+n:77+2n | ``previous_action``: the last action (clipped; 0 after reset) | - |
+    | 77+n:83+n | ``foot_error``: kick sole position and velocity minus the plan's at this tick (kick frame; 0
+      after the plan) | m, m/s |
+    | 83+n:83+2n | ``previous_action``: the last action (clipped; 0 after reset) | - |
+
+    With ``privileged_observation`` a block ``privileged`` (``6 + 2 n`` entries) follows: the episode's
+    mismatch (latency [s], ball offset x, y [m], floor and foot friction factors, robot mass factor, then the
+    servo strength and stiffness factors of the residual joints; 0 offsets and factors 1 when nominal). No
+    robot senses these: they are for a training critic only (the actor of
+    :class:`policies.residual.PrivilegedCriticPolicy` never sees them).
 
     The kick frame has its origin on the floor between the soles at the start, x forward, y left. With
     randomisation the joint angles, rates, gyro and gravity direction carry Gaussian noise, and the
-    perceived ball is where the controller believes it is (the physical ball is displaced).
+    perceived ball is where the controller believes it is (the physical ball is displaced). ``foot_error``
+    is what the joint encoders tell through the kinematics (the support sole stands flat on the floor); it
+    shows the lag that latency and weak or soft servos build up before the impact.
 
     ## Rewards
 
@@ -212,13 +222,18 @@ class NaoKickEnv(gym.Env):
         self._quat_adr = sim.model.sensor_adr[sim.model.sensor("imu_quat").id]
         self._gyro_adr = sim.model.sensor_adr[sim.model.sensor("imu_gyro").id]
         self.randomizer = ModelRandomizer(sim.model, config.randomization)
+        act = [sim.model.actuator(i).name for i in range(sim.model.nu)]
+        self._res_act = np.array([act.index(j) for j in self.residual_joints])  # by name, never by index
+        self._nominal_mass = float(sim.model.body_mass[self.randomizer.robot_bodies].sum())
         n = len(self.residual_joints)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         sizes = [
             ("joint_pos", 24), ("joint_vel", 24), ("gravity", 3), ("gyro", 3), ("left_foot", 3),
             ("right_foot", 3), ("phase", len(PHASES)), ("time", 1), ("target_velocity", 3), ("ball", 3),
-            ("baseline_command", n), ("kick_foot", 2), ("previous_action", n),
+            ("baseline_command", n), ("kick_foot", 2), ("foot_error", 6), ("previous_action", n),
         ]  # fmt: skip
+        if config.privileged_observation:
+            sizes.append(("privileged", 6 + 2 * n))
         self.observation_structure: dict[str, slice] = {}
         i = 0
         for name, size in sizes:
@@ -231,6 +246,7 @@ class NaoKickEnv(gym.Env):
         self._baseline = np.zeros(len(names))
         self._prev_action = np.zeros(n)
         self._ball_offset = np.zeros(3)
+        self._privileged = self._nominal_privileged()
         self._noise = False
         self._steps = 0
         self._ended = False
@@ -267,6 +283,11 @@ class NaoKickEnv(gym.Env):
             sim.latency_substeps = draw.latency_substeps
             self._ball_offset = draw.ball_offset
             self._noise = True
+            mass = float(sim.model.body_mass[self.randomizer.robot_bodies].sum()) / self._nominal_mass
+            self._privileged = np.concatenate([
+                [draw.latency_substeps * sim.model.opt.timestep], draw.ball_offset[:2], draw.friction_scale, [mass],
+                draw.servo_strength[self._res_act], draw.servo_stiffness[self._res_act],
+            ])  # fmt: skip
             info["randomization"] = {
                 "latency_s": draw.latency_substeps * sim.model.opt.timestep,
                 "ball_offset_m": draw.ball_offset.tolist(),
@@ -276,6 +297,7 @@ class NaoKickEnv(gym.Env):
             self.randomizer.restore()
             sim.latency_substeps = 0
             self._ball_offset = np.zeros(3)
+            self._privileged = self._nominal_privileged()
             self._noise = False
         sim.push = None
         given = options.get("request")
@@ -420,6 +442,11 @@ class NaoKickEnv(gym.Env):
         return terms
 
     # ------------------------------------------------------------------ observation
+    def _nominal_privileged(self) -> np.ndarray:
+        """The ``privileged`` block of the nominal model: no latency, no offset, every factor 1."""
+        n = len(self.residual_joints)
+        return np.concatenate([np.zeros(3), np.ones(3 + 2 * n)])
+
     def _phase_name(self) -> str:
         k, sim = self.sim.phase_tick, self.sim
         return str(sim.plan.phase[k]) if 0 <= k < sim.plan_length else "hold"
@@ -461,7 +488,15 @@ class NaoKickEnv(gym.Env):
         obs[s["ball"]] = ball_perceived - sim.to_kick(sim.sole_position(plan.kick_foot))
         obs[s["baseline_command"]] = self._baseline[self._res_idx] - q[self._res_idx]
         obs[s["kick_foot"].start + SIDES.index(plan.kick_foot)] = 1.0
+        k = sim.phase_tick
+        if 0 <= k < sim.plan_length:
+            foot = plan.kick_foot
+            e = obs[s["foot_error"]]  # a view: written in place
+            e[:3] = sim.to_kick(sim.sole_position(foot)) - plan.position[k]
+            e[3:] = sim._rot.T @ sim.sole_velocity(foot) - plan.velocity[k]
         obs[s["previous_action"]] = self._prev_action
+        if "privileged" in s:
+            obs[s["privileged"]] = self._privileged
         return obs.astype(np.float32)
 
     # ------------------------------------------------------------------ render

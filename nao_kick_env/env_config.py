@@ -234,6 +234,11 @@ class EnvConfig:
             can change it.
         metrics_every_step: Attach the kick metrics (``sim.result()``) to every step's info, not only the
             last one.
+        privileged_observation: Append the episode's model mismatch to the observation (block
+            ``privileged``: latency, ball offset, friction, mass and servo factors). Only a training critic
+            may read it: :class:`policies.residual.PrivilegedCriticPolicy` hides it from the actor, so the
+            deployed policy uses what a robot senses while the critic's value estimate need not guess the
+            mismatch (asymmetric actor-critic).
         task: Task sampling ranges.
         rewards: Reward scales.
         randomization: Model mismatch ranges (used when ``randomize``).
@@ -248,6 +253,7 @@ class EnvConfig:
     randomize: bool = False
     randomize_probability: float = 1.0
     metrics_every_step: bool = False
+    privileged_observation: bool = False
     task: TaskConfig = field(default_factory=TaskConfig)
     rewards: RewardScales = field(default_factory=RewardScales)
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
@@ -268,7 +274,7 @@ class EnvConfig:
             raise ValueError(f"EnvConfig.randomize_probability: {p!r} must be a number in [0, 1]")
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"EnvConfig.max_steps: {self.max_steps!r} must be an int >= 1")
-        for name in ("include_arms", "randomize", "metrics_every_step"):
+        for name in ("include_arms", "randomize", "metrics_every_step", "privileged_observation"):
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"EnvConfig.{name}: {getattr(self, name)!r} must be a bool")
         types = {

@@ -25,6 +25,8 @@ class Draw:
         ball_offset: Physical ball displacement from the planned ball [m], (3,) kick frame (z = 0).
         mass_scale: Per robot body mass factor, (n_bodies,).
         friction_scale: ``(floor, feet)`` sliding friction factors.
+        servo_strength: Torque limit factor per actuator, (n_u,) (MuJoCo actuator order).
+        servo_stiffness: Stiffness ``kp`` factor per actuator, (n_u,).
 
     """
 
@@ -32,6 +34,8 @@ class Draw:
     ball_offset: np.ndarray
     mass_scale: np.ndarray
     friction_scale: tuple[float, float]
+    servo_strength: np.ndarray
+    servo_stiffness: np.ndarray
 
 
 class ModelRandomizer:
@@ -81,7 +85,8 @@ class ModelRandomizer:
         f_floor, f_feet = rng.uniform(1 - c.friction, 1 + c.friction, 2)
         m.geom_friction[self.floor_geom, 0] *= f_floor
         m.geom_friction[self.foot_geoms, 0] *= f_feet
-        m.actuator_forcerange[:] *= rng.uniform(1 - c.servo_strength, 1 + c.servo_strength, m.nu)[:, None]
+        strength = rng.uniform(1 - c.servo_strength, 1 + c.servo_strength, m.nu)
+        m.actuator_forcerange[:] *= strength[:, None]
         kp = rng.uniform(1 - c.servo_stiffness, 1 + c.servo_stiffness, m.nu)
         # Position servo: force = kp * ctrl - kp * q - kv * qdot (gainprm[:,0] = kp, biasprm[:,1] = -kp).
         m.actuator_gainprm[:, 0] *= kp
@@ -90,4 +95,4 @@ class ModelRandomizer:
         latency = int(rng.integers(int(round(lo / timestep)), int(round(hi / timestep)) + 1))
         offset = np.zeros(3)
         offset[:2] = rng.uniform(-c.ball_position, c.ball_position, 2)
-        return Draw(latency, offset, mass, (float(f_floor), float(f_feet)))
+        return Draw(latency, offset, mass, (float(f_floor), float(f_feet)), strength, kp)

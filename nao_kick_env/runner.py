@@ -233,6 +233,12 @@ class KickSimulation:
         """Sole point ``(3,)`` [m], world."""
         return self.data.site_xpos[self._sole_site[side]].copy()
 
+    def sole_velocity(self, side: str) -> np.ndarray:
+        """Linear velocity ``(3,)`` [m/s] of the sole point, world."""
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._sole_site[side], vel, 0)
+        return vel[3:].copy()
+
     # ------------------------------------------------------------------ references
     @property
     def plan_length(self) -> int:

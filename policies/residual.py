@@ -14,7 +14,70 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from gymnasium import spaces
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
+
+
+class MaskedFeatures(BaseFeaturesExtractor):
+    """The observation with its last ``n_hidden`` entries set to zero (the actor's view of it).
+
+    The features keep the observation's size (SB3 builds actor and critic MLPs on one feature size);
+    the hidden entries are multiplied by 0, so neither the actor's output nor its gradient depends on them.
+
+    Args:
+        observation_space: The flat observation space, ``(n_obs,)``.
+        n_hidden: Trailing entries the actor must not see.
+
+    """
+
+    def __init__(self, observation_space: spaces.Box, n_hidden: int) -> None:
+        n_obs = int(np.prod(observation_space.shape))
+        super().__init__(observation_space, n_obs)
+        if not 0 <= n_hidden < n_obs:
+            raise ValueError(f"n_hidden: {n_hidden} must be in [0, {n_obs})")
+        mask = torch.ones(n_obs)
+        if n_hidden:
+            mask[n_obs - n_hidden :] = 0.0
+        self.register_buffer("mask", mask)
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        """Masked flat observation ``(batch, n_obs)``."""
+        return torch.flatten(observations, start_dim=1) * self.mask
+
+
+class PrivilegedCriticPolicy(ActorCriticPolicy):
+    """Actor-critic whose critic reads the whole observation and whose actor does not see its tail.
+
+    With ``EnvConfig(privileged_observation=True)`` the observation ends in the episode's model mismatch
+    (block ``privileged``). The critic's value estimate then does not have to guess the mismatch, which
+    removes most of the return's variance that the actor cannot influence (asymmetric actor-critic); the
+    actor, the part that is deployed, acts only on what a robot senses.
+
+    Args:
+        observation_space: Flat observation space.
+        action_space: Action space.
+        lr_schedule: Learning-rate schedule (SB3).
+        n_privileged: Trailing observation entries hidden from the actor.
+        **kwargs: The remaining :class:`~stable_baselines3.common.policies.ActorCriticPolicy` arguments
+            (features extractors are not shared).
+
+    """
+
+    def __init__(self, observation_space, action_space, lr_schedule, n_privileged: int = 0, **kwargs) -> None:
+        kwargs["share_features_extractor"] = False
+        self.n_privileged = int(n_privileged)
+        super().__init__(observation_space, action_space, lr_schedule, **kwargs)
+
+    def _build(self, lr_schedule) -> None:
+        # Before the networks and the optimiser are built (the masked extractor has no parameters).
+        self.features_extractor = MaskedFeatures(self.observation_space, self.n_privileged)
+        self.pi_features_extractor = self.features_extractor
+        super()._build(lr_schedule)
+
+    def _get_constructor_parameters(self) -> dict:
+        return {**super()._get_constructor_parameters(), "n_privileged": self.n_privileged}
 
 
 def policy_kwargs(net_arch: tuple[int, ...] = (128, 128), log_std_init: float = -2.3) -> dict:

@@ -51,7 +51,11 @@ def test_registered_spaces_and_layout(env):
     for sl in env.observation_structure.values():
         assert sl.start == pos
         pos = sl.stop
-    assert pos == env.observation_space.shape[0] == 77 + 2 * n
+    assert pos == env.observation_space.shape[0] == 83 + 2 * n
+    # The privileged block (critic only) is the observation's tail: the actor's mask relies on it.
+    priv = NaoKickEnv(EnvConfig(privileged_observation=True))
+    tail = priv.observation_structure["privileged"]
+    assert tail.start == pos and tail.stop == priv.observation_space.shape[0] == pos + 6 + 2 * n
     arms = NaoKickEnv(EnvConfig(include_arms=True))
     assert arms.action_space.shape == (21,)
     assert gym.spec("NaoKickRandomized-v0").kwargs == {"randomize": True}
@@ -418,3 +422,54 @@ def test_randomize_probability_mixes_nominal_and_mismatched_episodes():
     assert 3 <= sum(drawn) <= 13
     with pytest.raises(ValueError, match="randomize_probability"):
         EnvConfig(randomize_probability=1.5)
+
+
+def test_foot_error_is_the_sole_against_the_plan_and_its_rate_matches_finite_differences(env):
+    """``foot_error``: position from the sole site vs the plan; velocity vs the positions' central difference."""
+    obs, _ = env.reset(seed=4)
+    s, sim = env.observation_structure, env.sim
+    foot = sim.plan.kick_foot
+    pos, vel = [], []
+    while env._phase_name() not in ("return", "hold"):
+        k = sim.phase_tick
+        e = obs[s["foot_error"]].astype(float)
+        np.testing.assert_allclose(e[:3], sim.to_kick(sim.sole_position(foot)) - sim.plan.position[k], atol=1e-6)
+        pos.append(e[:3] + sim.plan.position[k])
+        vel.append(e[3:] + sim.plan.velocity[k])
+        obs, *_ = env.step(np.zeros(env.action_space.shape))
+    pos, vel = np.array(pos), np.array(vel)
+    fd = (pos[2:] - pos[:-2]) / (2 * sim.dt)
+    speed = np.linalg.norm(vel[1:-1], axis=1)
+    assert speed.max() > 0.3  # the swing is in the window
+    # 10 ms ticks: the central difference is good to a few cm/s while the foot accelerates at up to 12 m/s^2.
+    assert np.abs(fd - vel[1:-1]).max() < 0.06
+    # After the plan there is nothing to compare with: zeros.
+    while env._phase_name() != "hold":
+        obs, *_ = env.step(np.zeros(env.action_space.shape))
+    assert obs[s["foot_error"]].tolist() == [0.0] * 6
+
+
+def test_privileged_block_reports_the_draw_and_is_nominal_without_one():
+    env = NaoKickEnv(EnvConfig(randomize=True, randomize_probability=0.5, privileged_observation=True))
+    m, n = env.sim.model, len(env.residual_joints)
+    seen = set()
+    for seed in range(8):
+        obs, info = env.reset(seed=seed)
+        p = obs[env.observation_structure["privileged"]].astype(float)
+        if "randomization" not in info:
+            seen.add("nominal")
+            assert p.tolist() == [0.0] * 3 + [1.0] * (3 + 2 * n)
+            continue
+        seen.add("mismatch")
+        r = info["randomization"]
+        np.testing.assert_allclose(p[:5], [r["latency_s"], *r["ball_offset_m"][:2], *r["friction_scale"]],
+                                   rtol=1e-6, atol=1e-7)  # fmt: skip
+        nominal = env.randomizer._nominal
+        robot = env.randomizer.robot_bodies
+        assert p[5] == pytest.approx(m.body_mass[robot].sum() / nominal["body_mass"][robot].sum(), rel=1e-6)
+        for i, joint in enumerate(env.residual_joints):  # read back from the MuJoCo model, by actuator name
+            a = m.actuator(joint).id
+            strength = m.actuator_forcerange[a, 1] / nominal["actuator_forcerange"][a, 1]
+            stiffness = m.actuator_gainprm[a, 0] / nominal["actuator_gainprm"][a, 0]
+            assert p[6 + i] == pytest.approx(strength, rel=1e-5) and p[6 + n + i] == pytest.approx(stiffness, rel=1e-5)
+    assert seen == {"nominal", "mismatch"}

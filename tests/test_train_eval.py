@@ -10,7 +10,7 @@ import pytest
 from train.residual_ppo import TrainConfig, train
 
 SMALL = dict(total_timesteps=256, n_envs=1, n_steps=128, batch_size=64, n_epochs=1, eval_freq=10**9,
-             eval_episodes=1, checkpoint_freq=128)  # fmt: skip
+             eval_episodes=1, checkpoint_freq=128, privileged_critic=True)  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -77,6 +77,40 @@ def test_fresh_policy_outputs_zero_residual():
     action, _ = model.predict(obs, deterministic=True)
     assert np.array_equal(action, np.zeros_like(action))
     env.close()
+
+
+def test_privileged_critic_hides_the_mismatch_from_the_actor(run_dir):
+    """The actor ignores the ``privileged`` block (also with a non-zero head); the critic reads it."""
+    import torch
+
+    from eval.benchmark import env_config
+    from nao_kick_env.env import NaoKickEnv
+    from policies.residual import PrivilegedCriticPolicy, load_policy
+
+    policy = load_policy(run_dir)
+    net = policy.model.policy
+    assert isinstance(net, PrivilegedCriticPolicy)
+    env = NaoKickEnv(env_config("randomized", str(run_dir)))
+    block = env.observation_structure["privileged"]
+    assert net.n_privileged == block.stop - block.start and block.stop == env.observation_space.shape[0]
+    with torch.no_grad():  # a head that is not zero, so that the actor's output depends on its input
+        net.action_net.weight.normal_(0.0, 0.3, generator=torch.Generator().manual_seed(0))
+    obs, _ = env.reset(seed=2)
+    for _ in range(40):  # into the kick (zero residual: the random head would throw the robot over)
+        obs, *_ = env.step(np.zeros(env.action_space.shape))
+    other = obs.copy()
+    other[block] += 3.0
+    sensed = obs.copy()
+    sensed[env.observation_structure["foot_error"]] += 0.05
+    a = net.predict(policy.normalize(obs), deterministic=True)[0]
+    assert np.array_equal(a, net.predict(policy.normalize(other), deterministic=True)[0])
+    assert not np.allclose(a, net.predict(policy.normalize(sensed), deterministic=True)[0])
+
+    def value(o):
+        with torch.no_grad():
+            return float(net.predict_values(torch.as_tensor(policy.normalize(o))[None]))
+
+    assert value(obs) != value(other)
 
 
 def test_train_config_rejects_bad_values(tmp_path):

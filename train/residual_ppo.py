@@ -41,6 +41,9 @@ class TrainConfig:
         randomize_probability: Fraction of the training episodes with a mismatch (the rest nominal).
         residual_bound: Residual joint correction at action 1 [rad].
         include_arms: Whether the action also corrects the arm joints.
+        privileged_critic: Asymmetric actor-critic: the environment appends the episode's model mismatch to
+            the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
+            it (the actor, the deployed part, never sees it).
         total_timesteps: Environment steps (control ticks, all environments together).
         n_envs: Parallel environments (subprocesses; one per core).
         seed: Seed of the environments, the policy initialisation and PPO's sampling.
@@ -68,6 +71,7 @@ class TrainConfig:
     randomize_probability: float = 1.0
     residual_bound: float = 0.05
     include_arms: bool = False
+    privileged_critic: bool = False
     total_timesteps: int = 800_000
     n_envs: int = 2
     seed: int = 0
@@ -127,7 +131,8 @@ def env_config(cfg: TrainConfig):
     from nao_kick_env.env_config import EnvConfig
 
     return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability,
-                     residual_bound=cfg.residual_bound, include_arms=cfg.include_arms)  # fmt: skip
+                     residual_bound=cfg.residual_bound, include_arms=cfg.include_arms,
+                     privileged_observation=cfg.privileged_critic)  # fmt: skip
 
 
 def _make_env(cfg: TrainConfig, env_cfg, rank: int, log_dir: Path | None):
@@ -192,7 +197,7 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-    from policies.residual import policy_kwargs, zero_action_head
+    from policies.residual import PrivilegedCriticPolicy, policy_kwargs, zero_action_head
 
     out = Path(out)
     ckpt_dir = out / "checkpoints"
@@ -239,9 +244,18 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
     else:
         done_steps = 0
         venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=cfg.gamma)
+        pkw = policy_kwargs(cfg.net_arch, cfg.log_std_init)
+        policy = "MlpPolicy"
+        if cfg.privileged_critic:
+            probe = _make_env(cfg, ecfg, 0, None)()
+            block = probe.unwrapped.observation_structure["privileged"]
+            probe.close()
+            if block.stop != venv.observation_space.shape[0]:  # the actor's mask hides the observation's tail
+                raise RuntimeError(f"the privileged block {block} is not the observation's tail")
+            policy, pkw = PrivilegedCriticPolicy, {**pkw, "n_privileged": block.stop - block.start}
         model = PPO(
-            "MlpPolicy", venv, **ppo_kwargs, policy_kwargs=policy_kwargs(cfg.net_arch, cfg.log_std_init),
-            tensorboard_log=str(out / "tb"), seed=cfg.seed, device="cpu", verbose=0,
+            policy, venv, **ppo_kwargs, policy_kwargs=pkw, tensorboard_log=str(out / "tb"), seed=cfg.seed,
+            device="cpu", verbose=0,
         )  # fmt: skip
         zero_action_head(model)
     eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, clip_obs=10.0, training=False)

@@ -38,12 +38,25 @@ TIMING_METRICS = ("qp_time_ms", "wall_time_s", "plan_solve_time_ms")
 _G = 9.81
 
 
-def residual_joint_names(include_arms: bool) -> tuple[str, ...]:
+#: Joints of the kicking leg corrected with ``kick_leg_only`` (prefixed ``L``/``R``), and the mirror sign of
+#: each for the right leg: roll joints flip, so that +1 means the same motion (outward roll) for either foot.
+KICK_LEG_JOINTS = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
+_KICK_LEG_MIRROR = (-1.0, 1.0, 1.0, 1.0, -1.0)
+
+
+def residual_joint_names(include_arms: bool, kick_foot: str | None = None) -> tuple[str, ...]:
     """The joints the action corrects: the servo-driven leg joints (and optionally the arms).
 
     ``RHipYawPitch`` has no servo of its own (it is coupled to ``LHipYawPitch``), so it is not part of the
     action; its target always takes the ``LHipYawPitch`` value.
+
+    Args:
+        include_arms: Append the 10 arm joints.
+        kick_foot: ``"left"``/``"right"``: only the kicking leg's :data:`KICK_LEG_JOINTS` (``None``: both legs).
+
     """
+    if kick_foot is not None:
+        return tuple(f"{kick_foot[0].upper()}{j}" for j in KICK_LEG_JOINTS)
     legs = tuple(n for side in SIDES for n in LEG_JOINTS[side] if n != COUPLED_JOINTS[1])
     return legs + (ARM_JOINTS if include_arms else ())
 
@@ -103,11 +116,13 @@ class NaoKickEnv(gym.Env):
     LAnkleRoll, RHipRoll, RHipPitch, RKneePitch, RAnklePitch, RAnkleRoll`` (then ``L/R ShoulderPitch,
     ShoulderRoll, ElbowYaw, ElbowRoll, WristYaw``). ``RHipYawPitch`` has no servo; it follows
     ``LHipYawPitch``. Actions outside [-1, 1] are clipped; a corrected target is clipped to the joint
-    limits (never further out than the baseline's own target).
+    limits (never further out than the baseline's own target). With ``kick_leg_only``, ``n = 5``: the
+    kicking leg's ``HipRoll, HipPitch, KneePitch, AnklePitch, AnkleRoll`` (:attr:`residual_joints` names
+    them for the episode), the roll corrections mirrored for the right leg (+1 rolls either leg outward).
 
     ## Observation Space
 
-    ``Box(-inf, inf, (83 + 2 n,), float32)`` (105 by default): what a real NAO senses plus the task;
+    ``Box(-inf, inf, (84 + 2 n,), float32)`` (106 by default): what a real NAO senses plus the task;
     :attr:`observation_structure` maps each name to its slice (``n`` = number of residual joints):
 
     | slice | name | unit |
@@ -120,13 +135,15 @@ class NaoKickEnv(gym.Env):
     | 57:60 | ``right_foot``: the same for the right sole | -, m, m |
     | 60:68 | ``phase``: one-hot of ``shift, lift, swing, impact, return, land, shift_back, hold`` | - |
     | 68:69 | ``time``: time since the kick started | s |
-    | 69:72 | ``target_velocity``: requested foot velocity at impact (kick frame) | m/s |
-    | 72:75 | ``ball``: perceived ball centre relative to the kicking sole (kick frame) | m |
-    | 75:75+n | ``baseline_command``: baseline targets of the residual joints minus their angles | rad |
-    | 75+n:77+n | ``kick_foot``: one-hot (left, right) | - |
-    | 77+n:83+n | ``foot_error``: kick sole position and velocity minus the plan's at this tick (kick frame; 0
+    | 69:70 | ``time_to_impact``: planned impact time minus the time (negative after it) | s |
+    | 70:73 | ``target_velocity``: requested foot velocity at impact (kick frame) | m/s |
+    | 73:76 | ``ball``: perceived ball centre relative to the kicking sole (kick frame) | m |
+    | 76:76+n | ``baseline_command``: baseline targets of the residual joints minus their angles (mirrored
+      like the action with ``kick_leg_only``) | rad |
+    | 76+n:78+n | ``kick_foot``: one-hot (left, right) | - |
+    | 78+n:84+n | ``foot_error``: kick sole position and velocity minus the plan's at this tick (kick frame; 0
       after the plan) | m, m/s |
-    | 83+n:83+2n | ``previous_action``: the last action (clipped; 0 after reset) | - |
+    | 84+n:84+2n | ``previous_action``: the last action (clipped; 0 after reset) | - |
 
     With ``privileged_observation`` a block ``privileged`` (``6 + 2 n`` entries) follows: the episode's
     mismatch (latency [s], ball offset x, y [m], floor and foot friction factors, robot mass factor, then the
@@ -213,23 +230,23 @@ class NaoKickEnv(gym.Env):
         self.camera = camera
         self.sim = KickSimulation(config.runner)
         sim = self.sim
-        names = list(sim.robot.joint_names)
-        self.residual_joints = residual_joint_names(config.include_arms)
-        self._res_idx = np.array([names.index(n) for n in self.residual_joints])
+        self._names = list(sim.robot.joint_names)
+        self._act_names = [sim.model.actuator(i).name for i in range(sim.model.nu)]
+        self._select_residual_joints("left" if config.kick_leg_only else None)
+        names = self._names
         self._il, self._ir = names.index(COUPLED_JOINTS[0]), names.index(COUPLED_JOINTS[1])
         self._q_lo, self._q_hi = sim.robot.q_lower.copy(), sim.robot.q_upper.copy()
         self._mg = sim.robot.total_mass * _G
         self._quat_adr = sim.model.sensor_adr[sim.model.sensor("imu_quat").id]
         self._gyro_adr = sim.model.sensor_adr[sim.model.sensor("imu_gyro").id]
         self.randomizer = ModelRandomizer(sim.model, config.randomization)
-        act = [sim.model.actuator(i).name for i in range(sim.model.nu)]
-        self._res_act = np.array([act.index(j) for j in self.residual_joints])  # by name, never by index
         self._nominal_mass = float(sim.model.body_mass[self.randomizer.robot_bodies].sum())
         n = len(self.residual_joints)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         sizes = [
             ("joint_pos", 24), ("joint_vel", 24), ("gravity", 3), ("gyro", 3), ("left_foot", 3),
-            ("right_foot", 3), ("phase", len(PHASES)), ("time", 1), ("target_velocity", 3), ("ball", 3),
+            ("right_foot", 3), ("phase", len(PHASES)), ("time", 1), ("time_to_impact", 1),
+            ("target_velocity", 3), ("ball", 3),
             ("baseline_command", n), ("kick_foot", 2), ("foot_error", 6), ("previous_action", n),
         ]  # fmt: skip
         if config.privileged_observation:
@@ -283,21 +300,16 @@ class NaoKickEnv(gym.Env):
             sim.latency_substeps = draw.latency_substeps
             self._ball_offset = draw.ball_offset
             self._noise = True
-            mass = float(sim.model.body_mass[self.randomizer.robot_bodies].sum()) / self._nominal_mass
-            self._privileged = np.concatenate([
-                [draw.latency_substeps * sim.model.opt.timestep], draw.ball_offset[:2], draw.friction_scale, [mass],
-                draw.servo_strength[self._res_act], draw.servo_stiffness[self._res_act],
-            ])  # fmt: skip
             info["randomization"] = {
                 "latency_s": draw.latency_substeps * sim.model.opt.timestep,
                 "ball_offset_m": draw.ball_offset.tolist(),
                 "friction_scale": list(draw.friction_scale),
             }
         else:
+            draw = None
             self.randomizer.restore()
             sim.latency_substeps = 0
             self._ball_offset = np.zeros(3)
-            self._privileged = self._nominal_privileged()
             self._noise = False
         sim.push = None
         given = options.get("request")
@@ -317,6 +329,16 @@ class NaoKickEnv(gym.Env):
                     ) from exc
                 retries += 1
         self.request = request
+        if cfg.kick_leg_only:
+            self._select_residual_joints(sim.plan.kick_foot)
+        if draw is None:
+            self._privileged = self._nominal_privileged()
+        else:
+            mass = float(sim.model.body_mass[self.randomizer.robot_bodies].sum()) / self._nominal_mass
+            self._privileged = np.concatenate([
+                [draw.latency_substeps * sim.model.opt.timestep], draw.ball_offset[:2], draw.friction_scale, [mass],
+                draw.servo_strength[self._res_act], draw.servo_stiffness[self._res_act],
+            ])  # fmt: skip
         p = cfg.push
         if p.probability > 0 and rng.uniform() < p.probability:
             ang = rng.uniform(-np.pi, np.pi)
@@ -369,7 +391,7 @@ class NaoKickEnv(gym.Env):
         a = np.minimum(np.maximum(a, -1.0), 1.0)
         base = self._baseline
         targets = base.copy()
-        targets[self._res_idx] += self.config.residual_bound * a
+        targets[self._res_idx] += self.config.residual_bound * self._res_sign * a
         targets[self._ir] = targets[self._il]
         targets = np.minimum(np.maximum(targets, np.minimum(self._q_lo, base)), np.maximum(self._q_hi, base))
         sim.apply(targets)
@@ -441,6 +463,14 @@ class NaoKickEnv(gym.Env):
         terms["residual"] = -float(a @ a) / a.size if a.size else 0.0
         return terms
 
+    def _select_residual_joints(self, kick_foot: str | None) -> None:
+        """Set the corrected joints (all legs, or the kicking leg's), their indices and mirror signs."""
+        self.residual_joints = residual_joint_names(self.config.include_arms, kick_foot)
+        self._res_idx = np.array([self._names.index(n) for n in self.residual_joints])
+        self._res_act = np.array([self._act_names.index(n) for n in self.residual_joints])  # by name
+        sign = _KICK_LEG_MIRROR if kick_foot == "right" else (1.0,) * len(self.residual_joints)
+        self._res_sign = np.array(sign)
+
     # ------------------------------------------------------------------ observation
     def _nominal_privileged(self) -> np.ndarray:
         """The ``privileged`` block of the nominal model: no latency, no offset, every factor 1."""
@@ -483,10 +513,11 @@ class NaoKickEnv(gym.Env):
         obs[s["phase"].start + PHASES.index(self._phase_name())] = 1.0
         obs[s["time"]] = sim.phase_tick * sim.dt
         plan = sim.plan
+        obs[s["time_to_impact"]] = (plan.impact_index - sim.phase_tick) * sim.dt
         obs[s["target_velocity"]] = plan.target_velocity
         ball_perceived = sim.to_kick(sim.ball_position()) - self._ball_offset
         obs[s["ball"]] = ball_perceived - sim.to_kick(sim.sole_position(plan.kick_foot))
-        obs[s["baseline_command"]] = self._baseline[self._res_idx] - q[self._res_idx]
+        obs[s["baseline_command"]] = self._res_sign * (self._baseline[self._res_idx] - q[self._res_idx])
         obs[s["kick_foot"].start + SIDES.index(plan.kick_foot)] = 1.0
         k = sim.phase_tick
         if 0 <= k < sim.plan_length:

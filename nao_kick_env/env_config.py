@@ -226,6 +226,10 @@ class EnvConfig:
     Attributes:
         residual_bound: Residual joint correction at action +-1 [rad].
         include_arms: Also correct the 10 arm joints (default: the 11 servo-driven leg joints only).
+        kick_leg_only: Correct only the kicking leg's five joints (hip roll and pitch, knee, ankle pitch and
+            roll; :data:`~nao_kick_env.env.KICK_LEG_JOINTS`), mirrored for the right leg so that an action
+            means the same motion for either foot. The support leg and the shared hip yaw-pitch motor stay
+            with the controller's balance loop (not with ``include_arms``).
         max_steps: Truncation limit [control ticks of 10 ms].
         randomize: Draw a model mismatch per episode (see ``randomization``).
         randomize_probability: With ``randomize``, the probability that an episode gets a mismatch (the rest
@@ -249,6 +253,7 @@ class EnvConfig:
 
     residual_bound: float = 0.05
     include_arms: bool = False
+    kick_leg_only: bool = False
     max_steps: int = 400
     randomize: bool = False
     randomize_probability: float = 1.0
@@ -274,9 +279,11 @@ class EnvConfig:
             raise ValueError(f"EnvConfig.randomize_probability: {p!r} must be a number in [0, 1]")
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"EnvConfig.max_steps: {self.max_steps!r} must be an int >= 1")
-        for name in ("include_arms", "randomize", "metrics_every_step", "privileged_observation"):
+        for name in ("include_arms", "kick_leg_only", "randomize", "metrics_every_step", "privileged_observation"):
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"EnvConfig.{name}: {getattr(self, name)!r} must be a bool")
+        if self.kick_leg_only and self.include_arms:
+            raise ValueError("EnvConfig.kick_leg_only: cannot be combined with include_arms")
         types = {
             "task": TaskConfig, "rewards": RewardScales, "randomization": RandomizationConfig,
             "push": PushConfig, "runner": RunnerConfig,

@@ -51,7 +51,7 @@ def test_registered_spaces_and_layout(env):
     for sl in env.observation_structure.values():
         assert sl.start == pos
         pos = sl.stop
-    assert pos == env.observation_space.shape[0] == 83 + 2 * n
+    assert pos == env.observation_space.shape[0] == 84 + 2 * n
     # The privileged block (critic only) is the observation's tail: the actor's mask relies on it.
     priv = NaoKickEnv(EnvConfig(privileged_observation=True))
     tail = priv.observation_structure["privileged"]
@@ -434,6 +434,9 @@ def test_foot_error_is_the_sole_against_the_plan_and_its_rate_matches_finite_dif
         k = sim.phase_tick
         e = obs[s["foot_error"]].astype(float)
         np.testing.assert_allclose(e[:3], sim.to_kick(sim.sole_position(foot)) - sim.plan.position[k], atol=1e-6)
+        assert obs[s["time_to_impact"]][0] == pytest.approx((sim.plan.impact_index - k) * sim.dt, abs=1e-6)
+        if env._phase_name() == "impact":  # the plan's impact sample: 0 to go
+            assert abs(obs[s["time_to_impact"]][0]) < sim.dt
         pos.append(e[:3] + sim.plan.position[k])
         vel.append(e[3:] + sim.plan.velocity[k])
         obs, *_ = env.step(np.zeros(env.action_space.shape))
@@ -473,3 +476,29 @@ def test_privileged_block_reports_the_draw_and_is_nominal_without_one():
             stiffness = m.actuator_gainprm[a, 0] / nominal["actuator_gainprm"][a, 0]
             assert p[6 + i] == pytest.approx(strength, rel=1e-5) and p[6 + n + i] == pytest.approx(stiffness, rel=1e-5)
     assert seen == {"nominal", "mismatch"}
+
+
+@pytest.mark.parametrize("foot", ["left", "right"])
+def test_kick_leg_only_corrects_the_kicking_leg_mirrored_and_leaves_the_support_leg(foot):
+    cfg = EnvConfig(kick_leg_only=True, privileged_observation=True)
+    env = NaoKickEnv(cfg)
+    assert env.action_space.shape == (5,)
+    obs, info = env.reset(seed=0, options={"request": KickRequest(
+        ball=(0.2, 0.055 if foot == "left" else -0.055, 0.05), velocity=(0.6, 0.0, 0.0), foot=foot)})  # fmt: skip
+    p = foot[0].upper()
+    assert env.residual_joints == tuple(f"{p}{j}" for j in ("HipRoll", "HipPitch", "KneePitch", "AnklePitch",
+                                                            "AnkleRoll"))  # fmt: skip
+    sent = []
+    apply = env.sim.apply
+    env.sim.apply = lambda t: (sent.append(np.array(t)), apply(t))[1]
+    base = env._baseline.copy()
+    env.step(np.array([1.0, 0.5, 0.0, 0.0, 0.0]))
+    delta = dict(zip(JOINT_NAMES, sent[0] - base, strict=True))
+    outward = 1.0 if foot == "left" else -1.0  # +roll moves the left leg outward, the right leg inward
+    assert delta[f"{p}HipRoll"] == pytest.approx(outward * cfg.residual_bound)
+    assert delta[f"{p}HipPitch"] == pytest.approx(0.5 * cfg.residual_bound)
+    moved = {n for n, v in delta.items() if v != 0.0}
+    assert moved == {f"{p}HipRoll", f"{p}HipPitch"}  # the support leg and the hip yaw-pitch motor untouched
+    assert obs.shape == env.observation_space.shape == (84 + 2 * 5 + 6 + 2 * 5,)
+    with pytest.raises(ValueError, match="kick_leg_only"):
+        EnvConfig(kick_leg_only=True, include_arms=True)

@@ -10,7 +10,7 @@ import pytest
 from train.residual_ppo import TrainConfig, train
 
 SMALL = dict(total_timesteps=256, n_envs=1, n_steps=128, batch_size=64, n_epochs=1, eval_freq=10**9,
-             eval_episodes=1, checkpoint_freq=128, privileged_critic=True)  # fmt: skip
+             eval_episodes=1, checkpoint_freq=128, privileged_critic=True, kick_leg_only=True)  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +32,7 @@ def test_training_writes_artifacts_that_load(run_dir):
     policy = load_policy(run_dir)
     obs_dim = policy.obs_mean.shape[0]
     a = policy(np.zeros(obs_dim, dtype=np.float32))
-    assert a.shape == (11,) and np.all(np.isfinite(a)) and np.all(np.abs(a) <= 1)
+    assert a.shape == (5,) and np.all(np.isfinite(a)) and np.all(np.abs(a) <= 1)
     timing = json.loads((run_dir / "train_time.json").read_text())
     assert timing["total_timesteps"] >= 256
 
@@ -148,3 +148,4 @@ def test_benchmark_end_to_end(run_dir, tmp_path):
     seeds = {(e["condition"], e["controller"]): sorted(x["seed"] for x in eps if x["condition"] == e["condition"]
                                                        and x["controller"] == e["controller"]) for e in eps}
     assert seeds[("nominal", "model_based")] == seeds[("nominal", "residual")]
+

@@ -41,6 +41,7 @@ class TrainConfig:
         randomize_probability: Fraction of the training episodes with a mismatch (the rest nominal).
         residual_bound: Residual joint correction at action 1 [rad].
         include_arms: Whether the action also corrects the arm joints.
+        kick_leg_only: Correct only the kicking leg (5 joints, mirrored for the right leg; see ``EnvConfig``).
         privileged_critic: Asymmetric actor-critic: the environment appends the episode's model mismatch to
             the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
             it (the actor, the deployed part, never sees it).
@@ -71,6 +72,7 @@ class TrainConfig:
     randomize_probability: float = 1.0
     residual_bound: float = 0.05
     include_arms: bool = False
+    kick_leg_only: bool = False
     privileged_critic: bool = False
     total_timesteps: int = 800_000
     n_envs: int = 2
@@ -131,7 +133,7 @@ def env_config(cfg: TrainConfig):
     from nao_kick_env.env_config import EnvConfig
 
     return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability,
-                     residual_bound=cfg.residual_bound, include_arms=cfg.include_arms,
+                     residual_bound=cfg.residual_bound, include_arms=cfg.include_arms, kick_leg_only=cfg.kick_leg_only,
                      privileged_observation=cfg.privileged_critic)  # fmt: skip
 
 

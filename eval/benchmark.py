@@ -50,7 +50,7 @@ def env_config(condition: str, policy_dir: str | None):
     """
     from dataclasses import replace
 
-    from nao_kick_env.env_config import EnvConfig
+    from nao_kick_env.env_config import EnvConfig, RandomizationConfig
 
     base = EnvConfig()
     if policy_dir is not None and (Path(policy_dir) / "config.json").exists():
@@ -59,8 +59,10 @@ def env_config(condition: str, policy_dir: str | None):
         env_dict = load_run_config(policy_dir).get("env")
         if env_dict is not None:
             base = EnvConfig.from_dict(env_dict)
-    # The condition decides the model: every randomized episode gets a mismatch, whatever the run trained on.
-    return replace(base, randomize=condition == "randomized", randomize_probability=1.0)
+    # The condition decides the model: every randomized episode gets the default mismatch, whatever the run
+    # trained on (its fraction of mismatched episodes, its own ranges).
+    return replace(base, randomize=condition == "randomized", randomize_probability=1.0,
+                   randomization=RandomizationConfig())  # fmt: skip
 
 
 def _make_env(condition: str, policy_dir: str | None = None):

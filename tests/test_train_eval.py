@@ -10,7 +10,8 @@ import pytest
 from train.residual_ppo import TrainConfig, train
 
 SMALL = dict(total_timesteps=256, n_envs=1, n_steps=128, batch_size=64, n_epochs=1, eval_freq=10**9,
-             eval_episodes=1, checkpoint_freq=128, privileged_critic=True, kick_leg_only=True)  # fmt: skip
+             eval_episodes=1, checkpoint_freq=128, privileged_critic=True, kick_leg_only=True,
+             randomization={"ball_position": 0.0})  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -113,9 +114,23 @@ def test_privileged_critic_hides_the_mismatch_from_the_actor(run_dir):
     assert value(obs) != value(other)
 
 
+def test_benchmark_evaluates_with_the_default_mismatch_whatever_the_run_trained_on(run_dir):
+    from eval.benchmark import env_config
+    from nao_kick_env.env_config import RandomizationConfig
+
+    trained = json.loads((run_dir / "config.json").read_text())["env"]
+    assert trained["randomization"]["ball_position"] == 0.0 and trained["randomize_probability"] == 1.0
+    rnd = env_config("randomized", str(run_dir))
+    assert rnd.randomization == RandomizationConfig() and rnd.randomize and rnd.randomize_probability == 1.0
+    assert rnd.kick_leg_only and rnd.privileged_observation  # the run's own env settings are kept
+    assert not env_config("nominal", str(run_dir)).randomize
+
+
 def test_train_config_rejects_bad_values(tmp_path):
     with pytest.raises(ValueError, match="batch_size"):
         TrainConfig(n_steps=100, n_envs=1, batch_size=64)
+    with pytest.raises(ValueError, match="randomization"):
+        TrainConfig(randomization={"ball_postion": 0.0})
     with pytest.raises(ValueError, match="env_id"):
         TrainConfig(env_id="CartPole-v1")
     bad = tmp_path / "c.json"

@@ -39,6 +39,9 @@ class TrainConfig:
         env_id: Registered environment id.
         randomize: Model mismatch per episode (the gap the residual is meant to close).
         randomize_probability: Fraction of the training episodes with a mismatch (the rest nominal).
+        randomization: Overrides of :class:`~nao_kick_env.env_config.RandomizationConfig` fields for
+            training (e.g. ``{"ball_position": 0.0}``: the ball offset is invisible to the actor and only adds
+            noise to its return). The benchmark always evaluates with the default mismatch.
         residual_bound: Residual joint correction at action 1 [rad].
         include_arms: Whether the action also corrects the arm joints.
         kick_leg_only: Correct only the kicking leg (5 joints, mirrored for the right leg; see ``EnvConfig``).
@@ -70,6 +73,7 @@ class TrainConfig:
     env_id: str = "NaoKickRandomized-v0"
     randomize: bool = True
     randomize_probability: float = 1.0
+    randomization: dict = field(default_factory=dict)
     residual_bound: float = 0.05
     include_arms: bool = False
     kick_leg_only: bool = False
@@ -105,6 +109,13 @@ class TrainConfig:
         if (self.n_steps * self.n_envs) % self.batch_size:
             total = self.n_steps * self.n_envs
             raise ValueError(f"batch_size: {self.batch_size} must divide n_steps * n_envs = {total}")
+        from nao_kick_env.env_config import RandomizationConfig
+
+        object.__setattr__(self, "randomization", dict(self.randomization))
+        try:
+            RandomizationConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in self.randomization.items()})
+        except TypeError as exc:
+            raise ValueError(f"randomization: {exc}") from exc
         if not 0.0 <= self.randomize_probability <= 1.0:
             raise ValueError(f"randomize_probability: {self.randomize_probability} must be in [0, 1]")
         if not self.residual_bound > 0:
@@ -130,9 +141,10 @@ class TrainConfig:
 
 def env_config(cfg: TrainConfig):
     """The :class:`~nao_kick_env.env_config.EnvConfig` of a run."""
-    from nao_kick_env.env_config import EnvConfig
+    from nao_kick_env.env_config import EnvConfig, RandomizationConfig
 
-    return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability,
+    rnd = RandomizationConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in cfg.randomization.items()})
+    return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability, randomization=rnd,
                      residual_bound=cfg.residual_bound, include_arms=cfg.include_arms, kick_leg_only=cfg.kick_leg_only,
                      privileged_observation=cfg.privileged_critic)  # fmt: skip
 

@@ -1,0 +1,80 @@
+"""Which part of the model mismatch costs the model-based kick what: one mismatch source at a time.
+
+Usage::
+
+    .venv/bin/python benchmarks/mismatch_sources.py --episodes 80 --seed 99 [--sources none,all,ball]
+
+Runs the pure model-based kick (zero residual) on the same episodes (reset seeds of ``eval.benchmark``'s
+``--seed``) with only one source of ``RandomizationConfig`` switched on, and prints per source: success
+rate, falls, speed error [%], direction error [deg], the ball/requested speed ratio (mean and spread) and the
+episodes with a controller failure. ``noise`` (sensor noise) reaches only the policy's observation, so it
+leaves the model-based kick unchanged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+import numpy as np
+
+from eval.benchmark import episode_seed, run_episode
+from nao_kick_env.env import NaoKickEnv
+from nao_kick_env.env_config import EnvConfig, RandomizationConfig
+from policies.residual import ZeroPolicy
+
+_OFF = dict(mass=0.0, com=0.0, friction=0.0, servo_strength=0.0, servo_stiffness=0.0, latency=(0.0, 0.0),
+            joint_angle_noise=0.0, joint_velocity_noise=0.0, gyro_noise=0.0, imu_noise=0.0,
+            ball_position=0.0)  # fmt: skip
+_GROUPS = {
+    "none": (), "mass_com": ("mass", "com"), "friction": ("friction",),
+    "servo": ("servo_strength", "servo_stiffness"), "latency": ("latency",),
+    "noise": ("joint_angle_noise", "joint_velocity_noise", "gyro_noise", "imu_noise"),
+    "ball": ("ball_position",), "all": tuple(_OFF),
+}  # fmt: skip
+
+
+def source_config(name: str) -> RandomizationConfig:
+    """The default mismatch with only the fields of source ``name`` on."""
+    full = dataclasses.asdict(RandomizationConfig())
+    on = {k: tuple(full[k]) if isinstance(full[k], list) else full[k] for k in _GROUPS[name]}
+    return RandomizationConfig(**{**_OFF, **on})
+
+
+def evaluate(name: str, episodes: int, seed: int) -> dict:
+    """Figures of the model-based kick with one mismatch source on."""
+    env = NaoKickEnv(EnvConfig(randomize=True, randomization=source_config(name)))
+    policy = ZeroPolicy(env.action_space.shape[0])
+    eps = [run_episode(env, policy, episode_seed(seed, i)) for i in range(episodes)]
+    ratio = np.array([e["ball_speed_mps"] / e["requested_speed_mps"] if e["ball_touched"] else np.nan for e in eps])
+    return {
+        "success": float(np.mean([e["success"] for e in eps])),
+        "falls": int(sum(e["fell"] for e in eps)),
+        "speed_err_pct": float(np.nanmean([e["speed_error_pct"] for e in eps])),
+        "direction_err_deg": float(np.nanmean([e["direction_error_deg"] for e in eps])),
+        "ratio_mean": float(np.nanmean(ratio)),
+        "ratio_sd": float(np.nanstd(ratio)),
+        "controller_failures": int(sum(e["controller_failure"] for e in eps)),
+    }
+
+
+def main() -> None:
+    """Print the table."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=80)
+    ap.add_argument("--seed", type=int, default=99, help="benchmark seed (99: the validation episodes)")
+    ap.add_argument("--sources", default=",".join(_GROUPS), help=f"comma-separated subset of {list(_GROUPS)}")
+    args = ap.parse_args()
+    print("| source | success | falls | speed error [%] | direction error [deg] | ball/requested speed | "
+          "controller failures |\n| --- | --- | --- | --- | --- | --- | --- |")  # fmt: skip
+    for name in args.sources.split(","):
+        if name not in _GROUPS:
+            raise SystemExit(f"--sources: unknown source {name!r}, expected some of {list(_GROUPS)}")
+        r = evaluate(name, args.episodes, args.seed)
+        print(f"| {name} | {r['success']:.3f} | {r['falls']} | {r['speed_err_pct']:.1f} | "
+              f"{r['direction_err_deg']:.2f} | {r['ratio_mean']:.2f} ± {r['ratio_sd']:.2f} | "
+              f"{r['controller_failures']} |", flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

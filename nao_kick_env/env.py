@@ -116,7 +116,9 @@ class NaoKickEnv(gym.Env):
     LAnkleRoll, RHipRoll, RHipPitch, RKneePitch, RAnklePitch, RAnkleRoll`` (then ``L/R ShoulderPitch,
     ShoulderRoll, ElbowYaw, ElbowRoll, WristYaw``). ``RHipYawPitch`` has no servo; it follows
     ``LHipYawPitch``. Actions outside [-1, 1] are clipped; a corrected target is clipped to the joint
-    limits (never further out than the baseline's own target). With ``kick_leg_only``, ``n = 5``: the
+    limits (never further out than the baseline's own target). With ``residual_stop_after_impact_s`` the
+    action is ignored (taken as 0, also in ``previous_action`` and the residual penalty) from that long
+    after the planned impact on. With ``kick_leg_only``, ``n = 5``: the
     kicking leg's ``HipRoll, HipPitch, KneePitch, AnklePitch, AnkleRoll`` (:attr:`residual_joints` names
     them for the episode), the roll corrections mirrored for the right leg (+1 rolls either leg outward).
 
@@ -389,6 +391,9 @@ class NaoKickEnv(gym.Env):
         if self._ended:
             raise RuntimeError("step after the episode ended (terminated or truncated): call reset first")
         a = np.minimum(np.maximum(a, -1.0), 1.0)
+        stop = self.config.residual_stop_after_impact_s
+        if stop is not None and (sim.phase_tick - sim.plan.impact_index) * sim.dt > stop:
+            a = np.zeros_like(a)  # the strike is over: return and landing are the controller's alone
         base = self._baseline
         targets = base.copy()
         targets[self._res_idx] += self.config.residual_bound * self._res_sign * a

@@ -230,6 +230,9 @@ class EnvConfig:
             roll; :data:`~nao_kick_env.env.KICK_LEG_JOINTS`), mirrored for the right leg so that an action
             means the same motion for either foot. The support leg and the shared hip yaw-pitch motor stay
             with the controller's balance loop (not with ``include_arms``).
+        residual_stop_after_impact_s: Ignore the action (take it as 0) from this long after the planned
+            impact on [s]: the return and the landing are then the controller's alone (``None``: correct
+            the whole episode). Corrections after the strike cannot change the kick, only the balance.
         max_steps: Truncation limit [control ticks of 10 ms].
         randomize: Draw a model mismatch per episode (see ``randomization``).
         randomize_probability: With ``randomize``, the probability that an episode gets a mismatch (the rest
@@ -254,6 +257,7 @@ class EnvConfig:
     residual_bound: float = 0.05
     include_arms: bool = False
     kick_leg_only: bool = False
+    residual_stop_after_impact_s: float | None = None
     max_steps: int = 400
     randomize: bool = False
     randomize_probability: float = 1.0
@@ -274,6 +278,9 @@ class EnvConfig:
         b = self.residual_bound
         if isinstance(b, bool) or not isinstance(b, (int, float)) or not math.isfinite(b) or b < 0:
             raise ValueError(f"EnvConfig.residual_bound: {b!r} must be a finite number >= 0")
+        t = self.residual_stop_after_impact_s
+        if t is not None and (isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t)):
+            raise ValueError(f"EnvConfig.residual_stop_after_impact_s: {t!r} must be a finite number or None")
         p = self.randomize_probability
         if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0.0 <= p <= 1.0:
             raise ValueError(f"EnvConfig.randomize_probability: {p!r} must be a number in [0, 1]")

@@ -502,3 +502,28 @@ def test_kick_leg_only_corrects_the_kicking_leg_mirrored_and_leaves_the_support_
     assert obs.shape == env.observation_space.shape == (84 + 2 * 5 + 6 + 2 * 5,)
     with pytest.raises(ValueError, match="kick_leg_only"):
         EnvConfig(kick_leg_only=True, include_arms=True)
+
+
+def test_residual_stop_after_impact_ignores_later_actions():
+    """With the stop, random actions after the cut give exactly the run whose actions are zero there."""
+    stop = 0.1
+    a_env = NaoKickEnv(EnvConfig(kick_leg_only=True, residual_stop_after_impact_s=stop))
+    b_env = NaoKickEnv(EnvConfig(kick_leg_only=True))
+    rng = np.random.default_rng(3)
+    actions = rng.uniform(-0.5, 0.5, (400, 5))
+    a_env.reset(seed=21)
+    b_env.reset(seed=21)
+    cut = a_env.sim.plan.impact_index + round(stop / a_env.sim.dt)  # last tick that is still corrected
+    out = []
+    for env, late in ((a_env, True), (b_env, False)):
+        for t in range(400):
+            k = env.sim.phase_tick
+            obs, r, term, trunc, info = env.step(actions[t] if late or k <= cut else np.zeros(5))
+            if k == cut + 1:
+                assert obs[env.observation_structure["previous_action"]].tolist() == [0.0] * 5
+                assert info["reward_residual"] == 0.0
+            if term or trunc:
+                break
+        out.append((t, _metrics(info["metrics"]), r))
+    assert out[0] == out[1]
+    assert cut < out[0][0]  # the episode went past the cut, so the late actions were there to ignore

@@ -45,6 +45,8 @@ class TrainConfig:
         residual_bound: Residual joint correction at action 1 [rad].
         include_arms: Whether the action also corrects the arm joints.
         kick_leg_only: Correct only the kicking leg (5 joints, mirrored for the right leg; see ``EnvConfig``).
+        residual_stop_after_impact_s: Ignore the action from this long after the planned impact on [s]
+            (``None``: the whole episode; see ``EnvConfig``).
         privileged_critic: Asymmetric actor-critic: the environment appends the episode's model mismatch to
             the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
             it (the actor, the deployed part, never sees it).
@@ -77,6 +79,7 @@ class TrainConfig:
     residual_bound: float = 0.05
     include_arms: bool = False
     kick_leg_only: bool = False
+    residual_stop_after_impact_s: float | None = None
     privileged_critic: bool = False
     total_timesteps: int = 800_000
     n_envs: int = 2
@@ -146,6 +149,7 @@ def env_config(cfg: TrainConfig):
     rnd = RandomizationConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in cfg.randomization.items()})
     return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability, randomization=rnd,
                      residual_bound=cfg.residual_bound, include_arms=cfg.include_arms, kick_leg_only=cfg.kick_leg_only,
+                     residual_stop_after_impact_s=cfg.residual_stop_after_impact_s,
                      privileged_observation=cfg.privileged_critic)  # fmt: skip
 
 

@@ -3,6 +3,11 @@
 Usage::
 
     .venv/bin/python benchmarks/mismatch_sources.py --episodes 80 --seed 99 [--sources none,all,ball]
+    .venv/bin/python benchmarks/mismatch_sources.py --policy policies/trained/residual_ppo --sources all,all_but_ball
+
+With ``--policy`` the residual policy kicks the same episodes too (in the environment its run config builds,
+with the source's mismatch) and the paired differences residual - model-based are printed with 95 %
+bootstrap intervals.
 
 Runs the pure model-based kick (zero residual) on the same episodes (reset seeds of ``eval.benchmark``'s
 ``--seed``) with only one source of ``RandomizationConfig`` switched on, and prints per source: success
@@ -30,7 +35,7 @@ _GROUPS = {
     "none": (), "mass_com": ("mass", "com"), "friction": ("friction",),
     "servo": ("servo_strength", "servo_stiffness"), "latency": ("latency",),
     "noise": ("joint_angle_noise", "joint_velocity_noise", "gyro_noise", "imu_noise"),
-    "ball": ("ball_position",), "all": tuple(_OFF),
+    "ball": ("ball_position",), "all": tuple(_OFF), "all_but_ball": tuple(k for k in _OFF if k != "ball_position"),
 }  # fmt: skip
 
 
@@ -41,11 +46,38 @@ def source_config(name: str) -> RandomizationConfig:
     return RandomizationConfig(**{**_OFF, **on})
 
 
-def evaluate(name: str, episodes: int, seed: int) -> dict:
+def run_source(name: str, episodes: int, seed: int, policy_dir: str | None = None) -> list[dict]:
+    """Episodes with one mismatch source on: the model-based kick, or the residual policy of ``policy_dir``."""
+    from dataclasses import replace
+
+    from eval.benchmark import env_config
+
+    if policy_dir is None:
+        env = NaoKickEnv(EnvConfig(randomize=True, randomization=source_config(name)))
+        policy = ZeroPolicy(env.action_space.shape[0])
+    else:
+        from policies.residual import load_policy
+
+        env = NaoKickEnv(replace(env_config("randomized", policy_dir), randomization=source_config(name)))
+        policy = load_policy(policy_dir)
+    return [run_episode(env, policy, episode_seed(seed, i)) for i in range(episodes)]
+
+
+def paired(base: list[dict], res: list[dict]) -> dict:
+    """Paired differences residual - model-based with 95 % bootstrap intervals (fixed generator)."""
+    rng = np.random.default_rng(0)
+    out = {}
+    for key in ("success", "fell", "speed_error_pct", "direction_error_deg"):
+        d = np.array([float(r[key]) - float(b[key]) for b, r in zip(base, res, strict=True)])
+        d = d[np.isfinite(d)]
+        boot = [rng.choice(d, d.size).mean() for _ in range(2000)]
+        out[key] = (float(d.mean()), *np.percentile(boot, [2.5, 97.5]).tolist())
+    return out
+
+
+def evaluate(name: str, episodes: int, seed: int, eps: list[dict] | None = None) -> dict:
     """Figures of the model-based kick with one mismatch source on."""
-    env = NaoKickEnv(EnvConfig(randomize=True, randomization=source_config(name)))
-    policy = ZeroPolicy(env.action_space.shape[0])
-    eps = [run_episode(env, policy, episode_seed(seed, i)) for i in range(episodes)]
+    eps = eps if eps is not None else run_source(name, episodes, seed)
     ratio = np.array([e["ball_speed_mps"] / e["requested_speed_mps"] if e["ball_touched"] else np.nan for e in eps])
     return {
         "success": float(np.mean([e["success"] for e in eps])),
@@ -64,16 +96,22 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=80)
     ap.add_argument("--seed", type=int, default=99, help="benchmark seed (99: the validation episodes)")
     ap.add_argument("--sources", default=",".join(_GROUPS), help=f"comma-separated subset of {list(_GROUPS)}")
+    ap.add_argument("--policy", default=None, help="run directory of a residual policy to compare")
     args = ap.parse_args()
     print("| source | success | falls | speed error [%] | direction error [deg] | ball/requested speed | "
           "controller failures |\n| --- | --- | --- | --- | --- | --- | --- |")  # fmt: skip
     for name in args.sources.split(","):
         if name not in _GROUPS:
             raise SystemExit(f"--sources: unknown source {name!r}, expected some of {list(_GROUPS)}")
-        r = evaluate(name, args.episodes, args.seed)
+        base = run_source(name, args.episodes, args.seed)
+        r = evaluate(name, args.episodes, args.seed, base)
         print(f"| {name} | {r['success']:.3f} | {r['falls']} | {r['speed_err_pct']:.1f} | "
               f"{r['direction_err_deg']:.2f} | {r['ratio_mean']:.2f} ± {r['ratio_sd']:.2f} | "
               f"{r['controller_failures']} |", flush=True)  # fmt: skip
+        if args.policy:
+            diff = paired(base, run_source(name, args.episodes, args.seed, args.policy))
+            text = ", ".join(f"{k} {m:+.3g} [{lo:+.3g}, {hi:+.3g}]" for k, (m, lo, hi) in diff.items())
+            print(f"|   residual - model-based: {text} |", flush=True)
 
 
 if __name__ == "__main__":

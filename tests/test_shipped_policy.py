@@ -1,0 +1,22 @@
+"""The shipped policy (README's demo) loads and runs in the environment its own config builds."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def test_shipped_policy_runs_in_the_environment_its_config_builds():
+    """The README's demo: the shipped run loads, its env config rebuilds, and it kicks without NaN."""
+    from pathlib import Path
+
+    from eval.benchmark import env_config, run_episode
+    from nao_kick_env.env import NaoKickEnv
+    from policies.residual import load_policy
+
+    shipped = Path(__file__).resolve().parents[1] / "policies" / "trained" / "residual_ppo"
+    policy = load_policy(shipped)
+    env = NaoKickEnv(env_config("randomized", str(shipped)))
+    assert policy.obs_mean.shape == env.observation_space.shape
+    assert policy.model.observation_space.shape == env.observation_space.shape
+    e = run_episode(env, policy, seed=12345)
+    assert e["steps"] > 100 and np.isfinite(e["return"]) and 0 < e["mean_sq_action"] <= 1

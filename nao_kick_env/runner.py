@@ -428,11 +428,7 @@ class KickSimulation:
             self.ball_touched = True
             if self.impact_time is None:
                 self.impact_time = self.data.time
-                vel = np.zeros(6)
-                mujoco.mj_objectVelocity(
-                    self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._sole_site[self.plan.kick_foot], vel, 0
-                )
-                self.impact_foot_velocity = vel[3:].copy()
+                self.impact_foot_velocity = self.sole_velocity(self.plan.kick_foot)
         if self._touching and not touching:
             self.ball_out_velocity = self.ball_velocity()
         self._touching = touching

@@ -112,12 +112,10 @@ class TrainConfig:
         if (self.n_steps * self.n_envs) % self.batch_size:
             total = self.n_steps * self.n_envs
             raise ValueError(f"batch_size: {self.batch_size} must divide n_steps * n_envs = {total}")
-        from nao_kick_env.env_config import RandomizationConfig
-
         object.__setattr__(self, "randomization", dict(self.randomization))
         try:
-            RandomizationConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in self.randomization.items()})
-        except TypeError as exc:
+            self.randomization_config()
+        except (TypeError, ValueError) as exc:
             raise ValueError(f"randomization: {exc}") from exc
         if not 0.0 <= self.randomize_probability <= 1.0:
             raise ValueError(f"randomize_probability: {self.randomize_probability} must be in [0, 1]")
@@ -129,6 +127,12 @@ class TrainConfig:
             raise ValueError(f"learning_rate: {self.learning_rate} must be > 0")
         if not self.net_arch or min(self.net_arch) < 1:
             raise ValueError(f"net_arch: {self.net_arch} must be non-empty positive sizes")
+
+    def randomization_config(self):
+        """The training mismatch: :class:`~nao_kick_env.env_config.RandomizationConfig` with ``randomization``."""
+        from nao_kick_env.env_config import RandomizationConfig, config_from_dict
+
+        return config_from_dict(RandomizationConfig, self.randomization)
 
     @classmethod
     def from_file(cls, path: Path | str, **overrides) -> TrainConfig:
@@ -144,10 +148,10 @@ class TrainConfig:
 
 def env_config(cfg: TrainConfig):
     """The :class:`~nao_kick_env.env_config.EnvConfig` of a run."""
-    from nao_kick_env.env_config import EnvConfig, RandomizationConfig
+    from nao_kick_env.env_config import EnvConfig
 
-    rnd = RandomizationConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in cfg.randomization.items()})
-    return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability, randomization=rnd,
+    return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability,
+                     randomization=cfg.randomization_config(),
                      residual_bound=cfg.residual_bound, include_arms=cfg.include_arms, kick_leg_only=cfg.kick_leg_only,
                      residual_stop_after_impact_s=cfg.residual_stop_after_impact_s,
                      privileged_observation=cfg.privileged_critic)  # fmt: skip
@@ -265,9 +269,7 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
         pkw = policy_kwargs(cfg.net_arch, cfg.log_std_init)
         policy = "MlpPolicy"
         if cfg.privileged_critic:
-            probe = _make_env(cfg, ecfg, 0, None)()
-            block = probe.unwrapped.observation_structure["privileged"]
-            probe.close()
+            block = venv.get_attr("observation_structure", indices=[0])[0]["privileged"]
             if block.stop != venv.observation_space.shape[0]:  # the actor's mask hides the observation's tail
                 raise RuntimeError(f"the privileged block {block} is not the observation's tail")
             policy, pkw = PrivilegedCriticPolicy, {**pkw, "n_privileged": block.stop - block.start}

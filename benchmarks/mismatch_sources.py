@@ -23,7 +23,7 @@ import dataclasses
 
 import numpy as np
 
-from eval.benchmark import episode_seed, run_episode
+from eval.benchmark import episode_seed, paired, run_episode
 from nao_kick_env.env import NaoKickEnv
 from nao_kick_env.env_config import EnvConfig, RandomizationConfig
 from policies.residual import ZeroPolicy
@@ -63,21 +63,8 @@ def run_source(name: str, episodes: int, seed: int, policy_dir: str | None = Non
     return [run_episode(env, policy, episode_seed(seed, i)) for i in range(episodes)]
 
 
-def paired(base: list[dict], res: list[dict]) -> dict:
-    """Paired differences residual - model-based with 95 % bootstrap intervals (fixed generator)."""
-    rng = np.random.default_rng(0)
-    out = {}
-    for key in ("success", "fell", "speed_error_pct", "direction_error_deg"):
-        d = np.array([float(r[key]) - float(b[key]) for b, r in zip(base, res, strict=True)])
-        d = d[np.isfinite(d)]
-        boot = [rng.choice(d, d.size).mean() for _ in range(2000)]
-        out[key] = (float(d.mean()), *np.percentile(boot, [2.5, 97.5]).tolist())
-    return out
-
-
-def evaluate(name: str, episodes: int, seed: int, eps: list[dict] | None = None) -> dict:
-    """Figures of the model-based kick with one mismatch source on."""
-    eps = eps if eps is not None else run_source(name, episodes, seed)
+def evaluate(eps: list[dict]) -> dict:
+    """Figures of the model-based kick's episodes."""
     ratio = np.array([e["ball_speed_mps"] / e["requested_speed_mps"] if e["ball_touched"] else np.nan for e in eps])
     return {
         "success": float(np.mean([e["success"] for e in eps])),
@@ -104,13 +91,15 @@ def main() -> None:
         if name not in _GROUPS:
             raise SystemExit(f"--sources: unknown source {name!r}, expected some of {list(_GROUPS)}")
         base = run_source(name, args.episodes, args.seed)
-        r = evaluate(name, args.episodes, args.seed, base)
+        r = evaluate(base)
         print(f"| {name} | {r['success']:.3f} | {r['falls']} | {r['speed_err_pct']:.1f} | "
               f"{r['direction_err_deg']:.2f} | {r['ratio_mean']:.2f} ± {r['ratio_sd']:.2f} | "
               f"{r['controller_failures']} |", flush=True)  # fmt: skip
         if args.policy:
-            diff = paired(base, run_source(name, args.episodes, args.seed, args.policy))
-            text = ", ".join(f"{k} {m:+.3g} [{lo:+.3g}, {hi:+.3g}]" for k, (m, lo, hi) in diff.items())
+            diff = paired(base, run_source(name, args.episodes, args.seed, args.policy), np.random.default_rng(0))
+            keys = ("success", "fell", "speed_error_pct", "direction_error_deg")
+            text = ", ".join(f"{k} {diff[k]['mean']:+.3g} [{diff[k]['ci95'][0]:+.3g}, {diff[k]['ci95'][1]:+.3g}]"
+                             for k in keys)  # fmt: skip
             print(f"|   residual - model-based: {text} |", flush=True)
 
 

@@ -7,23 +7,21 @@ Usage::
 ``STEPS`` names ``RUN_DIR/checkpoints/ckpt_<STEPS>_steps.zip`` (and its ``ckpt_vecnormalize_...pkl``), or
 ``final`` for ``model.zip``. Both controllers kick the same episodes (reset seeds of ``eval.benchmark``'s
 ``--seed``; 99 = the validation episodes used to compare runs, never the test seed 0) in the environment
-the run's config builds. Prints the means of both and the paired differences residual - model-based of the
-speed and direction errors with normal 95 % half-widths.
+the run's config builds. Prints the means of both and the paired differences residual - model-based with
+the benchmark's 95 % bootstrap intervals (``eval.benchmark.paired``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import pickle
 from pathlib import Path
 
 import numpy as np
-from stable_baselines3 import PPO
 
-from eval.benchmark import env_config, episode_seed, run_episode
+from eval.benchmark import env_config, episode_seed, paired, run_episode
 from nao_kick_env.env import NaoKickEnv
-from policies.residual import ResidualPolicy, ZeroPolicy
+from policies.residual import ZeroPolicy, load_policy
 
 
 def main() -> None:
@@ -36,29 +34,23 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=99)
     args = ap.parse_args()
     if args.steps == "final":
-        model, stats = args.run / "model.zip", args.run / "vecnormalize.pkl"
+        model, stats = "model.zip", "vecnormalize.pkl"
     else:
-        ck = args.run / "checkpoints"
-        model, stats = ck / f"ckpt_{args.steps}_steps.zip", ck / f"ckpt_vecnormalize_{args.steps}_steps.pkl"
-    with stats.open("rb") as fh:
-        vn = pickle.load(fh)
-    residual = ResidualPolicy(PPO.load(str(model), device="cpu"), vn.obs_rms.mean, vn.obs_rms.var, vn.clip_obs,
-                              vn.epsilon)  # fmt: skip
+        model = f"checkpoints/ckpt_{args.steps}_steps.zip"
+        stats = f"checkpoints/ckpt_vecnormalize_{args.steps}_steps.pkl"
+    if not (args.run / stats).exists():
+        raise SystemExit(f"no observation statistics {args.run / stats}")
+    residual = load_policy(args.run, model, stats)
     env = NaoKickEnv(env_config(args.condition, str(args.run)))
     zero = ZeroPolicy(env.action_space.shape[0])
-    pairs = []
-    for i in range(args.episodes):
-        s = episode_seed(args.seed, i)
-        pairs.append((run_episode(env, zero, s), run_episode(env, residual, s)))
-    out = {}
-    for key in ("success", "fell", "speed_error_pct", "direction_error_deg", "controller_failure"):
-        out[key] = [round(float(np.nanmean([float(p[j][key]) for p in pairs])), 3) for j in (0, 1)]
-    for key in ("speed_error_pct", "direction_error_deg"):
-        d = np.array([p[1][key] - p[0][key] for p in pairs], float)
-        d = d[np.isfinite(d)]
-        out[f"paired_{key}"] = [round(float(d.mean()), 2), round(float(1.96 * d.std() / np.sqrt(d.size)), 2)]
+    seeds = [episode_seed(args.seed, i) for i in range(args.episodes)]
+    base = [run_episode(env, zero, s) for s in seeds]
+    res = [run_episode(env, residual, s) for s in seeds]
+    keys = ("success", "fell", "speed_error_pct", "direction_error_deg", "controller_failure")
+    means = {key: [round(float(np.nanmean([float(e[key]) for e in eps])), 3) for eps in (base, res)] for key in keys}
+    diff = paired(base, res, np.random.default_rng(0))
     print(json.dumps({"run": str(args.run), "steps": args.steps, "condition": args.condition,
-                      "episodes": args.episodes, "model_based_vs_residual": out}))  # fmt: skip
+                      "episodes": args.episodes, "model_based_vs_residual": means, "paired": diff}))  # fmt: skip
 
 
 if __name__ == "__main__":

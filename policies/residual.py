@@ -160,12 +160,13 @@ class ResidualPolicy:
         return np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
 
 
-def load_policy(run_dir: Path | str, checkpoint: str = "model.zip") -> ResidualPolicy:
+def load_policy(run_dir: Path | str, checkpoint: str = "model.zip", stats: str = "vecnormalize.pkl") -> ResidualPolicy:
     """Load a trained residual policy from a run directory.
 
     Args:
         run_dir: Directory with ``model.zip`` and ``vecnormalize.pkl`` (as written by ``train.residual_ppo``).
-        checkpoint: Model file inside ``run_dir``.
+        checkpoint: Model file inside ``run_dir`` (e.g. ``checkpoints/ckpt_200000_steps.zip``).
+        stats: Its observation statistics inside ``run_dir`` (e.g. ``checkpoints/ckpt_vecnormalize_200000_steps.pkl``).
 
     Returns:
         The policy.
@@ -181,11 +182,11 @@ def load_policy(run_dir: Path | str, checkpoint: str = "model.zip") -> ResidualP
     if not path.exists():
         raise FileNotFoundError(f"no trained policy at {path}")
     model = PPO.load(str(path), device="cpu")
-    stats = run_dir / "vecnormalize.pkl"
+    stats_path = run_dir / stats
     mean = var = None
     clip, eps = 10.0, 1e-8
-    if stats.exists():
-        with stats.open("rb") as fh:
+    if stats_path.exists():
+        with stats_path.open("rb") as fh:
             vn = pickle.load(fh)
         mean, var = vn.obs_rms.mean.copy(), vn.obs_rms.var.copy()
         clip, eps = float(vn.clip_obs), float(vn.epsilon)

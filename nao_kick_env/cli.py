@@ -23,7 +23,9 @@ x forward, y left, z up.  Units: m, m/s.
 --foot-target DX DY DZ (thesis form): displacement of the kicking sole point at impact relative to
   the point straight above its start at the lift clearance height (min_clearance = 0.005 m), i.e.
   impact = start_sole + (0, 0, 0.005) + (DX, DY, DZ); z = 0 therefore skims the floor at 5 mm.
---velocity VX VY VZ: foot velocity at impact (direction = kick direction, norm = speed).
+--velocity VX VY VZ: kick velocity (direction = kick direction, norm = speed); with --ball the ball's
+  velocity as it leaves the foot (the foot strikes at velocity / ball_speed_gain), with --foot-target the
+  foot's velocity at impact.
 
 Exit status: 0 feasible, 3 infeasible (with --json a JSON object with feasible=false and reason
 is still printed), 2 invalid arguments.
@@ -47,7 +49,7 @@ def _add_request_args(p: argparse.ArgumentParser) -> None:
     tgt.add_argument("--foot-target", nargs=3, type=_vec3, metavar=("DX", "DY", "DZ"),
                      help="thesis form: sole displacement at impact [m] (see below)")
     p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
-                   help="foot velocity at impact [m/s]")
+                   help="kick velocity [m/s] (--ball: the ball's; --foot-target: the foot's at impact)")
     p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
 
 

@@ -138,7 +138,7 @@ class NaoKickEnv(gym.Env):
     | 60:68 | ``phase``: one-hot of ``shift, lift, swing, impact, return, land, shift_back, hold`` | - |
     | 68:69 | ``time``: time since the kick started | s |
     | 69:70 | ``time_to_impact``: planned impact time minus the time (negative after it) | s |
-    | 70:73 | ``target_velocity``: requested foot velocity at impact (kick frame) | m/s |
+    | 70:73 | ``target_velocity``: requested kick (ball) velocity (kick frame) | m/s |
     | 73:76 | ``ball``: perceived ball centre relative to the kicking sole (kick frame) | m |
     | 76:76+n | ``baseline_command``: baseline targets of the residual joints minus their angles (mirrored
       like the action with ``kick_leg_only``) | rad |
@@ -183,9 +183,11 @@ class NaoKickEnv(gym.Env):
 
     ## Episode End
 
-    - Terminated: the kick is over and the robot stands again (plan + ``runner.hold_time``), the robot fell
-      (torso low or tilted, or a non-foot floor contact; ``info["fell"]``), or the controller failed
-      ``runner.max_consecutive_failures`` times in a row (``info["aborted"]``).
+    - Terminated: the kick is over and the robot stands again (plan + ``runner.hold_time``), or the robot
+      fell (torso low or tilted, or a non-foot floor contact; ``info["fell"]``). When the controller fails
+      ``runner.max_consecutive_failures`` times in a row the kick is aborted (``info["aborted"]``): the last
+      good targets are held, the action is ignored, and the episode runs on to its normal end, so that a
+      fall after the abort still counts (and giving up never escapes the fall penalty).
     - Truncated: ``max_steps`` control ticks.
 
     The last step's info carries the kick metrics (``info["metrics"]``: the fields of
@@ -394,6 +396,8 @@ class NaoKickEnv(gym.Env):
         stop = self.config.residual_stop_after_impact_s
         if stop is not None and (sim.phase_tick - sim.plan.impact_index) * sim.dt > stop:
             a = np.zeros_like(a)  # the strike is over: return and landing are the controller's alone
+        if sim.aborted:
+            a = np.zeros_like(a)  # the kick was given up: the held stance is not corrected either
         base = self._baseline
         targets = base.copy()
         targets[self._res_idx] += self.config.residual_bound * self._res_sign * a
@@ -407,7 +411,7 @@ class NaoKickEnv(gym.Env):
         finished = sim.done
         if not finished:
             self._baseline = sim.baseline()  # the next tick's command (part of the observation)
-        terminated = bool(finished or sim.aborted)
+        terminated = bool(finished)
         truncated = bool(not terminated and self._steps >= self.config.max_steps)
         if (terminated or truncated) and not self._ball_rewarded:
             terms["direction"], terms["speed"] = self._ball_terms()
@@ -445,7 +449,7 @@ class NaoKickEnv(gym.Env):
         if v is None:
             return -9.0, -1.0
         vk = self.sim._rot.T @ v
-        vt = plan.target_velocity
+        vt = plan.kick_velocity
         err = (math.degrees(math.atan2(vk[1], vk[0]) - math.atan2(vt[1], vt[0])) + 180.0) % 360.0 - 180.0
         req = float(np.linalg.norm(vt[:2]))
         speed_err = abs(float(np.linalg.norm(vk[:2])) - req) / max(req, 1e-6)
@@ -519,7 +523,7 @@ class NaoKickEnv(gym.Env):
         obs[s["time"]] = sim.phase_tick * sim.dt
         plan = sim.plan
         obs[s["time_to_impact"]] = (plan.impact_index - sim.phase_tick) * sim.dt
-        obs[s["target_velocity"]] = plan.target_velocity
+        obs[s["target_velocity"]] = plan.kick_velocity
         ball_perceived = sim.to_kick(sim.ball_position()) - self._ball_offset
         obs[s["ball"]] = ball_perceived - sim.to_kick(sim.sole_position(plan.kick_foot))
         obs[s["baseline_command"]] = self._res_sign * (self._baseline[self._res_idx] - q[self._res_idx])

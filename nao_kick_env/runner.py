@@ -445,7 +445,7 @@ class KickSimulation:
         if plan is not None and plan.kick_direction is not None:
             req_dir = float(np.degrees(np.arctan2(plan.kick_direction[1], plan.kick_direction[0])))
         elif plan is not None:
-            vt = plan.target_velocity
+            vt = plan.kick_velocity
             req_dir = float(np.degrees(np.arctan2(vt[1], vt[0])))
         if ball_v is not None:
             bk = rot.T @ ball_v
@@ -457,7 +457,7 @@ class KickSimulation:
             out["ball_speed_mps"] = 0.0
             out["ball_direction_deg"] = None
         out["requested_direction_deg"] = req_dir
-        out["requested_speed_mps"] = None if plan is None else float(np.linalg.norm(plan.target_velocity))
+        out["requested_speed_mps"] = None if plan is None else float(np.linalg.norm(plan.kick_velocity))
         if out["ball_direction_deg"] is not None and req_dir is not None:
             err = (out["ball_direction_deg"] - req_dir + 180.0) % 360.0 - 180.0
             out["direction_error_deg"] = float(abs(err))

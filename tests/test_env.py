@@ -189,11 +189,19 @@ def test_controller_failure_aborts_the_episode(env, monkeypatch):
         raise QPFailure("daqp", "forced for the test")
 
     monkeypatch.setattr(env.sim.controller, "solve", fail)
-    for _ in range(5):
+    for _ in range(3):
         _, _, term, _, info = env.step(np.zeros(11))
-        if term:
-            break
-    assert term and info["aborted"] and info["qp_failures"] == 3 and "metrics" in info
+    assert info["aborted"] and info["qp_failures"] == 3 and not term
+    # After the abort the episode runs on (a fall still counts) with the last good targets held: the
+    # action is ignored, no QP is tried any more.
+    held = env.sim._last_targets.copy()
+    rng = np.random.default_rng(0)
+    while not term:
+        _, _, term, trunc, info = env.step(rng.uniform(-1, 1, 11))
+        assert np.array_equal(env.sim.data.ctrl, held[env.sim.actuator_joint_index])
+        term = term or trunc
+    assert info["qp_failures"] == 3 and "metrics" in info
+    assert info["metrics"]["aborted"] and isinstance(info["metrics"]["fell"], bool)
     with pytest.raises(RuntimeError, match="call reset"):
         env.step(np.zeros(11))
 
@@ -359,16 +367,23 @@ def _kick_with_swing_residual(env: NaoKickEnv, request: KickRequest, gains: dict
     return total, info["metrics"]
 
 
-def test_reward_prefers_outcome(env):
+def test_reward_prefers_outcome():
     """The default scales reward closing the ball-speed gap even though it leaves the planned path.
 
-    A slow kick (0.4 m/s) leaves the ball too slow; hip pitch back + knee forward during the swing lengthens the
-    leg's last push: the speed error falls (measured in MuJoCo) and, with the default scales, the return rises
-    although the foot departs from the plan. Guards the reward design against tracking dominating again.
+    With an impact model that overestimates the ball's speed (``ball_speed_gain`` 1.6 instead of the
+    calibrated one) a 0.4 m/s kick leaves the ball too slow; hip pitch back + knee forward during the swing
+    lengthens the leg's last push: the speed error falls (measured in MuJoCo) and, with the default scales,
+    the return rises although the foot departs from the plan. Guards the reward design against tracking
+    dominating again.
     """
+    from dataclasses import replace
+
+    cfg = EnvConfig()
+    cfg = replace(cfg, runner=replace(cfg.runner, planner=replace(cfg.runner.planner, ball_speed_gain=1.6)))
+    env = NaoKickEnv(cfg)
     req = KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.4, 0.0, 0.0), foot="right")
     r0, m0 = _kick_with_swing_residual(env, req, {})
-    r1, m1 = _kick_with_swing_residual(env, req, {"RHipPitch": 0.5, "RKneePitch": -0.5})
+    r1, m1 = _kick_with_swing_residual(env, req, {"RHipPitch": 1.0, "RKneePitch": -1.0})
     err0 = abs(m0["ball_speed_mps"] - 0.4) / 0.4
     err1 = abs(m1["ball_speed_mps"] - 0.4) / 0.4
     assert not m0["fell"] and not m1["fell"]

@@ -93,6 +93,14 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     assert np.all(plan.support[:il] == "double") and np.all(plan.support[it:] == "double")
     assert np.all(plan.support[il:it] == plan.support_foot)
     assert plan.phase[ii] == "impact"
+    # strike window: constant impact velocity (zero acceleration) from k_pre steps before to k_post after
+    kp, kq = plan.window_steps
+    assert kp >= 0 and kq >= 0 and il < ii - kp and ii + kq < it
+    np.testing.assert_allclose(v[ii - kp:ii + kq + 1], np.broadcast_to(v[ii], (kp + kq + 1, 3)), atol=1e-9)
+    np.testing.assert_allclose(a[ii - kp:ii + kq], 0.0, atol=1e-9)
+    # impact model: the foot strikes at the requested (ball) velocity / ball_speed_gain
+    gain = plan.config.ball_speed_gain if plan.ball is not None else 1.0
+    np.testing.assert_allclose(v[ii] * gain, plan.kick_velocity, atol=1e-9)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -162,7 +170,8 @@ def test_natural_kicks_feasible(foot, angle, speed):
     plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot="auto" if angle == 0 else foot))
     assert plan.kick_foot == foot
     check_plan_independently(plan)
-    np.testing.assert_allclose(plan.impact_velocity, speed * d, atol=1e-6)
+    np.testing.assert_allclose(plan.impact_velocity, speed * d / plan.config.ball_speed_gain, atol=1e-6)
+    np.testing.assert_allclose(plan.kick_velocity, speed * d, atol=1e-12)
     # toe cylinder axis at ball - (r_ball + r_toe) d; strike point on the ball surface along -d
     s = 1.0 if foot == "left" else -1.0
     toe = plan.impact_position[:2] + np.array([0.071, s * 0.005])
@@ -203,9 +212,12 @@ def test_minimum_time_is_minimal():
     """One step fewer than the planned kick phase must be infeasible for the QP."""
     cfg = PlannerConfig()
     plan = plan_kick(KickRequest(foot_target=(0.08, -0.06, 0.04), velocity=(0.3, 0, 0), foot="right"), cfg)
-    n1 = plan.impact_index - plan.lift_index
+    kp = plan.window_steps[0]
+    assert kp > 0  # the kick phase ends where the strike window starts
+    n1 = plan.impact_index - kp - plan.lift_index
     p0 = plan.start_position
-    spec = PhaseSpec(x0=p0, v0=np.zeros(3), xf=plan.target_position, vf=plan.target_velocity,
+    pre = plan.target_position - plan.target_velocity * kp * cfg.dt
+    spec = PhaseSpec(x0=p0, v0=np.zeros(3), xf=pre, vf=plan.target_velocity,
                      fixed_xy="start",
                      clear_from=cfg.k_lift, clear_to_end=0, halfplane=None, sep_sign=-1.0,
                      sep_bound=0.05 - cfg.foot_separation, hip=plan.hip_position, cuts=[])
@@ -354,7 +366,13 @@ def test_phase_specs_give_inspectable_problem():
     assert prob.G.shape[1] == free.size == 3 * 20 - 2 * 8
     assert prob.A.shape == (6, free.size)
     np.testing.assert_allclose(prob.ub, np.r_[np.full(12, 12.0), np.full(12, 6.0), np.full(20, 8.0)])
-    assert np.allclose(s2.x0, s1.xf) and np.allclose(s2.xf, s1.x0) and np.allclose(s2.vf, 0.0)
+    assert np.allclose(s2.xf, s1.x0) and np.allclose(s2.vf, 0.0) and np.allclose(s2.v0, s1.vf)
+    # the kick phase ends where the strike window starts, the return starts where the follow-through ends
+    plan = plan_kick(req)
+    kp, kq = plan.window_steps
+    np.testing.assert_allclose(s1.xf, plan.position[plan.impact_index - kp], atol=1e-9)
+    np.testing.assert_allclose(s2.x0, plan.position[plan.impact_index + kq], atol=1e-9)
+    np.testing.assert_allclose(s2.x0 - s1.xf, (kp + kq) * 0.01 * s1.vf, atol=1e-12)
 
 
 def test_measured_soles_com_start_and_hip_shift():
@@ -378,3 +396,44 @@ def test_ball_on_support_foot_rejected():
     with pytest.raises(InfeasibleRequest) as exc:
         plan_kick(KickRequest(ball=(0.13, 0.06, 0.05), velocity=(0.5, -0.5, 0.0), foot="right"))
     assert exc.value.limit == "ball_on_support_foot"
+
+
+# ---------------------------------------------------------------------------------- strike window
+@pytest.mark.parametrize("speed", [0.3, 0.6, 1.0])
+def test_strike_window_covers_the_configured_distance(speed):
+    """The foot moves at the impact velocity over at least strike_window before and follow_through after."""
+    cfg = PlannerConfig()
+    plan = plan_kick(KickRequest(ball=natural_ball("right", 0.0)[0], velocity=(speed, 0, 0), foot="right"), cfg)
+    check_plan_independently(plan)
+    step = np.linalg.norm(plan.target_velocity) * cfg.dt  # distance per step at the impact velocity [m]
+    for k, w in zip(plan.window_steps, (cfg.strike_window, cfg.follow_through), strict=True):
+        assert k * step >= w - 1e-12 and (k - 1) * step < w  # the fewest whole steps that cover w
+    ii, (kp, kq) = plan.impact_index, plan.window_steps
+    travelled = plan.position[ii + kq] - plan.position[ii - kp]
+    np.testing.assert_allclose(travelled, (kp + kq) * cfg.dt * plan.target_velocity, atol=1e-12)
+
+
+def test_strike_window_shrinks_where_the_full_one_is_infeasible():
+    """An inward 45 deg kick at 1 m/s has no room for the full window: it is planned with a smaller one,
+    and the feasible set is the one without a window."""
+    from nao_kick.planner.core import _prepare, _search_phases
+
+    ball, d = natural_ball("right", 45.0, lateral=0.035)
+    req = KickRequest(ball=ball, velocity=1.0 * d, foot="right")
+    cfg = PlannerConfig()
+    with pytest.raises(InfeasibleRequest) as exc:
+        _search_phases(_prepare(req, cfg, 1.0), [0])
+    assert exc.value.limit in ("strike_window", "min_time_search")
+    full = _prepare(req, cfg, 1.0).window
+    plan = plan_kick(req, cfg)
+    check_plan_independently(plan)
+    assert sum(plan.window_steps) < sum(full)
+    none = PlannerConfig(strike_window=0.0, follow_through=0.0)
+    assert plan_kick(req, none).window_steps == (0, 0)
+
+
+@pytest.mark.parametrize("field,value", [("strike_window", -0.01), ("follow_through", float("nan")),
+                                         ("ball_speed_gain", 0.0), ("ball_speed_gain", -1.0)])
+def test_window_and_impact_model_config_is_validated(field, value):
+    with pytest.raises(InvalidRequest, match=field):
+        PlannerConfig(**{field: value})

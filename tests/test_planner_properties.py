@@ -17,9 +17,13 @@ feet = st.sampled_from(["left", "right"])
 
 
 def _assert_meets_request(plan, target_pos, target_vel):
+    """The sole is at ``target_pos`` at impact, and the requested ``target_vel`` is met: the foot's for a
+    foot_target request, the ball's (the foot's through the impact model) for a ball request."""
     ii = plan.impact_index
+    foot_vel = np.asarray(target_vel) / (plan.config.ball_speed_gain if plan.ball is not None else 1.0)
     assert np.max(np.abs(plan.position[ii] - target_pos)) <= 1e-3
-    assert np.max(np.abs(plan.velocity[ii] - target_vel)) <= 1e-2
+    assert np.max(np.abs(plan.velocity[ii] - foot_vel)) <= 1e-2
+    np.testing.assert_allclose(plan.kick_velocity, target_vel, atol=1e-2)
 
 
 @settings(**SETTINGS)

@@ -53,6 +53,9 @@ class ControllerConfig:
         torque_feedforward: Whether the joint targets carry the QP torque as feed-forward through the
             servo stiffness (``ctrl = q_next + (tau + kv v_next) / kp``); if false, the targets are the
             integrated accelerations alone (the thesis's output).
+        damping_compensation: Fraction of the servo's own damping ``kv q_dot`` that the feed-forward
+            cancels (1: all of it, the ideal servo of a delay-free loop; less keeps some of the servo's
+            damping, which a loop with actuation latency needs).
         solver: qpsolvers backend.
 
     """
@@ -89,6 +92,7 @@ class ControllerConfig:
     torque_margin: float = 0.9
     unload_time: float = 0.12
     torque_feedforward: bool = True
+    damping_compensation: float = 0.75
     solver: str = "daqp"
 
     def __post_init__(self) -> None:
@@ -103,6 +107,8 @@ class ControllerConfig:
             raise ValueError(f"cop_margin: {self.cop_margin} must be >= 0 and leave a non-empty sole")
         if not 0 < self.torque_margin <= 1:
             raise ValueError(f"torque_margin: {self.torque_margin} must be in (0, 1]")
+        if not 0 <= self.damping_compensation <= 1:
+            raise ValueError(f"damping_compensation: {self.damping_compensation} must be in [0, 1]")
         if not 0 < self.velocity_limit_scale <= 1:
             raise ValueError(f"velocity_limit_scale: {self.velocity_limit_scale} must be in (0, 1]")
         for f in fields(self):

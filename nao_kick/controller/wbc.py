@@ -137,7 +137,8 @@ class WholeBodyController:
         else:
             motor_tau = tau.copy()
             motor_tau[self._il] = tau[self._il] + tau[self._ir]
-            target = qj + vj * dt / 2 + aj * dt**2 / 6 + (motor_tau + self._kv * (vj + aj * dt / 2)) / self._kp
+            kv = self.config.damping_compensation * self._kv
+            target = qj + vj * dt / 2 + aj * dt**2 / 6 + (motor_tau + kv * (vj + aj * dt / 2)) / self._kp
         target[self._ir] = target[self._il]
         if not np.isfinite(target).all():
             raise QPFailure(self.config.solver, "non-finite joint targets")

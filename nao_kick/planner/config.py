@@ -127,6 +127,15 @@ class PlannerConfig:
         shift_back_time: Duration of the CoM shift back after touch-down [s].
         qp_margin: Tightening of every QP inequality [SI units of the row] against solver tolerance.
         verify_tol: Tolerance of :func:`verify` [SI units].
+        strike_window: Distance the foot travels at the constant impact velocity before the planned contact
+            [m] (0: none), as whole steps ``ceil(w / (|v| dt))``: a ball found up to this much closer than
+            perceived along the kick is still met at the requested velocity. Without it the foot accelerates
+            up to the contact (at up to ``a_max``), so an early contact is a slow one.
+        ball_speed_gain: Impact model: ball speed as it leaves the foot per foot speed at impact [-]. A
+            ball request's velocity is the ball's; the foot is planned to strike at ``velocity / gain``.
+            The default is calibrated for the simulated SPL ball (``benchmarks/calibrate_impact.py``).
+        follow_through: The same after the contact [m]: a ball up to this much farther than perceived is
+            still met at the requested velocity (without it the foot brakes from the contact on).
 
     """
 
@@ -168,6 +177,9 @@ class PlannerConfig:
     shift_back_time: float = 0.40
     qp_margin: float = 1e-7
     verify_tol: float = 1e-6
+    strike_window: float = 0.012
+    follow_through: float = 0.012
+    ball_speed_gain: float = 1.14
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -192,13 +204,14 @@ class PlannerConfig:
         positive = (
             "dt", "ankle_height", "foot_x_toe", "toe_radius", "toe_height", "foot_inner_half_width",
             "ball_radius", "reach_max", "max_height", "com_height", "v_z0", "shift_time",
-            "shift_back_time", "lift_time",
+            "shift_back_time", "lift_time", "ball_speed_gain",
         )
         for name in positive:
             if getattr(self, name) <= 0:
                 raise InvalidRequest(f"PlannerConfig.{name} must be > 0, got {getattr(self, name)}")
         nonneg = ("foot_margin", "reach_cut_margin", "min_clearance", "jerk_weight", "v_z_slope",
-                  "qp_margin", "verify_tol", "strike_height", "max_vz_fraction")
+                  "qp_margin", "verify_tol", "strike_height", "max_vz_fraction", "strike_window",
+                  "follow_through")
         for name in nonneg:
             if getattr(self, name) < 0:
                 raise InvalidRequest(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)}")

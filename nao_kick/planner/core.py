@@ -77,7 +77,13 @@ def _vz_bound(cfg: PlannerConfig, z: float) -> float:
     return min(cfg.v_max[2], cfg.v_z0 + cfg.v_z_slope * z)
 
 
-def _prepare(request: KickRequest, config: PlannerConfig | None) -> SimpleNamespace:
+#: Fractions of the configured strike window and follow-through that :func:`plan_kick` tries, in order: a
+#: request that is infeasible with the full window (near the reach, the support foot or the speed limits)
+#: is planned with half of it, then without (the feasible set is never smaller than without a window).
+WINDOW_SCALES = (1.0, 0.5, 0.0)
+
+
+def _prepare(request: KickRequest, config: PlannerConfig | None, window_scale: float = 1.0) -> SimpleNamespace:
     """Validate the request, choose the foot and strike geometry, and run the boundary pre-checks."""
     cfg = _DEFAULT_CONFIG if config is None else config
     if not isinstance(cfg, PlannerConfig):
@@ -97,7 +103,8 @@ def _prepare(request: KickRequest, config: PlannerConfig | None) -> SimpleNamesp
     else:
         hip = np.array(cfg.hip_left if foot == "left" else cfg.hip_right, dtype=float)
         hip[1] -= side * cfg.hip_shift_y
-    vel = np.array(request.velocity, dtype=float)
+    kick_vel = np.array(request.velocity, dtype=float)
+    vel = kick_vel / cfg.ball_speed_gain if request.ball is not None else kick_vel.copy()  # foot at impact
     vxy = float(np.hypot(vel[0], vel[1]))
     toe_off = np.array([cfg.foot_x_toe, side * cfg.toe_y_offset, 0.0])
     off = np.array([0.0, 0.0, cfg.ankle_height])
@@ -180,19 +187,65 @@ def _prepare(request: KickRequest, config: PlannerConfig | None) -> SimpleNamesp
                 "reach", f"{what} hip-to-ankle distance {dist:.4f} m exceeds the leg reach {lim:.4f} m",
                 dist, lim)
 
+    # ---- strike window / follow-through: steps at the impact velocity before / after the contact ----
+    speed = float(np.linalg.norm(vel))
+    k_pre, k_post = (
+        int(math.ceil(w / (speed * cfg.dt) - 1e-9)) if w > 0 and speed > 1e-9 else 0
+        for w in (window_scale * cfg.strike_window, window_scale * cfg.follow_through)
+    )
+    pre = target - vel * (k_pre * cfg.dt)
+    post = target + vel * (k_post * cfg.dt)
+    if k_pre or k_post:
+        _check_window(cfg, pre, post, vel, side, sep_bound, hip, off, r_cut)
+
     zero = np.zeros(3)
-    spec1 = PhaseSpec(x0=p0, v0=zero, xf=target, vf=vel, fixed_xy="start", clear_from=cfg.k_lift,
+    spec1 = PhaseSpec(x0=p0, v0=zero, xf=pre, vf=vel, fixed_xy="start", clear_from=cfg.k_lift,
                       clear_to_end=0, halfplane=d if ball is not None else None, sep_sign=side,
                       sep_bound=sep_bound, hip=hip, cuts=[])
     return SimpleNamespace(cfg=cfg, foot=foot, support_foot=support_foot, p0=p0, s0=s0, side=side, hip=hip,
                            vel=vel, d=d, strike=strike, ball=ball, target=target, sep_bound=sep_bound,
-                           off=off, spec1=spec1)
+                           off=off, spec1=spec1, window=(k_pre, k_post), post=post, kick_vel=kick_vel)
 
 
-def return_spec(ctx_spec1: PhaseSpec, cfg: PlannerConfig) -> PhaseSpec:
-    """Return the spec of the return phase (impact -> touch-down) that follows kick phase ``ctx_spec1``."""
+def _check_window(cfg: PlannerConfig, pre: np.ndarray, post: np.ndarray, vel: np.ndarray, side: float,
+                  sep_bound: float, hip: np.ndarray, off: np.ndarray, r_cut: float) -> None:
+    """Pre-check the ends of the strike window (the window is a straight line: its ends bound it)."""
+    for what, pt in (("strike window start", pre), ("follow-through end", post)):
+        if not cfg.min_clearance - 1e-12 <= pt[2] <= cfg.max_height:
+            raise InfeasibleRequest(
+                "strike_window",
+                f"{what}: sole height {pt[2]:.4f} m is outside [{cfg.min_clearance}, {cfg.max_height}] m "
+                f"(strike window {cfg.strike_window} m, follow-through {cfg.follow_through} m)",
+                float(pt[2]), cfg.min_clearance)
+        vzb = _vz_bound(cfg, float(pt[2]))
+        if abs(vel[2]) > vzb:
+            raise InfeasibleRequest(
+                "strike_window", f"{what}: |v_z| = {abs(vel[2]):.3f} m/s exceeds the vertical velocity limit "
+                f"{vzb:.3f} m/s at height {pt[2]:.3f} m", abs(vel[2]), vzb)
+        if side * (pt[1] - sep_bound) < -1e-12:
+            raise InfeasibleRequest(
+                "strike_window",
+                f"{what}: sole y = {pt[1]:.4f} m violates the support-foot clearance (bound {sep_bound:.4f} m)",
+                float(pt[1]), sep_bound)
+        dist = float(np.linalg.norm(pt + off - hip))
+        if dist > r_cut:
+            raise InfeasibleRequest(
+                "strike_window", f"{what}: hip-to-ankle distance {dist:.4f} m exceeds the leg reach {r_cut:.4f} m "
+                f"(strike window {cfg.strike_window} m, follow-through {cfg.follow_through} m)", dist, r_cut)
+
+
+def return_spec(ctx_spec1: PhaseSpec, cfg: PlannerConfig, start: np.ndarray | None = None) -> PhaseSpec:
+    """Return the spec of the return phase (impact -> touch-down) that follows kick phase ``ctx_spec1``.
+
+    Args:
+        ctx_spec1: The kick phase.
+        cfg: Planner configuration.
+        start: Start position of the return [m], (3,) (default the kick phase's end: no strike window).
+
+    """
     s1 = ctx_spec1
-    return PhaseSpec(x0=s1.xf, v0=s1.vf, xf=s1.x0, vf=np.zeros(3), fixed_xy="end", clear_from=0,
+    x0 = s1.xf if start is None else np.asarray(start, dtype=float)
+    return PhaseSpec(x0=x0, v0=s1.vf, xf=s1.x0, vf=np.zeros(3), fixed_xy="end", clear_from=0,
                      clear_to_end=cfg.k_lift, halfplane=None, sep_sign=s1.sep_sign, sep_bound=s1.sep_bound,
                      hip=s1.hip, cuts=list(s1.cuts), families=set(s1.families) - {"half"})
 
@@ -207,7 +260,37 @@ def phase_specs(request: KickRequest, config: PlannerConfig | None = None) -> tu
 
     """
     ctx = _prepare(request, config)
-    return ctx.spec1, return_spec(ctx.spec1, ctx.cfg)
+    return ctx.spec1, return_spec(ctx.spec1, ctx.cfg, ctx.post)
+
+
+def _window_is_empty(request: KickRequest, config: PlannerConfig | None, scale: float) -> bool:
+    """Whether the strike window and follow-through at ``scale`` are empty (nothing smaller to try)."""
+    cfg = _DEFAULT_CONFIG if config is None else config
+    return scale * max(cfg.strike_window, cfg.follow_through) <= 0
+
+
+def _search_phases(ctx: SimpleNamespace, counter: list) -> tuple:
+    """Minimum-time search of the kick phase (lift-off -> window start) and the return (window end -> rest).
+
+    Raises:
+        InfeasibleRequest: ``min_time_search``, when either phase has no solution.
+
+    """
+    cfg, dt = ctx.cfg, ctx.cfg.dt
+    r1 = search_min_steps(ctx.spec1, cfg, counter)
+    if r1 is None:
+        raise InfeasibleRequest(
+            "min_time_search",
+            f"no trajectory from lift-off to impact within max_steps={cfg.max_steps} "
+            f"({cfg.max_steps * dt:.2f} s) satisfies the limits (a_max={cfg.a_max} m/s^2, "
+            f"v_max={cfg.v_max} m/s, reach {cfg.reach_max} m, height, clearance)")
+    r2 = search_min_steps(return_spec(ctx.spec1, cfg, ctx.post), cfg, counter)
+    if r2 is None:
+        raise InfeasibleRequest(
+            "min_time_search",
+            f"no return trajectory from impact to touch-down within max_steps={cfg.max_steps} satisfies "
+            f"the limits (a_max={cfg.a_max} m/s^2, v_max={cfg.v_max} m/s, reach {cfg.reach_max} m)")
+    return r1, r2
 
 
 def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan:
@@ -227,41 +310,35 @@ def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> Kick
 
     """
     t_start = time.perf_counter()
-    ctx = _prepare(request, config)
+    counter = [0]
+    for scale in WINDOW_SCALES:
+        try:
+            ctx = _prepare(request, config, scale)
+            r1, r2 = _search_phases(ctx, counter)
+            break
+        except InfeasibleRequest as exc:
+            if exc.limit not in ("strike_window", "min_time_search") or scale == WINDOW_SCALES[-1]:
+                raise
+            if _window_is_empty(request, config, scale):
+                raise
     cfg, foot, support_foot, p0, s0, hip = ctx.cfg, ctx.foot, ctx.support_foot, ctx.p0, ctx.s0, ctx.hip
     vel, d, strike, ball, target, off = ctx.vel, ctx.d, ctx.strike, ctx.ball, ctx.target, ctx.off
     dt = cfg.dt
-    # ---- phase 1: lift-off -> impact; phase 2: impact -> touch-down ----
-    counter = [0]
     zero = np.zeros(3)
-    spec1 = ctx.spec1
-    r1 = search_min_steps(spec1, cfg, counter)
-    if r1 is None:
-        raise InfeasibleRequest(
-            "min_time_search",
-            f"no trajectory from lift-off to impact within max_steps={cfg.max_steps} "
-            f"({cfg.max_steps * dt:.2f} s) satisfies the limits (a_max={cfg.a_max} m/s^2, "
-            f"v_max={cfg.v_max} m/s, reach {cfg.reach_max} m, height, clearance)")
-    spec2 = return_spec(spec1, cfg)
-    r2 = search_min_steps(spec2, cfg, counter)
-    if r2 is None:
-        raise InfeasibleRequest(
-            "min_time_search",
-            f"no return trajectory from impact to touch-down within max_steps={cfg.max_steps} satisfies "
-            f"the limits (a_max={cfg.a_max} m/s^2, v_max={cfg.v_max} m/s, reach {cfg.reach_max} m)")
     n1, acc1 = r1
     n2, acc2 = r2
+    kp, kq = ctx.window
 
-    # ---- assemble the whole timeline ----
+    # ---- assemble the whole timeline (the strike window has zero acceleration) ----
     ns = max(1, int(round(cfg.shift_time / dt)))
     nb = max(1, int(round(cfg.shift_back_time / dt)))
     i_lift = ns
-    i_imp = ns + n1
-    i_td = i_imp + n2
+    i_imp = ns + n1 + kp
+    i_td = i_imp + kq + n2
     n_tot = i_td + nb + 1
     acc = np.zeros((n_tot, 3))
-    acc[i_lift:i_imp] = acc1
-    acc[i_imp:i_td] = acc2
+    acc[i_lift:i_lift + n1] = acc1
+    acc[i_imp + kq:i_td] = acc2
     pos, velo = integrate(p0, zero, acc[:-1], dt)
     t = np.arange(n_tot) * dt
 
@@ -302,9 +379,11 @@ def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> Kick
         com_position=com_p, com_velocity=com_v, com_acceleration=com_a,
         phase=phase, support=support, kick_foot=foot, support_foot=support_foot,
         lift_index=i_lift, impact_index=i_imp, touchdown_index=i_td,
-        impact_time_s=n1 * dt, return_time_s=n2 * dt, duration_s=float(t[-1]), solve_time_ms=0.0,
+        impact_time_s=(n1 + kp) * dt, return_time_s=(kq + n2) * dt, window_steps=(kp, kq),
+        duration_s=float(t[-1]), solve_time_ms=0.0,
         impact_position=pos[i_imp].copy(), impact_velocity=velo[i_imp].copy(),
-        target_position=target, target_velocity=vel, strike_point=strike, kick_direction=d, ball=ball,
+        target_position=target, target_velocity=vel, kick_velocity=ctx.kick_vel, strike_point=strike,
+        kick_direction=d, ball=ball,
         start_position=p0, support_position=s0, hip_position=hip,
         min_floor_clearance_m=float(np.min(pos[lifted, 2])),
         min_foot_separation_m=float(np.min(sepd)),
@@ -386,6 +465,11 @@ def check(plan: KickPlan) -> list[str]:
         out.append(f"impact position {pos[i_i].tolist()} != target {plan.target_position.tolist()}")
     if np.abs(vel[i_i] - plan.target_velocity).max() > 1e-6:
         out.append(f"impact velocity {vel[i_i].tolist()} != target {plan.target_velocity.tolist()}")
+    kp, kq = plan.window_steps
+    if min(kp, kq) < 0 or i_i - kp < i_l or i_i + kq > i_t:
+        out.append(f"strike window of {kp} + {kq} steps does not fit between lift-off and touch-down")
+    elif np.abs(vel[i_i - kp:i_i + kq + 1] - plan.target_velocity).max() > 1e-6:
+        out.append(f"velocity not constant over the strike window ({kp} steps before, {kq} after the impact)")
     if np.ptp(plan.com_position[:, 2]) > 1e-12:
         out.append("CoM height not constant")
     return out

@@ -46,8 +46,10 @@ class KickRequest:
             point at impact relative to the point ``min_clearance`` (default 5 mm) straight above
             its start, i.e. ``impact = start_sole + (0, 0, min_clearance) + foot_target``; so the
             thesis's z = 0 targets skim the floor at the clearance height instead of scraping it.
-        velocity: Desired velocity of the kicking foot at impact [m/s], shape (3,).  Direction =
-            kick direction, norm = speed.
+        velocity: Desired kick velocity [m/s], shape (3,).  Direction = kick direction, norm = speed.
+            Ball form: the ball's velocity as it leaves the foot; the foot strikes at
+            ``velocity / PlannerConfig.ball_speed_gain`` (the impact model).  foot_target form: the
+            kicking foot's velocity at impact.
         foot: ``"left"``, ``"right"`` or ``"auto"`` (ball form: the foot whose toe is laterally
             closer to the ball; foot_target form: sign of the target y, then of the velocity y,
             right on a tie).
@@ -121,12 +123,17 @@ class KickPlan:
         touchdown_index: Sample index where the foot is back at its start at rest.
         impact_time_s: Time from lift-off to impact [s] (= (impact_index - lift_index) * dt).
         return_time_s: Time from impact to touch-down [s].
+        window_steps: Steps at the constant impact velocity ``(before, after)`` the impact
+            (``PlannerConfig.strike_window`` and ``follow_through``; 0: none).
         duration_s: Whole timeline [s] (= t[-1]).
         solve_time_ms: Wall time of the whole planning call incl. the minimum-time search [ms].
         impact_position: Planned sole position at impact [m], (3,).
         impact_velocity: Planned foot velocity at impact [m/s], (3,).
         target_position: Requested sole position at impact [m], (3,).
-        target_velocity: Requested velocity at impact [m/s], (3,).
+        target_velocity: Planned foot velocity at impact [m/s], (3,) (the request's velocity through the
+            impact model in the ball form).
+        kick_velocity: The requested kick velocity [m/s], (3,) (ball form: the ball's; foot_target form:
+            equal to ``target_velocity``).
         strike_point: Ball contact point at impact [m], (3,), or ``None`` (foot_target form).
         kick_direction: Horizontal unit kick direction, (3,), or ``None`` (zero horizontal velocity).
         ball: Ball centre [m], (3,), or ``None``.
@@ -163,12 +170,14 @@ class KickPlan:
     touchdown_index: int
     impact_time_s: float
     return_time_s: float
+    window_steps: tuple[int, int]
     duration_s: float
     solve_time_ms: float
     impact_position: np.ndarray
     impact_velocity: np.ndarray
     target_position: np.ndarray
     target_velocity: np.ndarray
+    kick_velocity: np.ndarray
     strike_point: np.ndarray | None
     kick_direction: np.ndarray | None
     ball: np.ndarray | None

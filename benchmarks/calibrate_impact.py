@@ -1,0 +1,74 @@
+"""Calibrate the planner's impact model: ball speed as it leaves the foot per foot speed at impact.
+
+Usage::
+
+    .venv/bin/python benchmarks/calibrate_impact.py [--gain G] [--episodes 120] [--seed 99]
+
+Kicks the environment's task distribution on the nominal model with ``ball_speed_gain = G`` (default: the
+configured one) and prints, per speed bin and overall, the median ratios of the foot's measured speed at the
+first contact to the planned one (requested / G), of the ball's speed to the foot's, and of the ball's
+speed to the requested one. The ratio ball / foot falls with the foot speed (the contact is not linear), so
+the gain is a fixed point: ``G * median(ball / requested)`` is the next estimate, and the configured gain is
+the one where that median is 1. Episodes are the validation resets (``eval.benchmark`` seed 99 by default),
+never the benchmark's held-out seed 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+
+import numpy as np
+
+from eval.benchmark import episode_seed
+from nao_kick_env.env import NaoKickEnv
+from nao_kick_env.env_config import EnvConfig
+
+
+def measure(episodes: int, seed: int, gain: float | None = None) -> list[tuple[float, float, float]]:
+    """``(requested speed, foot speed at contact, ball speed)`` [m/s] per episode that touched the ball."""
+    base = EnvConfig()
+    gain = base.runner.planner.ball_speed_gain if gain is None else gain
+    runner = replace(base.runner, planner=replace(base.runner.planner, ball_speed_gain=gain))
+    env = NaoKickEnv(replace(base, randomize=False, runner=runner))
+    out = []
+    zero = np.zeros(env.action_space.shape)
+    for i in range(episodes):
+        env.reset(seed=episode_seed(seed, i))
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(zero)
+            done = terminated or truncated
+        m = info["metrics"]
+        if m["ball_touched"] and m["impact_velocity"] is not None:
+            foot = float(np.linalg.norm(np.asarray(m["impact_velocity"])[:2]))
+            out.append((m["requested_speed_mps"], foot, m["ball_speed_mps"]))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=120)
+    ap.add_argument("--seed", type=int, default=99)
+    ap.add_argument("--gain", type=float, default=None, help="ball_speed_gain to kick with (default: configured)")
+    args = ap.parse_args()
+    gain = EnvConfig().runner.planner.ball_speed_gain if args.gain is None else args.gain
+    rows = np.array(measure(args.episodes, args.seed, gain))
+    req, foot, ball = rows.T
+    planned = req / gain
+    print("| requested speed [m/s] | kicks | foot / planned | ball / foot | ball / requested |")
+    print("| --- | --- | --- | --- | --- |")
+    for lo, hi in ((0.0, 0.55), (0.55, 0.8), (0.8, 10.0)):
+        s = (req >= lo) & (req < hi)
+        if s.any():
+            print(f"| {lo:.2f}-{min(hi, 1.0):.2f} | {s.sum()} | {np.median(foot[s] / planned[s]):.3f} | "
+                  f"{np.median(ball[s] / foot[s]):.3f} | {np.median(ball[s] / req[s]):.3f} |")
+    ratio = float(np.median(ball / req))
+    spread = np.percentile(ball / req, [10, 90])
+    print(f"| all | {len(req)} | {np.median(foot / planned):.3f} | {np.median(ball / foot):.3f} | {ratio:.3f} "
+          f"(10-90 %: {spread[0]:.3f}-{spread[1]:.3f}) |")
+    print(f"\nkicked with ball_speed_gain = {gain:.3f}; next estimate {gain * ratio:.3f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -101,8 +101,8 @@ class NaoKickEnv(gym.Env):
 
     ## Description
 
-    The robot stands on the SPL turf with a ball in front of one foot and is asked for a kick: the velocity
-    of the kicking foot at impact (speed and direction). The model-based engine (minimum-time kick-foot
+    The robot stands on the SPL turf with a ball in front of one foot and is asked for a kick: the ball's
+    velocity (speed and direction). The model-based engine (minimum-time kick-foot
     planner + whole-body inverse-dynamics QP on the nominal Pinocchio model) computes joint position
     targets every 10 ms; the agent adds bounded corrections to the leg joints' targets. The corrections are
     meant to close the gap between the controller's nominal model and the simulated robot (see

@@ -122,12 +122,12 @@ class TaskConfig:
 class RewardScales:
     """Scales of the named reward terms (reward = sum of term x scale; each term is in ``info``).
 
-    The defaults weigh the kick's outcome (ball speed and direction) above following the plan: the planned
-    foot velocity at impact equals the requested ball velocity, but the ball leaves at 0.9-1.25 x the foot's
-    speed (restitution, the toe's contact point), so closing the speed gap *requires* leaving the plan near
-    impact. With the first defaults (speed 1, direction 1, tracking 0.1) a residual that cut a 0.4 m/s kick's
-    speed error from 33 % to 8 % lost return (tracking -0.8 vs speed +0.25); with these it gains
-    (``tests/test_env.py::test_reward_prefers_outcome``).
+    The defaults weigh the kick's outcome (ball speed and direction) above following the plan: the planner's
+    impact model (one calibrated ``ball_speed_gain``) is right on average only, the ball leaves at about
+    0.9-1.2 x the requested speed (10-90 %, nominal), and a mismatched robot lags the plan, so closing the
+    speed gap *requires* leaving the plan near impact. With the first defaults (speed 1, direction 1, tracking
+    0.1) a residual that cut a 0.4 m/s kick's speed error from 33 % to 8 % lost return (tracking -0.8 vs speed
+    +0.25); with these it gains (``tests/test_env.py::test_reward_prefers_outcome``).
 
     Attributes:
         direction: Once, when the ball leaves the foot: ``-direction * min(err_deg, 90) / 10`` (a ball never

@@ -156,36 +156,10 @@ def _prepare(request: KickRequest, config: PlannerConfig | None, window_scale: f
                 f"v_max_{names[ax]}",
                 f"|v_{names[ax]}| = {abs(vel[ax]):.3f} m/s exceeds the foot velocity limit "
                 f"v_max_{names[ax]} = {cfg.v_max[ax]:.3f} m/s", abs(vel[ax]), cfg.v_max[ax])
-    if target[2] < cfg.min_clearance - 1e-12:
-        raise InfeasibleRequest(
-            "min_clearance",
-            f"impact sole height {target[2]:.4f} m is below the floor clearance {cfg.min_clearance:.4f} m",
-            float(target[2]), cfg.min_clearance)
-    if target[2] > cfg.max_height:
-        raise InfeasibleRequest(
-            "max_height",
-            f"impact sole height {target[2]:.4f} m exceeds max foot height {cfg.max_height:.3f} m",
-            float(target[2]), cfg.max_height)
-    vzb = _vz_bound(cfg, float(target[2]))
-    if abs(vel[2]) > vzb:
-        raise InfeasibleRequest(
-            "v_max_z", f"|v_z| = {abs(vel[2]):.3f} m/s exceeds the vertical velocity limit {vzb:.3f} m/s "
-            f"at height {target[2]:.3f} m", abs(vel[2]), vzb)
-    sep = cfg.foot_separation
-    sep_bound = s0[1] + side * sep
-    for what, pt in (("start", p0), ("impact", target)):
-        if side * (pt[1] - sep_bound) < -1e-12:
-            raise InfeasibleRequest(
-                "support_foot_clearance",
-                f"{what} sole y = {pt[1]:.4f} m is within {sep:.3f} m (centre-to-centre) of the support "
-                f"foot at y = {s0[1]:.4f} m", abs(float(pt[1] - s0[1])), sep)
+    sep_bound = s0[1] + side * cfg.foot_separation
     r_cut = cfg.reach_max - cfg.reach_cut_margin
-    for what, pt, lim in (("start", p0, cfg.reach_max), ("impact", target, r_cut)):
-        dist = float(np.linalg.norm(pt + off - hip))
-        if dist > lim:
-            raise InfeasibleRequest(
-                "reach", f"{what} hip-to-ankle distance {dist:.4f} m exceeds the leg reach {lim:.4f} m",
-                dist, lim)
+    _check_start(cfg, p0, s0, side, sep_bound, hip, off)
+    _check_point(cfg, "impact", target, vel, s0, side, sep_bound, hip, off, r_cut)
 
     # ---- strike window / follow-through: steps at the impact velocity before / after the contact ----
     speed = float(np.linalg.norm(vel))
@@ -195,8 +169,9 @@ def _prepare(request: KickRequest, config: PlannerConfig | None, window_scale: f
     )
     pre = target - vel * (k_pre * cfg.dt)
     post = target + vel * (k_post * cfg.dt)
-    if k_pre or k_post:
-        _check_window(cfg, pre, post, vel, side, sep_bound, hip, off, r_cut)
+    for what, pt, k in (("strike window start", pre, k_pre), ("follow-through end", post, k_post)):
+        if k:  # the window is a straight line at constant velocity: its ends bound it
+            _check_point(cfg, what, pt, vel, s0, side, sep_bound, hip, off, r_cut, limit="strike_window")
 
     zero = np.zeros(3)
     spec1 = PhaseSpec(x0=p0, v0=zero, xf=pre, vf=vel, fixed_xy="start", clear_from=cfg.k_lift,
@@ -207,31 +182,50 @@ def _prepare(request: KickRequest, config: PlannerConfig | None, window_scale: f
                            off=off, spec1=spec1, window=(k_pre, k_post), post=post, kick_vel=kick_vel)
 
 
-def _check_window(cfg: PlannerConfig, pre: np.ndarray, post: np.ndarray, vel: np.ndarray, side: float,
-                  sep_bound: float, hip: np.ndarray, off: np.ndarray, r_cut: float) -> None:
-    """Pre-check the ends of the strike window (the window is a straight line: its ends bound it)."""
-    for what, pt in (("strike window start", pre), ("follow-through end", post)):
-        if not cfg.min_clearance - 1e-12 <= pt[2] <= cfg.max_height:
-            raise InfeasibleRequest(
-                "strike_window",
-                f"{what}: sole height {pt[2]:.4f} m is outside [{cfg.min_clearance}, {cfg.max_height}] m "
-                f"(strike window {cfg.strike_window} m, follow-through {cfg.follow_through} m)",
-                float(pt[2]), cfg.min_clearance)
-        vzb = _vz_bound(cfg, float(pt[2]))
-        if abs(vel[2]) > vzb:
-            raise InfeasibleRequest(
-                "strike_window", f"{what}: |v_z| = {abs(vel[2]):.3f} m/s exceeds the vertical velocity limit "
-                f"{vzb:.3f} m/s at height {pt[2]:.3f} m", abs(vel[2]), vzb)
-        if side * (pt[1] - sep_bound) < -1e-12:
-            raise InfeasibleRequest(
-                "strike_window",
-                f"{what}: sole y = {pt[1]:.4f} m violates the support-foot clearance (bound {sep_bound:.4f} m)",
-                float(pt[1]), sep_bound)
-        dist = float(np.linalg.norm(pt + off - hip))
-        if dist > r_cut:
-            raise InfeasibleRequest(
-                "strike_window", f"{what}: hip-to-ankle distance {dist:.4f} m exceeds the leg reach {r_cut:.4f} m "
-                f"(strike window {cfg.strike_window} m, follow-through {cfg.follow_through} m)", dist, r_cut)
+def _check_start(cfg: PlannerConfig, p0: np.ndarray, s0: np.ndarray, side: float, sep_bound: float,
+                 hip: np.ndarray, off: np.ndarray) -> None:
+    """Pre-check the kicking sole's start: support-foot clearance and reach."""
+    if side * (p0[1] - sep_bound) < -1e-12:
+        raise InfeasibleRequest(
+            "support_foot_clearance",
+            f"start sole y = {p0[1]:.4f} m is within {cfg.foot_separation:.3f} m (centre-to-centre) of the "
+            f"support foot at y = {s0[1]:.4f} m", abs(float(p0[1] - s0[1])), cfg.foot_separation)
+    dist = float(np.linalg.norm(p0 + off - hip))
+    if dist > cfg.reach_max:
+        raise InfeasibleRequest(
+            "reach", f"start hip-to-ankle distance {dist:.4f} m exceeds the leg reach {cfg.reach_max:.4f} m",
+            dist, cfg.reach_max)
+
+
+def _check_point(cfg: PlannerConfig, what: str, pt: np.ndarray, vel: np.ndarray, s0: np.ndarray, side: float,
+                 sep_bound: float, hip: np.ndarray, off: np.ndarray, r_cut: float, limit: str | None = None) -> None:
+    """Pre-check a sole point the foot passes at velocity ``vel`` (the impact, the strike window's ends).
+
+    Height within [min_clearance, max_height], the vertical speed bound at that height, the support-foot
+    clearance and the reach (cut radius). Each raises :class:`InfeasibleRequest` naming its limit, or
+    ``limit`` for all of them (the strike window reports ``"strike_window"``: a smaller one may fit).
+    """
+    def fail(name: str, msg: str, value: float, bound: float) -> InfeasibleRequest:
+        return InfeasibleRequest(limit or name, f"{what} {msg}", value, bound)
+
+    z = float(pt[2])
+    if z < cfg.min_clearance - 1e-12:
+        raise fail("min_clearance", f"sole height {z:.4f} m is below the floor clearance {cfg.min_clearance:.4f} m",
+                   z, cfg.min_clearance)
+    if z > cfg.max_height:
+        raise fail("max_height", f"sole height {z:.4f} m exceeds max foot height {cfg.max_height:.3f} m",
+                   z, cfg.max_height)
+    vzb = _vz_bound(cfg, z)
+    if abs(vel[2]) > vzb:
+        raise fail("v_max_z", f"|v_z| = {abs(vel[2]):.3f} m/s exceeds the vertical velocity limit {vzb:.3f} m/s "
+                   f"at height {z:.3f} m", abs(vel[2]), vzb)
+    if side * (pt[1] - sep_bound) < -1e-12:
+        raise fail("support_foot_clearance", f"sole y = {pt[1]:.4f} m is within {cfg.foot_separation:.3f} m "
+                   f"(centre-to-centre) of the support foot at y = {s0[1]:.4f} m", abs(float(pt[1] - s0[1])),
+                   cfg.foot_separation)
+    dist = float(np.linalg.norm(pt + off - hip))
+    if dist > r_cut:
+        raise fail("reach", f"hip-to-ankle distance {dist:.4f} m exceeds the leg reach {r_cut:.4f} m", dist, r_cut)
 
 
 def return_spec(ctx_spec1: PhaseSpec, cfg: PlannerConfig, start: np.ndarray | None = None) -> PhaseSpec:

@@ -228,20 +228,20 @@ def _check_point(cfg: PlannerConfig, what: str, pt: np.ndarray, vel: np.ndarray,
         raise fail("reach", f"hip-to-ankle distance {dist:.4f} m exceeds the leg reach {r_cut:.4f} m", dist, r_cut)
 
 
-def return_spec(ctx_spec1: PhaseSpec, cfg: PlannerConfig, start: np.ndarray | None = None) -> PhaseSpec:
+def return_spec(ctx_spec1: PhaseSpec, cfg: PlannerConfig, start: np.ndarray) -> PhaseSpec:
     """Return the spec of the return phase (impact -> touch-down) that follows kick phase ``ctx_spec1``.
 
     Args:
-        ctx_spec1: The kick phase.
+        ctx_spec1: The kick phase (it ends where the strike window starts).
         cfg: Planner configuration.
-        start: Start position of the return [m], (3,) (default the kick phase's end: no strike window).
+        start: Start position of the return [m], (3,): the follow-through's end (the kick phase's end
+            advanced by the window at the impact velocity).
 
     """
     s1 = ctx_spec1
-    x0 = s1.xf if start is None else np.asarray(start, dtype=float)
-    return PhaseSpec(x0=x0, v0=s1.vf, xf=s1.x0, vf=np.zeros(3), fixed_xy="end", clear_from=0,
-                     clear_to_end=cfg.k_lift, halfplane=None, sep_sign=s1.sep_sign, sep_bound=s1.sep_bound,
-                     hip=s1.hip, cuts=list(s1.cuts), families=set(s1.families) - {"half"})
+    return PhaseSpec(x0=np.asarray(start, dtype=float), v0=s1.vf, xf=s1.x0, vf=np.zeros(3), fixed_xy="end",
+                     clear_from=0, clear_to_end=cfg.k_lift, halfplane=None, sep_sign=s1.sep_sign,
+                     sep_bound=s1.sep_bound, hip=s1.hip, cuts=list(s1.cuts), families=set(s1.families) - {"half"})
 
 
 def phase_specs(request: KickRequest, config: PlannerConfig | None = None) -> tuple[PhaseSpec, PhaseSpec]:
@@ -255,12 +255,6 @@ def phase_specs(request: KickRequest, config: PlannerConfig | None = None) -> tu
     """
     ctx = _prepare(request, config)
     return ctx.spec1, return_spec(ctx.spec1, ctx.cfg, ctx.post)
-
-
-def _window_is_empty(request: KickRequest, config: PlannerConfig | None, scale: float) -> bool:
-    """Whether the strike window and follow-through at ``scale`` are empty (nothing smaller to try)."""
-    cfg = _DEFAULT_CONFIG if config is None else config
-    return scale * max(cfg.strike_window, cfg.follow_through) <= 0
 
 
 def _search_phases(ctx: SimpleNamespace, counter: list) -> tuple:
@@ -305,16 +299,16 @@ def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> Kick
     """
     t_start = time.perf_counter()
     counter = [0]
-    for scale in WINDOW_SCALES:
+    cfg = _DEFAULT_CONFIG if config is None else config
+    windowed = isinstance(cfg, PlannerConfig) and max(cfg.strike_window, cfg.follow_through) > 0
+    for scale in WINDOW_SCALES if windowed else (0.0,):
         try:
             ctx = _prepare(request, config, scale)
             r1, r2 = _search_phases(ctx, counter)
             break
         except InfeasibleRequest as exc:
-            if exc.limit not in ("strike_window", "min_time_search") or scale == WINDOW_SCALES[-1]:
-                raise
-            if _window_is_empty(request, config, scale):
-                raise
+            if exc.limit not in ("strike_window", "min_time_search") or scale == 0.0:
+                raise  # not the window's doing, or no window left to shrink
     cfg, foot, support_foot, p0, s0, hip = ctx.cfg, ctx.foot, ctx.support_foot, ctx.p0, ctx.s0, ctx.hip
     vel, d, strike, ball, target, off = ctx.vel, ctx.d, ctx.strike, ctx.ball, ctx.target, ctx.off
     dt = cfg.dt

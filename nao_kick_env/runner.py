@@ -41,6 +41,15 @@ class RunnerConfig:
         fall_tilt_deg: A torso tilted more than this [deg] counts as a fall.
         max_consecutive_failures: Consecutive QP failures after which the kick is aborted (the servos
             then hold the last good targets: the safe stance).
+        impact_substeps: MuJoCo steps per timestep while the ball is near the robot's feet or shins
+            (1 = off). The ball's contact (``solref`` time constant 5 ms) lasts about two 2 ms timesteps, so
+            at the scene's timestep the ball's exit speed depends on where in a timestep the contact begins:
+            the ball / foot speed ratio scatters by +-0.14 (1 sd) over identical kicks. Four substeps
+            (0.5 ms) resolve it (+-0.04, close to a 0.5 ms simulation throughout), at a cost only while the
+            ball is close (``benchmarks/impact_resolution.py``).
+        impact_margin: Distance between the ball and the nearest foot or shin geom below which a timestep is
+            subdivided [m]. Geom positions lag one timestep behind the state, so it must cover two
+            timesteps of the fastest approach (2.5 m/s x 4 ms = 1 cm).
 
     """
 
@@ -51,8 +60,15 @@ class RunnerConfig:
     fall_height: float = 0.2
     fall_tilt_deg: float = 45.0
     max_consecutive_failures: int = 3
+    impact_substeps: int = 4
+    impact_margin: float = 0.01
 
     def __post_init__(self) -> None:
+        k = self.impact_substeps
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ValueError(f"impact_substeps: {self.impact_substeps!r} must be an int >= 1")
+        if not (math.isfinite(self.impact_margin) and self.impact_margin >= 0):
+            raise ValueError(f"impact_margin: {self.impact_margin!r} must be a finite number >= 0")
         for name in ("settle_time", "hold_time", "fall_height", "fall_tilt_deg"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name}: {getattr(self, name)} must be >= 0")
@@ -92,6 +108,15 @@ class KickSimulation:
         names = list(self.robot.joint_names)
         self.actuator_joint_index = np.array([names.index(self.model.actuator(i).name) for i in range(self.model.nu)])
         self._ball_jnt = self.model.joint("ball")
+        self._timestep = float(self.model.opt.timestep)
+        #: Geoms that strike the ball: both feet (sole box and toe) and shins.
+        self._striker_geoms = [
+            g for g in range(self.model.ngeom)
+            if self.model.body(self.model.geom_bodyid[g]).name in ("l_ankle", "r_ankle", "LTibia", "RTibia")
+        ]  # fmt: skip
+        self._striker_rbound = self.model.geom_rbound[self._striker_geoms] + self.model.geom_rbound[self.contacts.ball]
+        #: MuJoCo steps taken at the fine timestep (impact resolution), for benchmarks.
+        self.fine_steps = 0
         self._torso = self.model.body("torso").id
         self._sole_site = {s: self.model.site(SOLE_FRAMES[s]).id for s in SIDES}
         self._key = self.model.key("stand").id
@@ -350,13 +375,41 @@ class KickSimulation:
                 t = (self.phase_tick * self.substeps + i) * self.model.opt.timestep
                 start, duration, force = self.push
                 torso_force[:3] = force if start <= t < start + duration else 0.0
-            mujoco.mj_step(self.model, self.data)
-            self._measure_substep()
+            self._physics_step()
         self._state_version += 1
         if self.recorder is not None and self.tick % 4 == 0:
             self.recorder.render(self.data)
         self.tick += 1
         self.phase_tick += 1
+
+    def _ball_near_striker(self) -> bool:
+        """Whether the ball is within ``impact_margin`` of a foot or shin geom (geom poses of the last step)."""
+        margin = self.config.impact_margin
+        ball = self.contacts.ball
+        xpos = self.data.geom_xpos
+        centre = np.linalg.norm(xpos[self._striker_geoms] - xpos[ball], axis=1)
+        if (centre - self._striker_rbound).min() >= margin:  # bounding spheres apart: the common case
+            return False
+        for g in self._striker_geoms:
+            if mujoco.mj_geomDistance(self.model, self.data, ball, g, margin, None) < margin:
+                return True
+        return False
+
+    def _physics_step(self) -> None:
+        """Advance one MuJoCo timestep, in ``impact_substeps`` equal steps while the ball is near the feet."""
+        k = self.config.impact_substeps
+        if k == 1 or not self._ball_near_striker():
+            mujoco.mj_step(self.model, self.data)
+            self._measure_substep()
+            return
+        self.model.opt.timestep = self._timestep / k
+        try:
+            for _ in range(k):
+                mujoco.mj_step(self.model, self.data)
+                self._measure_substep()
+        finally:
+            self.model.opt.timestep = self._timestep
+        self.fine_steps += k
 
     @property
     def done(self) -> bool:

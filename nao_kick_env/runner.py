@@ -42,11 +42,13 @@ class RunnerConfig:
         max_consecutive_failures: Consecutive QP failures after which the kick is aborted (the servos
             then hold the last good targets: the safe stance).
         impact_substeps: MuJoCo steps per timestep while the ball is near the robot's feet or shins
-            (1 = off). The ball's contact (``solref`` time constant 5 ms) lasts about two 2 ms timesteps, so
-            at the scene's timestep the ball's exit speed depends on where in a timestep the contact begins:
-            the ball / foot speed ratio scatters by +-0.14 (1 sd) over identical kicks. Four substeps
-            (0.5 ms) resolve it (+-0.04, close to a 0.5 ms simulation throughout), at a cost only while the
-            ball is close (``benchmarks/impact_resolution.py``).
+            (1 = off). The ball's contact (``solref`` time constant 5 ms) lasts about three 2 ms timesteps,
+            so at the scene's timestep the ball's exit speed depends on where in a timestep the contact
+            begins: the ball / foot speed ratio scatters by 0.14 (1 sd) over the validation kicks, by 0.27
+            (range) over one kick with the ball shifted by fractions of a millimetre. Eight substeps (0.25 ms)
+            resolve it: 0.034 sd over the kicks (what is left is the kicks' own variety; a 0.5 ms simulation
+            throughout gives 0.038), 0.004 range over the shifts (four substeps: 0.033 and 0.067), at a cost
+            only while the ball is close (``benchmarks/impact_resolution.py``).
         impact_margin: Distance between the ball and the nearest foot or shin geom below which a timestep is
             subdivided [m]. Geom positions lag one timestep behind the state, so it must cover two
             timesteps of the fastest approach (2.5 m/s x 4 ms = 1 cm).
@@ -60,7 +62,7 @@ class RunnerConfig:
     fall_height: float = 0.2
     fall_tilt_deg: float = 45.0
     max_consecutive_failures: int = 3
-    impact_substeps: int = 4
+    impact_substeps: int = 8
     impact_margin: float = 0.01
 
     def __post_init__(self) -> None:
@@ -376,6 +378,13 @@ class KickSimulation:
                 start, duration, force = self.push
                 torso_force[:3] = force if start <= t < start + duration else 0.0
             self._physics_step()
+        # mj_step leaves the poses and body velocities of the state before its integration (one timestep
+        # old, or one fine step old after an impact subdivision): bring them to the current state so that
+        # what is read now (sole pose and velocity, the observation) is of one instant. The dynamics are
+        # untouched (mj_step recomputes all of it); contact forces stay those of the last step.
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_comVel(self.model, self.data)
         self._state_version += 1
         if self.recorder is not None and self.tick % 4 == 0:
             self.recorder.render(self.data)

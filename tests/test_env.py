@@ -453,10 +453,11 @@ def test_foot_error_is_the_sole_against_the_plan_and_its_rate_matches_finite_dif
     obs, _ = env.reset(seed=4)
     s, sim = env.observation_structure, env.sim
     foot = sim.plan.kick_foot
-    pos, vel, touched = [], [], []
+    pos, vel, touched, acc = [], [], [], []
     while env._phase_name() not in ("return", "hold"):
         k = sim.phase_tick
         touched.append(sim.ball_touched)
+        acc.append(sim.plan.acceleration[k])
         e = obs[s["foot_error"]].astype(float)
         np.testing.assert_allclose(e[:3], sim.to_kick(sim.sole_position(foot)) - sim.plan.position[k], atol=1e-6)
         assert obs[s["time_to_impact"]][0] == pytest.approx((sim.plan.impact_index - k) * sim.dt, abs=1e-6)
@@ -467,14 +468,17 @@ def test_foot_error_is_the_sole_against_the_plan_and_its_rate_matches_finite_dif
         obs, *_ = env.step(np.zeros(env.action_space.shape))
     pos, vel, touched = np.array(pos), np.array(vel), np.array(touched)
     fd = (pos[2:] - pos[:-2]) / (2 * sim.dt)
-    # Stencils that span the ball's first contact see the foot's velocity jump (the impact): left out.
-    smooth = touched[2:] == touched[:-2]
-    assert (~smooth).sum() <= 2 and smooth.sum() > 20
+    # Stencils that span the ball's first contact (the foot's velocity jumps) or a switch of the planned
+    # acceleration (the velocity has a kink: a central difference is off by up to a * dt / 2) are left out;
+    # on the rest the planned position is quadratic and its central difference exact.
+    acc = np.array(acc)
+    smooth = (touched[2:] == touched[:-2]) & np.all(acc[1:-1] == acc[:-2], axis=1)
+    assert smooth.sum() > 20
     speed = np.linalg.norm(vel[1:-1][smooth], axis=1)
     assert speed.max() > 0.3  # the swing is in the window
-    # 10 ms ticks: where the planned acceleration (up to 12 m/s^2) switches, the central difference is off
-    # by up to a * dt / 2 = 6 cm/s, plus what the servos add (0.06004 measured on this episode).
-    assert np.abs(fd - vel[1:-1])[smooth].max() < 0.07
+    err = np.abs(fd - vel[1:-1])[smooth].max()
+    print(f"max |FD - velocity| = {err:.4f} m/s over {smooth.sum()} stencils")
+    assert err < 0.01  # 0.0034 measured (0.07 while the sole pose was read one MuJoCo step old)
     # After the plan there is nothing to compare with: zeros.
     while env._phase_name() != "hold":
         obs, *_ = env.step(np.zeros(env.action_space.shape))

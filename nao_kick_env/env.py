@@ -118,7 +118,8 @@ class NaoKickEnv(gym.Env):
     ``LHipYawPitch``. Actions outside [-1, 1] are clipped; a corrected target is clipped to the joint
     limits (never further out than the baseline's own target). With ``residual_stop_after_impact_s`` the
     action is ignored (taken as 0, also in ``previous_action`` and the residual penalty) from that long
-    after the planned impact on. With ``kick_leg_only``, ``n = 5``: the
+    after the planned impact on; with ``residual_from_lift_off`` also before the kick foot lifts off.
+    With ``kick_leg_only``, ``n = 5``: the
     kicking leg's ``HipRoll, HipPitch, KneePitch, AnklePitch, AnkleRoll`` (:attr:`residual_joints` names
     them for the episode), the roll corrections mirrored for the right leg (+1 rolls either leg outward).
 
@@ -396,6 +397,8 @@ class NaoKickEnv(gym.Env):
         stop = self.config.residual_stop_after_impact_s
         if stop is not None and (sim.phase_tick - sim.plan.impact_index) * sim.dt > stop:
             a = np.zeros_like(a)  # the strike is over: return and landing are the controller's alone
+        if self.config.residual_from_lift_off and sim.phase_tick < sim.plan.lift_index:
+            a = np.zeros_like(a)  # double support: the kick foot still carries weight the balance QP shares out
         if sim.aborted:
             a = np.zeros_like(a)  # the kick was given up: the held stance is not corrected either
         base = self._baseline

@@ -233,6 +233,9 @@ class EnvConfig:
         residual_stop_after_impact_s: Ignore the action (take it as 0) from this long after the planned
             impact on [s]: the return and the landing are then the controller's alone (``None``: correct
             the whole episode). Corrections after the strike cannot change the kick, only the balance.
+        residual_from_lift_off: Ignore the action (take it as 0) before the kick foot lifts off: during the
+            weight shift in double support the kick leg still carries load that the balance QP distributes,
+            and a correction there moves the support forces, not the kick.
         max_steps: Truncation limit [control ticks of 10 ms].
         randomize: Draw a model mismatch per episode (see ``randomization``).
         randomize_probability: With ``randomize``, the probability that an episode gets a mismatch (the rest
@@ -258,6 +261,7 @@ class EnvConfig:
     include_arms: bool = False
     kick_leg_only: bool = False
     residual_stop_after_impact_s: float | None = None
+    residual_from_lift_off: bool = False
     max_steps: int = 400
     randomize: bool = False
     randomize_probability: float = 1.0
@@ -286,7 +290,9 @@ class EnvConfig:
             raise ValueError(f"EnvConfig.randomize_probability: {p!r} must be a number in [0, 1]")
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"EnvConfig.max_steps: {self.max_steps!r} must be an int >= 1")
-        for name in ("include_arms", "kick_leg_only", "randomize", "metrics_every_step", "privileged_observation"):
+        flags = ("include_arms", "kick_leg_only", "residual_from_lift_off", "randomize", "metrics_every_step",
+                 "privileged_observation")  # fmt: skip
+        for name in flags:
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"EnvConfig.{name}: {getattr(self, name)!r} must be a bool")
         if self.kick_leg_only and self.include_arms:

@@ -537,22 +537,27 @@ def test_kick_leg_only_corrects_the_kicking_leg_mirrored_and_leaves_the_support_
         EnvConfig(kick_leg_only=True, include_arms=True)
 
 
-def test_residual_stop_after_impact_ignores_later_actions():
-    """With the stop, random actions after the cut give exactly the run whose actions are zero there."""
+@pytest.mark.parametrize("from_lift_off", [False, True])
+def test_residual_window_ignores_actions_outside_it(from_lift_off):
+    """Random actions outside the window (before lift-off, after the stop) give exactly the run whose actions
+    are zero there, and the window's actions do change the run."""
     stop = 0.1
-    a_env = NaoKickEnv(EnvConfig(kick_leg_only=True, residual_stop_after_impact_s=stop))
+    a_env = NaoKickEnv(EnvConfig(kick_leg_only=True, residual_stop_after_impact_s=stop,
+                                 residual_from_lift_off=from_lift_off))  # fmt: skip
     b_env = NaoKickEnv(EnvConfig(kick_leg_only=True))
     rng = np.random.default_rng(3)
     actions = rng.uniform(-0.5, 0.5, (400, 5))
     a_env.reset(seed=21)
     b_env.reset(seed=21)
     cut = a_env.sim.plan.impact_index + round(stop / a_env.sim.dt)  # last tick that is still corrected
+    first = a_env.sim.plan.lift_index if from_lift_off else a_env.sim.phase_tick
     out = []
-    for env, late in ((a_env, True), (b_env, False)):
+    for env, outside in ((a_env, True), (b_env, False)):
         for t in range(400):
             k = env.sim.phase_tick
-            obs, r, term, trunc, info = env.step(actions[t] if late or k <= cut else np.zeros(5))
-            if k == cut + 1:
+            inside = first <= k <= cut
+            obs, r, term, trunc, info = env.step(actions[t] if outside or inside else np.zeros(5))
+            if k in (cut + 1, first - 1):
                 assert obs[env.observation_structure["previous_action"]].tolist() == [0.0] * 5
                 assert info["reward_residual"] == 0.0
             if term or trunc:
@@ -560,3 +565,12 @@ def test_residual_stop_after_impact_ignores_later_actions():
         out.append((t, _metrics(info["metrics"]), r))
     assert out[0] == out[1]
     assert cut < out[0][0]  # the episode went past the cut, so the late actions were there to ignore
+    if from_lift_off:
+        assert first > 10  # the weight shift's ticks were there to ignore
+    zero = NaoKickEnv(EnvConfig(kick_leg_only=True))
+    zero.reset(seed=21)
+    for _ in range(400):
+        *_, term, trunc, info = zero.step(np.zeros(5))
+        if term or trunc:
+            break
+    assert _metrics(info["metrics"]) != out[0][1]  # the corrections inside the window did act

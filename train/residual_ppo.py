@@ -47,6 +47,7 @@ class TrainConfig:
         kick_leg_only: Correct only the kicking leg (5 joints, mirrored for the right leg; see ``EnvConfig``).
         residual_stop_after_impact_s: Ignore the action from this long after the planned impact on [s]
             (``None``: the whole episode; see ``EnvConfig``).
+        residual_from_lift_off: Ignore the action before the kick foot lifts off (see ``EnvConfig``).
         privileged_critic: Asymmetric actor-critic: the environment appends the episode's model mismatch to
             the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
             it (the actor, the deployed part, never sees it).
@@ -80,6 +81,7 @@ class TrainConfig:
     include_arms: bool = False
     kick_leg_only: bool = False
     residual_stop_after_impact_s: float | None = None
+    residual_from_lift_off: bool = False
     privileged_critic: bool = False
     total_timesteps: int = 800_000
     n_envs: int = 2
@@ -154,6 +156,7 @@ def env_config(cfg: TrainConfig):
                      randomization=cfg.randomization_config(),
                      residual_bound=cfg.residual_bound, include_arms=cfg.include_arms, kick_leg_only=cfg.kick_leg_only,
                      residual_stop_after_impact_s=cfg.residual_stop_after_impact_s,
+                     residual_from_lift_off=cfg.residual_from_lift_off,
                      privileged_observation=cfg.privileged_critic)  # fmt: skip
 
 

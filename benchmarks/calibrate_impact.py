@@ -7,12 +7,12 @@ Usage::
 Kicks the environment's task distribution on the nominal model with ``ball_speed_gain = G`` (default: the
 configured one) and prints, per speed bin and overall, the median ratios of the foot's measured speed at the
 first contact to the planned one (requested / G), of the ball's speed to the foot's, and of the ball's
-speed to the requested one. The ratio ball / foot falls with the foot speed (the contact is not linear), so
-the gain is a fixed point: ``G * median(ball / requested)`` is the next estimate. The configured 1.14 was
-interpolated between the medians at G = 1.0 (1.104) and 1.17 (0.975); at 1.14 itself the median is 0.972
-(next estimate 1.108), and at 1.2 it is 0.960: over 120 kicks the median moves by a few percent, so the
-fixed point lies near 1.11-1.14. Episodes are the validation resets (``eval.benchmark`` seed 99 by default),
-never the benchmark's held-out seed 0.
+speed to the requested one. The gain is a fixed point: ``G * median(ball / requested)`` is the next
+estimate. The configured 1.14 was found with the impact under-resolved (2 ms steps through the 7 ms contact,
+before ``RunnerConfig.impact_substeps``), where over 120 kicks the median scattered by a few percent; with
+the impact resolved, 1.14 gives a median of 1.008 (10-90 %: 0.922-1.038; foot / planned 0.934, ball / foot
+1.226, the same in every speed bin) and a next estimate of 1.149. Episodes are the validation resets
+(``eval.benchmark`` seed 99 by default), never the benchmark's held-out seed 0.
 """
 
 from __future__ import annotations

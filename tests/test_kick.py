@@ -33,7 +33,7 @@ def test_thesis_cases_execute_balanced(sim, foot, target, velocity):
     print(foot, target, velocity, {k: res[k] for k in ("foot_tracking_max_m", "support_slip_m", "min_cop_margin_m")})
     assert not res["fell"]
     assert res["qp_failures"] == 0
-    # 5.2-7.7 mm measured: the servos keep a quarter of their damping (damping_compensation 0.75, for
+    # 3.4-6.9 mm measured: the servos keep a quarter of their damping (damping_compensation 0.75, for
     # latency robustness), which the foot task's feedback does not fully take back.
     assert res["foot_tracking_max_m"] < 0.008
     assert res["support_slip_m"] < 0.002
@@ -57,8 +57,8 @@ def test_forward_and_inward_kicks_hit_the_requested_ball_velocity(sim, foot, bal
 
 
 @pytest.mark.xfail(strict=True, reason="known limitation: at the outward corner of the task range (ball 12 cm "
-                   "outside the sole, 45 deg outward; no room for the strike window) the foot touches the ball "
-                   "while still accelerating, at 0.4 x the planned speed: 0.09 m/s of 0.5, 11-12 deg off")
+                   "outside the sole, 45 deg outward; no room for the strike window) the lagging foot meets the "
+                   "ball at about 0.4 x the planned speed: 0.08-0.09 m/s of 0.5, 11-13 deg off")
 @pytest.mark.parametrize("foot,ball,velocity", BALL_CASES[4:])
 def test_outward_corner_kicks_hit_the_requested_ball_velocity(sim, foot, ball, velocity):
     res, _ = run_kick(KickRequest(ball=ball, velocity=velocity, foot=foot), sim=sim)

@@ -27,12 +27,27 @@ from nao_kick_env.env import NaoKickEnv
 from nao_kick_env.env_config import EnvConfig
 
 
-def measure(episodes: int, seed: int, gain: float | None = None) -> list[tuple[float, float, float]]:
-    """``(requested speed, foot speed at contact, ball speed)`` [m/s] per episode that touched the ball."""
+def kicks(episodes: int, seed: int, gain: float | None = None, impact_substeps: int | None = None,
+          timestep: float | None = None) -> list[dict]:
+    """The kick metrics (``sim.result()``) of each nominal validation episode that touched the ball.
+
+    Args:
+        episodes: Episodes (reset seeds of ``eval.benchmark``'s ``seed``).
+        seed: Benchmark seed.
+        gain: ``ball_speed_gain`` to kick with (default: the configured one).
+        impact_substeps: ``RunnerConfig.impact_substeps`` (default: the configured one).
+        timestep: MuJoCo timestep [s] (default: the scene's).
+
+    """
     base = EnvConfig()
-    gain = base.runner.planner.ball_speed_gain if gain is None else gain
-    runner = replace(base.runner, planner=replace(base.runner.planner, ball_speed_gain=gain))
-    env = NaoKickEnv(replace(base, randomize=False, runner=runner))
+    planner, runner = base.runner.planner, base.runner
+    if gain is not None:
+        planner = replace(planner, ball_speed_gain=gain)
+    if impact_substeps is not None:
+        runner = replace(runner, impact_substeps=impact_substeps)
+    env = NaoKickEnv(replace(base, randomize=False, runner=replace(runner, planner=planner)))
+    if timestep is not None:
+        env.sim.set_timestep(timestep)
     out = []
     zero = np.zeros(env.action_space.shape)
     for i in range(episodes):
@@ -43,9 +58,16 @@ def measure(episodes: int, seed: int, gain: float | None = None) -> list[tuple[f
             done = terminated or truncated
         m = info["metrics"]
         if m["ball_touched"] and m["impact_velocity"] is not None:
-            foot = float(np.linalg.norm(np.asarray(m["impact_velocity"])[:2]))
-            out.append((m["requested_speed_mps"], foot, m["ball_speed_mps"]))
+            out.append(m)
     return out
+
+
+def measure(episodes: int, seed: int, gain: float | None = None) -> list[tuple[float, float, float]]:
+    """``(requested speed, foot speed at contact, ball speed)`` [m/s] per episode that touched the ball."""
+    return [
+        (m["requested_speed_mps"], float(np.linalg.norm(np.asarray(m["impact_velocity"])[:2])), m["ball_speed_mps"])
+        for m in kicks(episodes, seed, gain)
+    ]
 
 
 def main() -> None:

@@ -15,35 +15,17 @@ are left out of the ratios.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
 
 import numpy as np
-
-from eval.benchmark import episode_seed
-from nao_kick_env.env import NaoKickEnv
-from nao_kick_env.env_config import EnvConfig
+from calibrate_impact import kicks  # the same nominal validation kicks (a script beside this one)
 
 
 def run_variant(substeps: int, timestep: float, episodes: int, seed: int) -> dict:
-    """The kick figures of one resolution variant (``timestep`` overrides the scene's, [s])."""
-    cfg = EnvConfig()
-    env = NaoKickEnv(dataclasses.replace(cfg, runner=dataclasses.replace(cfg.runner, impact_substeps=substeps)))
-    sim = env.sim
-    if timestep != sim._timestep:
-        sim.model.opt.timestep = sim._timestep = timestep
-        sim.substeps = int(round(sim.dt / timestep))
+    """The kick figures of one resolution variant (``timestep`` [s], the scene's 2 ms or finer)."""
     ball_foot, ball_req = [], []
     t0 = time.perf_counter()
-    for i in range(episodes):
-        env.reset(seed=episode_seed(seed, i))
-        done = False
-        while not done:
-            *_, terminated, truncated, info = env.step(np.zeros(env.action_space.shape))
-            done = terminated or truncated
-        m = info["metrics"]
-        if not m["ball_touched"] or m["impact_velocity"] is None:
-            continue
+    for m in kicks(episodes, seed, impact_substeps=substeps, timestep=timestep):
         planned = np.array(m["planned_impact_velocity"])
         foot = float(np.array(m["impact_velocity"]) @ planned / np.linalg.norm(planned))
         if foot < 0.5 * np.linalg.norm(planned):

@@ -394,13 +394,8 @@ class NaoKickEnv(gym.Env):
         if self._ended:
             raise RuntimeError("step after the episode ended (terminated or truncated): call reset first")
         a = np.minimum(np.maximum(a, -1.0), 1.0)
-        stop = self.config.residual_stop_after_impact_s
-        if stop is not None and (sim.phase_tick - sim.plan.impact_index) * sim.dt > stop:
-            a = np.zeros_like(a)  # the strike is over: return and landing are the controller's alone
-        if self.config.residual_from_lift_off and sim.phase_tick < sim.plan.lift_index:
-            a = np.zeros_like(a)  # double support: the kick foot still carries weight the balance QP shares out
-        if sim.aborted:
-            a = np.zeros_like(a)  # the kick was given up: the held stance is not corrected either
+        if not self._residual_active():
+            a = np.zeros_like(a)
         base = self._baseline
         targets = base.copy()
         targets[self._res_idx] += self.config.residual_bound * self._res_sign * a
@@ -457,6 +452,17 @@ class NaoKickEnv(gym.Env):
         req = float(np.linalg.norm(vt[:2]))
         speed_err = abs(float(np.linalg.norm(vk[:2])) - req) / max(req, 1e-6)
         return -min(abs(err), 90.0) / 10.0, -min(speed_err, 1.0)
+
+    def _residual_active(self) -> bool:
+        """Whether this tick's action reaches the servos (otherwise it is taken as 0)."""
+        sim, cfg = self.sim, self.config
+        if sim.aborted:
+            return False  # the kick was given up: the held stance is not corrected either
+        if cfg.residual_from_lift_off and sim.phase_tick < sim.plan.lift_index:
+            return False  # double support: the kick foot still carries weight the balance QP shares out
+        stop = cfg.residual_stop_after_impact_s
+        # After the stop the strike is over: the return and the landing are the controller's alone.
+        return stop is None or (sim.phase_tick - sim.plan.impact_index) * sim.dt <= stop
 
     def _reward_terms(self, a: np.ndarray) -> dict[str, float]:
         """Unscaled reward terms of the tick just simulated (state after the action)."""

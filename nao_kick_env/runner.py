@@ -104,13 +104,10 @@ class KickSimulation:
         self.smap = StateMap.build(self.model, self.robot)
         self.contacts = ContactReader(self.model)
         self.dt = self.config.controller.dt
-        self.substeps = int(round(self.dt / self.model.opt.timestep))
-        if abs(self.substeps * self.model.opt.timestep - self.dt) > 1e-9:
-            raise ValueError(f"control period {self.dt} is not a multiple of the timestep {self.model.opt.timestep}")
+        self.set_timestep(float(self.model.opt.timestep))
         names = list(self.robot.joint_names)
         self.actuator_joint_index = np.array([names.index(self.model.actuator(i).name) for i in range(self.model.nu)])
         self._ball_jnt = self.model.joint("ball")
-        self._timestep = float(self.model.opt.timestep)
         #: Geoms that strike the ball: both feet (sole box and toe) and shins.
         self._striker_geoms = [
             g for g in range(self.model.ngeom)
@@ -134,6 +131,19 @@ class KickSimulation:
         self._state_version = 0
         self._loads_cache: tuple[int, dict] | None = None
         self._cop_cache: tuple[tuple[int, int], tuple[float, np.ndarray | None, float]] | None = None
+
+    def set_timestep(self, timestep: float) -> None:
+        """Simulate at ``timestep`` [s] (the scene's by default): ``dt / timestep`` MuJoCo steps per tick.
+
+        Raises:
+            ValueError: The control period is not a whole multiple of ``timestep``.
+
+        """
+        substeps = int(round(self.dt / timestep))
+        if substeps < 1 or abs(substeps * timestep - self.dt) > 1e-9:
+            raise ValueError(f"control period {self.dt} is not a multiple of the timestep {timestep}")
+        self.model.opt.timestep = self._timestep = timestep
+        self.substeps = substeps
 
     # ------------------------------------------------------------------ state
     def state(self) -> tuple[np.ndarray, np.ndarray]:

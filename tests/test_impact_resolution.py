@@ -32,8 +32,7 @@ def _kick(sim: KickSimulation, shift: float) -> tuple[float, dict]:
 def _fine_everywhere() -> KickSimulation:
     """The reference: every timestep at 0.5 ms (the runner's subdivision off)."""
     sim = KickSimulation(RunnerConfig(impact_substeps=1))
-    sim.model.opt.timestep = sim._timestep = 0.0005
-    sim.substeps = int(round(sim.dt / 0.0005))
+    sim.set_timestep(0.0005)
     return sim
 
 

@@ -125,7 +125,8 @@ class NaoKickEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(-inf, inf, (84 + 2 n,), float32)`` (106 by default): what a real NAO senses plus the task;
+    ``Box(-inf, inf, (84 + (2 + h) n,), float32)`` (106 by default; ``h = command_history``): what a real
+    NAO senses plus the task;
     :attr:`observation_structure` maps each name to its slice (``n`` = number of residual joints):
 
     | slice | name | unit |
@@ -147,6 +148,9 @@ class NaoKickEnv(gym.Env):
     | 78+n:84+n | ``foot_error``: kick sole position and velocity minus the plan's at this tick (kick frame; 0
       after the plan) | m, m/s |
     | 84+n:84+2n | ``previous_action``: the last action (clipped; 0 after reset) | - |
+    | 84+2n:84+(2+h)n | ``command_history`` (with ``command_history = h``): the targets sent to the residual
+      joints 1..h ticks ago (baseline + correction) minus their angles now, newest first, mirrored like
+      the action (the first tick's command before the first tick) | rad |
 
     With ``privileged_observation`` a block ``privileged`` (``6 + 2 n`` entries) follows: the episode's
     mismatch (latency [s], ball offset x, y [m], floor and foot friction factors, robot mass factor, then the
@@ -254,6 +258,8 @@ class NaoKickEnv(gym.Env):
             ("target_velocity", 3), ("ball", 3),
             ("baseline_command", n), ("kick_foot", 2), ("foot_error", 6), ("previous_action", n),
         ]  # fmt: skip
+        if config.command_history:
+            sizes.append(("command_history", config.command_history * n))
         if config.privileged_observation:
             sizes.append(("privileged", 6 + 2 * n))
         self.observation_structure: dict[str, slice] = {}
@@ -267,6 +273,7 @@ class NaoKickEnv(gym.Env):
         self._viewer = None
         self._baseline = np.zeros(len(names))
         self._prev_action = np.zeros(n)
+        self._sent: list[np.ndarray] = []  # the last ``command_history`` sent targets, newest first
         self._ball_offset = np.zeros(3)
         self._privileged = self._nominal_privileged()
         self._noise = False
@@ -355,6 +362,8 @@ class NaoKickEnv(gym.Env):
         self._ball_rewarded = False
         self._prev_action = np.zeros(self.action_space.shape[0])
         self._baseline = sim.baseline()
+        # Before the first tick the settled servos hold (about) the first tick's command.
+        self._sent = [self._baseline.copy()] * self.config.command_history
         info.update(
             request={"ball": np.asarray(request.ball).tolist(), "velocity": np.asarray(request.velocity).tolist(),
                      "foot": sim.plan.kick_foot},
@@ -402,6 +411,8 @@ class NaoKickEnv(gym.Env):
         targets[self._ir] = targets[self._il]
         targets = np.minimum(np.maximum(targets, np.minimum(self._q_lo, base)), np.maximum(self._q_hi, base))
         sim.apply(targets)
+        if self._sent:
+            self._sent = [targets.copy(), *self._sent[:-1]]
         self._steps += 1
         self._prev_action = a
 
@@ -544,6 +555,11 @@ class NaoKickEnv(gym.Env):
             e[:3] = sim.to_kick(sim.sole_position(foot)) - plan.position[k]
             e[3:] = sim._rot.T @ sim.sole_velocity(foot) - plan.velocity[k]
         obs[s["previous_action"]] = self._prev_action
+        if "command_history" in s:
+            n = len(self._res_idx)
+            h = obs[s["command_history"]]  # a view
+            for i, sent in enumerate(self._sent):
+                h[i * n : (i + 1) * n] = self._res_sign * (sent[self._res_idx] - q[self._res_idx])
         if "privileged" in s:
             obs[s["privileged"]] = self._privileged
         return obs.astype(np.float32)

@@ -236,6 +236,10 @@ class EnvConfig:
         residual_from_lift_off: Ignore the action (take it as 0) before the kick foot lifts off: during the
             weight shift in double support the kick leg still carries load that the balance QP distributes,
             and a correction there moves the support forces, not the kick.
+        command_history: Past servo commands in the observation (block ``command_history``): for each of
+            the last ``command_history`` ticks, the targets then sent to the residual joints (baseline plus
+            correction) minus their angles now [rad]. Under actuation latency the joints answer the commands
+            of one or two ticks ago, so these blocks show how late the servos are (0: no block).
         max_steps: Truncation limit [control ticks of 10 ms].
         randomize: Draw a model mismatch per episode (see ``randomization``).
         randomize_probability: With ``randomize``, the probability that an episode gets a mismatch (the rest
@@ -262,6 +266,7 @@ class EnvConfig:
     kick_leg_only: bool = False
     residual_stop_after_impact_s: float | None = None
     residual_from_lift_off: bool = False
+    command_history: int = 0
     max_steps: int = 400
     randomize: bool = False
     randomize_probability: float = 1.0
@@ -290,6 +295,9 @@ class EnvConfig:
             raise ValueError(f"EnvConfig.randomize_probability: {p!r} must be a number in [0, 1]")
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"EnvConfig.max_steps: {self.max_steps!r} must be an int >= 1")
+        h = self.command_history
+        if isinstance(h, bool) or not isinstance(h, int) or not 0 <= h <= 10:
+            raise ValueError(f"EnvConfig.command_history: {h!r} must be an int in [0, 10] [ticks]")
         flags = ("include_arms", "kick_leg_only", "residual_from_lift_off", "randomize", "metrics_every_step",
                  "privileged_observation")  # fmt: skip
         for name in flags:

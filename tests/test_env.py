@@ -574,3 +574,33 @@ def test_residual_window_ignores_actions_outside_it(from_lift_off):
         if term or trunc:
             break
     assert _metrics(info["metrics"]) != out[0][1]  # the corrections inside the window did act
+
+
+def test_command_history_reports_the_commands_the_servos_received():
+    """The ``command_history`` block is the targets MuJoCo's servos were given 1 and 2 ticks ago minus the
+    joint angles now (read from ``MjData.ctrl``, mirrored like the action for the right leg), and the run
+    itself is the run without the block, bit for bit."""
+    cfg = EnvConfig(kick_leg_only=True, residual_from_lift_off=True, command_history=2)
+    env, plain = NaoKickEnv(cfg), NaoKickEnv(EnvConfig(kick_leg_only=True, residual_from_lift_off=True))
+    rng = np.random.default_rng(5)
+    for seed in (2, 7):
+        env.reset(seed=seed)
+        plain.reset(seed=seed)
+        sim, s, n = env.sim, env.observation_structure, 5
+        assert s["command_history"] == slice(84 + 2 * n, 84 + 4 * n)  # after previous_action
+        act = [sim.model.actuator(j).id for j in env.residual_joints]
+        sign = -1.0 if sim.plan.kick_foot == "right" else 1.0
+        mirror = np.array([sign, 1.0, 1.0, 1.0, sign])  # the rolls mirror for the right leg
+        received = []
+        for _ in range(sim.plan.impact_index + 5):
+            a = rng.uniform(-1, 1, n)
+            obs, *_ = env.step(a)
+            pobs, *_ = plain.step(a)
+            received.insert(0, sim.data.ctrl[act].copy())  # latency 0: what was sent this tick is applied
+            q = sim.data.qpos[sim.smap.mj_qpos][[env._names.index(j) for j in env.residual_joints]]
+            h = obs[s["command_history"]].astype(float)
+            np.testing.assert_allclose(h[:n], mirror * (received[0] - q), atol=1e-6)
+            np.testing.assert_allclose(h[n:], mirror * (received[1 if len(received) > 1 else 0] - q), atol=1e-6)
+            assert np.array_equal(obs[: s["command_history"].start], pobs)
+    with pytest.raises(ValueError, match="command_history"):
+        EnvConfig(command_history=-1)

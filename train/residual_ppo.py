@@ -48,6 +48,7 @@ class TrainConfig:
         residual_stop_after_impact_s: Ignore the action from this long after the planned impact on [s]
             (``None``: the whole episode; see ``EnvConfig``).
         residual_from_lift_off: Ignore the action before the kick foot lifts off (see ``EnvConfig``).
+        command_history: Past servo commands in the actor's observation [ticks] (see ``EnvConfig``).
         privileged_critic: Asymmetric actor-critic: the environment appends the episode's model mismatch to
             the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
             it (the actor, the deployed part, never sees it).
@@ -82,6 +83,7 @@ class TrainConfig:
     kick_leg_only: bool = False
     residual_stop_after_impact_s: float | None = None
     residual_from_lift_off: bool = False
+    command_history: int = 0
     privileged_critic: bool = False
     total_timesteps: int = 800_000
     n_envs: int = 2
@@ -119,6 +121,10 @@ class TrainConfig:
             self.randomization_config()
         except (TypeError, ValueError) as exc:
             raise ValueError(f"randomization: {exc}") from exc
+        try:
+            env_config(self)  # the environment's own validation (residual window, command history, ...)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"environment settings: {exc}") from exc
         if not 0.0 <= self.randomize_probability <= 1.0:
             raise ValueError(f"randomize_probability: {self.randomize_probability} must be in [0, 1]")
         if not self.residual_bound > 0:
@@ -156,7 +162,7 @@ def env_config(cfg: TrainConfig):
                      randomization=cfg.randomization_config(),
                      residual_bound=cfg.residual_bound, include_arms=cfg.include_arms, kick_leg_only=cfg.kick_leg_only,
                      residual_stop_after_impact_s=cfg.residual_stop_after_impact_s,
-                     residual_from_lift_off=cfg.residual_from_lift_off,
+                     residual_from_lift_off=cfg.residual_from_lift_off, command_history=cfg.command_history,
                      privileged_observation=cfg.privileged_critic)  # fmt: skip
 
 

@@ -9,6 +9,8 @@ import numpy as np
 
 #: Collision geoms of each foot.
 FOOT_GEOMS = {"left": ("l_foot", "l_toe"), "right": ("r_foot", "r_toe")}
+#: Bodies whose geoms can strike the ball (feet and shins): where the runner resolves the impact.
+STRIKER_BODIES = ("l_ankle", "r_ankle", "LTibia", "RTibia")
 #: Full sole outline relative to the sole point, foot axes [m]: x range, y range per side.
 SOLE_OUTLINE = {"left": ((-0.048, 0.114), (-0.038, 0.048)), "right": ((-0.048, 0.114), (-0.048, 0.038))}
 
@@ -27,6 +29,10 @@ class ContactReader:
         self.ball = model.geom("ball").id
         self.foot_geoms = {side: {model.geom(g).id for g in geoms} for side, geoms in FOOT_GEOMS.items()}
         self.sole_site = {"left": model.site("l_sole").id, "right": model.site("r_sole").id}
+        #: Geoms that can strike the ball: both feet (sole box and toe) and shins, ``(n,)`` int.
+        self.striker_geoms = np.array([
+            g for g in range(model.ngeom) if model.body(model.geom_bodyid[g]).name in STRIKER_BODIES
+        ])  # fmt: skip
         robot_root = model.body("torso").id
         self.robot_geoms = {
             g for g in range(model.ngeom) if model.body_rootid[model.geom_bodyid[g]] == robot_root

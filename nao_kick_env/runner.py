@@ -108,11 +108,7 @@ class KickSimulation:
         names = list(self.robot.joint_names)
         self.actuator_joint_index = np.array([names.index(self.model.actuator(i).name) for i in range(self.model.nu)])
         self._ball_jnt = self.model.joint("ball")
-        #: Geoms that strike the ball: both feet (sole box and toe) and shins.
-        self._striker_geoms = [
-            g for g in range(self.model.ngeom)
-            if self.model.body(self.model.geom_bodyid[g]).name in ("l_ankle", "r_ankle", "LTibia", "RTibia")
-        ]  # fmt: skip
+        self._striker_geoms = self.contacts.striker_geoms
         self._striker_rbound = self.model.geom_rbound[self._striker_geoms] + self.model.geom_rbound[self.contacts.ball]
         #: MuJoCo steps taken at the fine timestep (impact resolution), for benchmarks.
         self.fine_steps = 0
@@ -406,11 +402,10 @@ class KickSimulation:
         margin = self.config.impact_margin
         ball = self.contacts.ball
         xpos = self.data.geom_xpos
-        centre = np.linalg.norm(xpos[self._striker_geoms] - xpos[ball], axis=1)
-        if (centre - self._striker_rbound).min() >= margin:  # bounding spheres apart: the common case
-            return False
-        for g in self._striker_geoms:
-            if mujoco.mj_geomDistance(self.model, self.data, ball, g, margin, None) < margin:
+        gap = np.linalg.norm(xpos[self._striker_geoms] - xpos[ball], axis=1) - self._striker_rbound
+        # Bounding spheres at least the margin apart (the common case: all of them) cannot be closer.
+        for g in self._striker_geoms[gap < margin]:
+            if mujoco.mj_geomDistance(self.model, self.data, ball, int(g), margin, None) < margin:
                 return True
         return False
 

@@ -119,6 +119,8 @@ class NaoKickEnv(gym.Env):
     limits (never further out than the baseline's own target). With ``residual_stop_after_impact_s`` the
     action is ignored (taken as 0, also in ``previous_action`` and the residual penalty) from that long
     after the planned impact on; with ``residual_from_lift_off`` also before the kick foot lifts off.
+    With ``action_smoothing = s`` the correction applied is ``s * previous + (1 - s) * action`` (and that is
+    what ``previous_action`` and the residual penalty see).
     With ``kick_leg_only``, ``n = 5``: the
     kicking leg's ``HipRoll, HipPitch, KneePitch, AnklePitch, AnkleRoll`` (:attr:`residual_joints` names
     them for the episode), the roll corrections mirrored for the right leg (+1 rolls either leg outward).
@@ -147,7 +149,7 @@ class NaoKickEnv(gym.Env):
     | 76+n:78+n | ``kick_foot``: one-hot (left, right) | - |
     | 78+n:84+n | ``foot_error``: kick sole position and velocity minus the plan's at this tick (kick frame; 0
       after the plan) | m, m/s |
-    | 84+n:84+2n | ``previous_action``: the last action (clipped; 0 after reset) | - |
+    | 84+n:84+2n | ``previous_action``: the last action (clipped, smoothed; 0 after reset) | - |
     | 84+2n:84+(2+h)n | ``command_history`` (with ``command_history = h``): the targets sent to the residual
       joints 1..h ticks ago (baseline + correction) minus their angles now, newest first, mirrored like
       the action (the first tick's command before the first tick) | rad |
@@ -405,6 +407,8 @@ class NaoKickEnv(gym.Env):
         a = np.minimum(np.maximum(a, -1.0), 1.0)
         if not self._residual_active():
             a = np.zeros_like(a)
+        elif self.config.action_smoothing:
+            a = self.config.action_smoothing * self._prev_action + (1.0 - self.config.action_smoothing) * a
         base = self._baseline
         targets = base.copy()
         targets[self._res_idx] += self.config.residual_bound * self._res_sign * a

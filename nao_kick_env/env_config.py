@@ -236,6 +236,11 @@ class EnvConfig:
         residual_from_lift_off: Ignore the action (take it as 0) before the kick foot lifts off: during the
             weight shift in double support the kick leg still carries load that the balance QP distributes,
             and a correction there moves the support forces, not the kick.
+        action_smoothing: Low-pass filter of the residual: the correction applied at a tick is
+            ``s * previous + (1 - s) * action`` (0: none). Under actuation latency the joints of the
+            kick leg can ring at a few tens of hertz (period about 3 ticks at 20 ms latency), and a policy
+            that reacts to it tick by tick feeds the ringing; with ``s = 0.5`` a 3-tick period passes at 0.38
+            of its amplitude. Outside the residual window the filter is reset (the correction is exactly 0).
         command_history: Past servo commands in the observation (block ``command_history``): for each of
             the last ``command_history`` ticks, the targets then sent to the residual joints (baseline plus
             correction) minus their angles now [rad]. Under actuation latency the joints answer the commands
@@ -266,6 +271,7 @@ class EnvConfig:
     kick_leg_only: bool = False
     residual_stop_after_impact_s: float | None = None
     residual_from_lift_off: bool = False
+    action_smoothing: float = 0.0
     command_history: int = 0
     max_steps: int = 400
     randomize: bool = False
@@ -295,6 +301,9 @@ class EnvConfig:
             raise ValueError(f"EnvConfig.randomize_probability: {p!r} must be a number in [0, 1]")
         if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"EnvConfig.max_steps: {self.max_steps!r} must be an int >= 1")
+        sm = self.action_smoothing
+        if isinstance(sm, bool) or not isinstance(sm, (int, float)) or not 0.0 <= sm < 1.0:
+            raise ValueError(f"EnvConfig.action_smoothing: {sm!r} must be a number in [0, 1)")
         h = self.command_history
         if isinstance(h, bool) or not isinstance(h, int) or not 0 <= h <= 10:
             raise ValueError(f"EnvConfig.command_history: {h!r} must be an int in [0, 10] [ticks]")

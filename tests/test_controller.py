@@ -227,12 +227,12 @@ def test_config_rejects_bad_values():
         ControllerConfig(kick_kp=-1.0)
 
 
-@pytest.mark.parametrize("c", [0.0, 0.75, 1.0])
-def test_joint_targets_cancel_the_configured_share_of_servo_damping(robot, c):
-    """target = q + v dt/2 + q_dd dt^2/6 + (tau + c kv (v + q_dd dt/2)) / kp, joint by joint."""
+@pytest.mark.parametrize(("c", "lead"), [(0.0, 1.0), (0.75, 1.0), (1.0, 1.0), (0.75, 0.5), (0.75, 0.0)])
+def test_joint_targets_cancel_the_configured_share_of_servo_damping(robot, c, lead):
+    """target = q + lead v dt/2 + q_dd dt^2/6 + (tau + c kv (v + q_dd dt/2)) / kp, joint by joint."""
     from nao_kick.controller import WholeBodyController
 
-    ctrl = WholeBodyController(robot, ControllerConfig(damping_compensation=c))
+    ctrl = WholeBodyController(robot, ControllerConfig(damping_compensation=c, velocity_lead=lead))
     rng = np.random.default_rng(3)
     q = keyframe_configuration(robot)
     v, qdd, tau = rng.normal(0, 1, robot.nv), rng.normal(0, 20, robot.nv), rng.normal(0, 2, robot.nv)
@@ -243,8 +243,10 @@ def test_joint_targets_cancel_the_configured_share_of_servo_damping(robot, c):
     for n in ("LKneePitch", "RAnklePitch", "LShoulderRoll"):
         i, s = names.index(n), robot.servos[n]
         iv = robot.idx_v(n)
-        expected = q[robot.idx_q(n)] + v[iv] * dt / 2 + qdd[iv] * dt**2 / 6
+        expected = q[robot.idx_q(n)] + lead * v[iv] * dt / 2 + qdd[iv] * dt**2 / 6
         expected += (tau[i] + c * s.kv * (v[iv] + qdd[iv] * dt / 2)) / s.kp
         assert targets[i] == pytest.approx(expected, abs=1e-12)
     with pytest.raises(ValueError, match="damping_compensation"):
         ControllerConfig(damping_compensation=1.5)
+    with pytest.raises(ValueError, match="velocity_lead"):
+        ControllerConfig(velocity_lead=-0.1)

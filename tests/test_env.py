@@ -604,3 +604,28 @@ def test_command_history_reports_the_commands_the_servos_received():
             assert np.array_equal(obs[: s["command_history"].start], pobs)
     with pytest.raises(ValueError, match="command_history"):
         EnvConfig(command_history=-1)
+
+
+def test_action_smoothing_is_the_filtered_action_applied():
+    """With ``action_smoothing = s`` the run equals the unfiltered run fed ``f_k = s f_(k-1) + (1 - s) a_k``
+    inside the residual window (``f = 0`` outside it), observation for observation and bit for bit."""
+    kw = dict(kick_leg_only=True, residual_from_lift_off=True, residual_stop_after_impact_s=0.05)
+    smooth, plain = NaoKickEnv(EnvConfig(action_smoothing=0.5, **kw)), NaoKickEnv(EnvConfig(**kw))
+    rng = np.random.default_rng(11)
+    smooth.reset(seed=4)
+    plain.reset(seed=4)
+    f = np.zeros(5)
+    inside = 0
+    for _ in range(400):
+        a = rng.uniform(-1, 1, 5)
+        active = plain._residual_active()
+        f = 0.5 * f + 0.5 * a if active else np.zeros(5)
+        inside += active
+        o1, r1, t1, tr1, i1 = smooth.step(a)
+        o2, r2, t2, tr2, i2 = plain.step(f)
+        assert np.array_equal(o1, o2) and r1 == r2
+        if t1 or tr1:
+            break
+    assert inside > 10 and _metrics(i1["metrics"]) == _metrics(i2["metrics"])
+    with pytest.raises(ValueError, match="action_smoothing"):
+        EnvConfig(action_smoothing=1.0)

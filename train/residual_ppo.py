@@ -48,6 +48,7 @@ class TrainConfig:
         residual_stop_after_impact_s: Ignore the action from this long after the planned impact on [s]
             (``None``: the whole episode; see ``EnvConfig``).
         residual_from_lift_off: Ignore the action before the kick foot lifts off (see ``EnvConfig``).
+        action_smoothing: Low-pass filter of the residual (see ``EnvConfig``).
         command_history: Past servo commands in the actor's observation [ticks] (see ``EnvConfig``).
         privileged_critic: Asymmetric actor-critic: the environment appends the episode's model mismatch to
             the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
@@ -83,6 +84,7 @@ class TrainConfig:
     kick_leg_only: bool = False
     residual_stop_after_impact_s: float | None = None
     residual_from_lift_off: bool = False
+    action_smoothing: float = 0.0
     command_history: int = 0
     privileged_critic: bool = False
     total_timesteps: int = 800_000
@@ -163,6 +165,7 @@ def env_config(cfg: TrainConfig):
                      residual_bound=cfg.residual_bound, include_arms=cfg.include_arms, kick_leg_only=cfg.kick_leg_only,
                      residual_stop_after_impact_s=cfg.residual_stop_after_impact_s,
                      residual_from_lift_off=cfg.residual_from_lift_off, command_history=cfg.command_history,
+                     action_smoothing=cfg.action_smoothing,
                      privileged_observation=cfg.privileged_critic)  # fmt: skip
 
 

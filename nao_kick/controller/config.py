@@ -56,6 +56,10 @@ class ControllerConfig:
         damping_compensation: Fraction of the servo's own damping ``kv q_dot`` that the feed-forward
             cancels (1: all of it, the ideal servo of a delay-free loop; less keeps some of the servo's
             damping, which a loop with actuation latency needs).
+        velocity_lead: Fraction of the half-tick lead ``v dt / 2`` of the measured joint velocity in the
+            servo targets (1: the mean position over the tick if the joint follows the QP's motion). Through
+            the servo stiffness it is a positive velocity feedback (``kp dt / 2``, about half the servo's own
+            damping at the ankle); delayed by the actuation latency it can beat the damping.
         solver: qpsolvers backend.
 
     """
@@ -93,6 +97,7 @@ class ControllerConfig:
     unload_time: float = 0.12
     torque_feedforward: bool = True
     damping_compensation: float = 0.75
+    velocity_lead: float = 1.0
     solver: str = "daqp"
 
     def __post_init__(self) -> None:
@@ -109,6 +114,8 @@ class ControllerConfig:
             raise ValueError(f"torque_margin: {self.torque_margin} must be in (0, 1]")
         if not 0 <= self.damping_compensation <= 1:
             raise ValueError(f"damping_compensation: {self.damping_compensation} must be in [0, 1]")
+        if not 0 <= self.velocity_lead <= 1:
+            raise ValueError(f"velocity_lead: {self.velocity_lead} must be in [0, 1]")
         if not 0 < self.velocity_limit_scale <= 1:
             raise ValueError(f"velocity_limit_scale: {self.velocity_limit_scale} must be in (0, 1]")
         for f in fields(self):

@@ -127,7 +127,9 @@ class WholeBodyController:
         ``q_dd`` over the tick. With feed-forward, the target is chosen so that the servo's PD law
         ``u = kp (target - q) - kv q_dot`` applies on average over the tick the QP torque, if the joint
         follows the planned motion ``q(t) = q + v t + q_dd t^2 / 2``:
-        ``target = q + v dt/2 + q_dd dt^2/6 + (tau + kv (v + q_dd dt/2)) / kp``.
+        ``target = q + v dt/2 + q_dd dt^2/6 + (tau + kv (v + q_dd dt/2)) / kp``. The measured-velocity lead
+        ``v dt/2`` is scaled by ``velocity_lead``: with actuation latency it is a delayed positive velocity
+        feedback through the servo stiffness.
         The coupled joint's servo drives both hip yaw-pitch joints with ``tau_L + tau_R``.
         """
         dt = self.config.dt
@@ -138,7 +140,8 @@ class WholeBodyController:
             motor_tau = tau.copy()
             motor_tau[self._il] = tau[self._il] + tau[self._ir]
             kv = self.config.damping_compensation * self._kv
-            target = qj + vj * dt / 2 + aj * dt**2 / 6 + (motor_tau + kv * (vj + aj * dt / 2)) / self._kp
+            lead = self.config.velocity_lead * vj * dt / 2
+            target = qj + lead + aj * dt**2 / 6 + (motor_tau + kv * (vj + aj * dt / 2)) / self._kp
         target[self._ir] = target[self._il]
         if not np.isfinite(target).all():
             raise QPFailure(self.config.solver, "non-finite joint targets")

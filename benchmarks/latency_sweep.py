@@ -1,0 +1,74 @@
+"""The kick at fixed actuation latencies: where the controller fails and where the residual helps or hurts.
+
+Usage::
+
+    .venv/bin/python benchmarks/latency_sweep.py --latencies 0,10,16,18,20,22,24 --episodes 20 [--seed 99]
+    .venv/bin/python benchmarks/latency_sweep.py --policy policies/trained/residual_ppo --latencies 16,18,20
+    .venv/bin/python benchmarks/latency_sweep.py --velocity-lead 0.5 --latencies 20
+
+Every episode has only the latency of the default mismatch switched on, at the given value [ms] instead of
+a draw from its range (``benchmarks/mismatch_sources.py``'s ``latency`` source otherwise); the episodes
+are the reset seeds of ``eval.benchmark``'s ``--seed`` (99: validation). Prints per latency: the
+model-based kick's success, speed error [%], median ball/requested speed, direction error [deg], falls and
+the episodes with a failed QP; with ``--policy`` the same for the residual policy on the same episodes and
+the paired speed-error difference residual - model-based with its 95 % bootstrap interval.
+``--velocity-lead`` sets ``ControllerConfig.velocity_lead`` for both.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+
+import numpy as np
+from mismatch_sources import source_config  # a script beside this one
+
+from eval.benchmark import env_config, episode_seed, paired, run_episode
+from nao_kick_env.env import NaoKickEnv
+from policies.residual import ZeroPolicy, load_policy
+
+
+def run(latency_ms: float, episodes: int, seed: int, policy_dir: str | None, velocity_lead: float) -> list[dict]:
+    """Episodes at one fixed latency: the model-based kick, or the residual policy of ``policy_dir``."""
+    cfg = env_config("randomized", policy_dir)
+    lat = latency_ms / 1000.0
+    ctrl = replace(cfg.runner.controller, velocity_lead=velocity_lead)
+    cfg = replace(cfg, randomization=replace(source_config("latency"), latency=(lat, lat)),
+                  runner=replace(cfg.runner, controller=ctrl))  # fmt: skip
+    env = NaoKickEnv(cfg)
+    policy = ZeroPolicy(env.action_space.shape[0]) if policy_dir is None else load_policy(policy_dir)
+    return [run_episode(env, policy, episode_seed(seed, i)) for i in range(episodes)]
+
+
+def row(eps: list[dict]) -> str:
+    """Table cells of one controller's episodes."""
+    ratio = [e["ball_speed_mps"] / e["requested_speed_mps"] for e in eps if e["ball_touched"]]
+    return (f"{np.mean([e['success'] for e in eps]):.2f} | {np.nanmean([e['speed_error_pct'] for e in eps]):.1f} | "
+            f"{np.median(ratio):.3f} | {np.nanmean([e['direction_error_deg'] for e in eps]):.2f} | "
+            f"{sum(e['fell'] for e in eps)} | {sum(e['controller_failure'] for e in eps)}")  # fmt: skip
+
+
+def main() -> None:
+    """Print the table."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--latencies", default="0,10,16,18,20,22,24", help="comma-separated latencies [ms]")
+    ap.add_argument("--episodes", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=99, help="benchmark seed (99: the validation episodes)")
+    ap.add_argument("--policy", default=None, help="run directory of a residual policy to compare")
+    ap.add_argument("--velocity-lead", type=float, default=1.0, help="ControllerConfig.velocity_lead")
+    args = ap.parse_args()
+    head = "success | speed error [%] | ball/requested (median) | direction [deg] | falls | QP failed"
+    print(f"| latency [ms] | controller | {head} |\n|" + " --- |" * 8)
+    for text in args.latencies.split(","):
+        lat = float(text)
+        base = run(lat, args.episodes, args.seed, None, args.velocity_lead)
+        print(f"| {lat:g} | model-based | {row(base)} |", flush=True)
+        if args.policy:
+            res = run(lat, args.episodes, args.seed, args.policy, args.velocity_lead)
+            d = paired(base, res, np.random.default_rng(0))["speed_error_pct"]
+            print(f"| {lat:g} | residual | {row(res)} | speed error {d['mean']:+.1f} "
+                  f"[{d['ci95'][0]:+.1f}, {d['ci95'][1]:+.1f}] |", flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -21,7 +21,7 @@ import argparse
 from dataclasses import replace
 
 import numpy as np
-from mismatch_sources import source_config  # a script beside this one
+from mismatch_sources import evaluate, source_config  # a script beside this one
 
 from eval.benchmark import env_config, episode_seed, paired, run_episode
 from nao_kick_env.env import NaoKickEnv
@@ -42,10 +42,9 @@ def run(latency_ms: float, episodes: int, seed: int, policy_dir: str | None, vel
 
 def row(eps: list[dict]) -> str:
     """Table cells of one controller's episodes."""
-    ratio = [e["ball_speed_mps"] / e["requested_speed_mps"] for e in eps if e["ball_touched"]]
-    return (f"{np.mean([e['success'] for e in eps]):.2f} | {np.nanmean([e['speed_error_pct'] for e in eps]):.1f} | "
-            f"{np.median(ratio):.3f} | {np.nanmean([e['direction_error_deg'] for e in eps]):.2f} | "
-            f"{sum(e['fell'] for e in eps)} | {sum(e['controller_failure'] for e in eps)}")  # fmt: skip
+    r = evaluate(eps)
+    return (f"{r['success']:.2f} | {r['speed_err_pct']:.1f} | {r['ratio_median']:.3f} | "
+            f"{r['direction_err_deg']:.2f} | {r['falls']} | {r['controller_failures']}")
 
 
 def main() -> None:

@@ -64,7 +64,7 @@ def run_source(name: str, episodes: int, seed: int, policy_dir: str | None = Non
 
 
 def evaluate(eps: list[dict]) -> dict:
-    """Figures of the model-based kick's episodes."""
+    """Figures of one controller's episodes."""
     ratio = np.array([e["ball_speed_mps"] / e["requested_speed_mps"] if e["ball_touched"] else np.nan for e in eps])
     return {
         "success": float(np.mean([e["success"] for e in eps])),
@@ -72,6 +72,7 @@ def evaluate(eps: list[dict]) -> dict:
         "speed_err_pct": float(np.nanmean([e["speed_error_pct"] for e in eps])),
         "direction_err_deg": float(np.nanmean([e["direction_error_deg"] for e in eps])),
         "ratio_mean": float(np.nanmean(ratio)),
+        "ratio_median": float(np.nanmedian(ratio)),
         "ratio_sd": float(np.nanstd(ratio)),
         "controller_failures": int(sum(e["controller_failure"] for e in eps)),
     }

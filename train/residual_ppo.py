@@ -127,8 +127,6 @@ class TrainConfig:
             env_config(self)  # the environment's own validation (residual window, command history, ...)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"environment settings: {exc}") from exc
-        if not 0.0 <= self.randomize_probability <= 1.0:
-            raise ValueError(f"randomize_probability: {self.randomize_probability} must be in [0, 1]")
         if not self.residual_bound > 0:
             raise ValueError(f"residual_bound: {self.residual_bound} must be > 0")
         if not 0 < self.gamma <= 1 or not 0 < self.gae_lambda <= 1:

@@ -6,10 +6,10 @@ Usage::
 
 Runs the pure model-based kick (nominal model) on the benchmark's held-out episodes of ``--seed`` with the
 scene's 2 ms timestep and the impact subdivided into 1 (off), 4 and 8 substeps (``RunnerConfig.impact_substeps``),
-and with the whole simulation at 0.5 ms (the reference). Prints per variant: the ball / foot speed ratio at
-the first contact (mean, sd), the ball / requested speed (median, sd), the mean speed error, and the wall
-time per episode. Kicks whose foot met the ball below half its planned speed (grazes at the outward corner)
-are left out of the ratios.
+and with the whole simulation at 0.5 ms and at 0.25 ms (the reference: the subdivided step). Prints per
+variant: the ball / foot speed ratio at the first contact (mean, sd), the ball / requested speed (median,
+sd), the mean speed error, and the wall time per episode. Kicks whose foot met the ball below half its
+planned speed (grazes at the outward corner) are left out of the ratios.
 """
 
 from __future__ import annotations
@@ -46,7 +46,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=99, help="benchmark seed (99: the validation episodes)")
     args = ap.parse_args()
     variants = [("2 ms, no subdivision", 1, 0.002), ("2 ms, 4 impact substeps", 4, 0.002),
-                ("2 ms, 8 impact substeps (default)", 8, 0.002), ("0.5 ms throughout", 1, 0.0005)]  # fmt: skip
+                ("2 ms, 8 impact substeps (default)", 8, 0.002), ("0.5 ms throughout", 1, 0.0005),
+                ("0.25 ms throughout", 1, 0.00025)]  # fmt: skip
     print("| simulation | kicks | ball/foot mean | ball/foot sd | ball/requested median | ball/requested sd "
           "| speed error [%] | wall per episode [s] |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")

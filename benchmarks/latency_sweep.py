@@ -5,6 +5,7 @@ Usage::
     .venv/bin/python benchmarks/latency_sweep.py --latencies 0,10,16,18,20,22,24 --episodes 20 [--seed 99]
     .venv/bin/python benchmarks/latency_sweep.py --policy policies/trained/residual_ppo --latencies 16,18,20
     .venv/bin/python benchmarks/latency_sweep.py --velocity-lead 0.5 --latencies 20
+    .venv/bin/python benchmarks/latency_sweep.py --measured-blend 1 --latencies 20
 
 Every episode has only the latency of the default mismatch switched on, at the given value [ms] instead of
 a draw from its range (``benchmarks/mismatch_sources.py``'s ``latency`` source otherwise); the episodes
@@ -12,7 +13,8 @@ are the reset seeds of ``eval.benchmark``'s ``--seed`` (99: validation). Prints 
 model-based kick's success, speed error [%], median ball/requested speed, direction error [deg], falls and
 the episodes with a failed QP; with ``--policy`` the same for the residual policy on the same episodes and
 the paired speed-error difference residual - model-based with its 95 % bootstrap interval.
-``--velocity-lead`` sets ``ControllerConfig.velocity_lead`` for both.
+``--velocity-lead`` and ``--measured-blend`` set those ``ControllerConfig`` fields for both (default: the
+configuration's own).
 """
 
 from __future__ import annotations
@@ -28,11 +30,14 @@ from nao_kick_env.env import NaoKickEnv
 from policies.residual import ZeroPolicy, load_policy
 
 
-def run(latency_ms: float, episodes: int, seed: int, policy_dir: str | None, velocity_lead: float) -> list[dict]:
-    """Episodes at one fixed latency: the model-based kick, or the residual policy of ``policy_dir``."""
+def run(latency_ms: float, episodes: int, seed: int, policy_dir: str | None, controller: dict) -> list[dict]:
+    """Episodes at one fixed latency: the model-based kick, or the residual policy of ``policy_dir``.
+
+    ``controller``: ``ControllerConfig`` fields to override.
+    """
     cfg = env_config("randomized", policy_dir)
     lat = latency_ms / 1000.0
-    ctrl = replace(cfg.runner.controller, velocity_lead=velocity_lead)
+    ctrl = replace(cfg.runner.controller, **controller)
     cfg = replace(cfg, randomization=replace(source_config("latency"), latency=(lat, lat)),
                   runner=replace(cfg.runner, controller=ctrl))  # fmt: skip
     env = NaoKickEnv(cfg)
@@ -54,16 +59,19 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=20)
     ap.add_argument("--seed", type=int, default=99, help="benchmark seed (99: the validation episodes)")
     ap.add_argument("--policy", default=None, help="run directory of a residual policy to compare")
-    ap.add_argument("--velocity-lead", type=float, default=1.0, help="ControllerConfig.velocity_lead")
+    ap.add_argument("--velocity-lead", type=float, default=None, help="ControllerConfig.velocity_lead")
+    ap.add_argument("--measured-blend", type=float, default=None, help="ControllerConfig.measured_blend")
     args = ap.parse_args()
+    fields = {"velocity_lead": args.velocity_lead, "measured_blend": args.measured_blend}
+    controller = {k: v for k, v in fields.items() if v is not None}
     head = "success | speed error [%] | ball/requested (median) | direction [deg] | falls | QP failed"
     print(f"| latency [ms] | controller | {head} |\n|" + " --- |" * 8)
     for text in args.latencies.split(","):
         lat = float(text)
-        base = run(lat, args.episodes, args.seed, None, args.velocity_lead)
+        base = run(lat, args.episodes, args.seed, None, controller)
         print(f"| {lat:g} | model-based | {row(base)} |", flush=True)
         if args.policy:
-            res = run(lat, args.episodes, args.seed, args.policy, args.velocity_lead)
+            res = run(lat, args.episodes, args.seed, args.policy, controller)
             d = paired(base, res, np.random.default_rng(0))["speed_error_pct"]
             print(f"| {lat:g} | residual | {row(res)} | speed error {d['mean']:+.1f} "
                   f"[{d['ci95'][0]:+.1f}, {d['ci95'][1]:+.1f}] |", flush=True)  # fmt: skip

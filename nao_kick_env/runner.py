@@ -176,6 +176,7 @@ class KickSimulation:
         mujoco.mj_forward(m, d)
         self._state_version += 1
         self._pending = []
+        self.controller.reset()
         q, _ = self.state()
         self._posture = q[[self.robot.idx_q(n) for n in self.robot.joint_names]]
         soles = {s: d.site_xpos[self._sole_site[s]].copy() for s in SIDES}

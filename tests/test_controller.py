@@ -21,8 +21,9 @@ def robot():
     return load_robot()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def controller(robot):
+    """A fresh controller per test: it keeps a servo reference from tick to tick."""
     return WholeBodyController(robot)
 
 
@@ -230,23 +231,73 @@ def test_config_rejects_bad_values():
 @pytest.mark.parametrize(("c", "lead"), [(0.0, 1.0), (0.75, 1.0), (1.0, 1.0), (0.75, 0.5), (0.75, 0.0)])
 def test_joint_targets_cancel_the_configured_share_of_servo_damping(robot, c, lead):
     """target = q + lead v dt/2 + q_dd dt^2/6 + (tau + c kv (v + q_dd dt/2)) / kp, joint by joint."""
-    from nao_kick.controller import WholeBodyController
-
     ctrl = WholeBodyController(robot, ControllerConfig(damping_compensation=c, velocity_lead=lead))
     rng = np.random.default_rng(3)
-    q = keyframe_configuration(robot)
-    v, qdd, tau = rng.normal(0, 1, robot.nv), rng.normal(0, 20, robot.nv), rng.normal(0, 2, robot.nv)
     names = list(robot.joint_names)
-    tau = tau[: len(names)]
+    q, v, qdd, tau = (rng.normal(0, s, len(names)) for s in (0.5, 1.0, 20.0, 2.0))
     targets = ctrl.joint_targets(q, v, qdd, tau)
     dt = ctrl.config.dt
     for n in ("LKneePitch", "RAnklePitch", "LShoulderRoll"):
         i, s = names.index(n), robot.servos[n]
-        iv = robot.idx_v(n)
-        expected = q[robot.idx_q(n)] + lead * v[iv] * dt / 2 + qdd[iv] * dt**2 / 6
-        expected += (tau[i] + c * s.kv * (v[iv] + qdd[iv] * dt / 2)) / s.kp
+        expected = q[i] + lead * v[i] * dt / 2 + qdd[i] * dt**2 / 6
+        expected += (tau[i] + c * s.kv * (v[i] + qdd[i] * dt / 2)) / s.kp
         assert targets[i] == pytest.approx(expected, abs=1e-12)
     with pytest.raises(ValueError, match="damping_compensation"):
         ControllerConfig(damping_compensation=1.5)
     with pytest.raises(ValueError, match="velocity_lead"):
         ControllerConfig(velocity_lead=-0.1)
+
+
+@pytest.mark.parametrize(("air", "floor", "kick"), [(1.0, 1.0, None), (0.4, 0.7, None), (0.4, 0.7, "r_sole")])
+def test_servo_reference_blends_the_measurement_with_the_commanded_motion(robot, air, floor, kick):
+    """Tick 2 builds on w * measured + (1 - w) * (tick 1 advanced by its q_dd), w per limb.
+
+    ``w`` is ``measured_blend`` for the limbs in the air (arms, head, the kicking leg but its hip yaw-pitch)
+    and ``measured_blend_support`` for the legs on the floor; tick 1, a tick after a reset and a tick after a
+    failed one build on the measurement.
+    """
+    cfg = ControllerConfig(measured_blend=air, measured_blend_support=floor)
+    ctrl = WholeBodyController(robot, cfg)
+    names = list(robot.joint_names)
+    jq, jv = [robot.idx_q(n) for n in names], [robot.idx_v(n) for n in names]
+    kick_side = {"l_sole": "L", "r_sole": "R", None: ""}[kick]
+    leg = ("Hip", "Knee", "Ankle")
+    w = np.array([
+        floor if n[1:].startswith(leg) and (n[0] != kick_side or n.endswith("HipYawPitch")) else air
+        for n in names
+    ])  # fmt: skip
+    rng = np.random.default_rng(5)
+    q = keyframe_configuration(robot)
+    v = np.zeros(robot.nv)
+    v[6:] = rng.normal(0, 0.3, robot.nv - 6)
+    support = ("l_sole", "r_sole") if kick is None else tuple(f for f in ("l_sole", "r_sole") if f != kick)
+    ref = _stand_reference(robot, ctrl.evaluate(q, v), support=support, kick=kick)
+    first = ctrl.step(q, v, ref)
+    dt = ctrl.config.dt
+    expected = ctrl.joint_targets(q[jq], v[jv], first.accelerations[jv], first.torques)
+    assert np.array_equal(first.joint_targets, expected)
+    # The measurement a tick later, off the commanded motion (as under latency or model error).
+    q2, v2 = q.copy(), v.copy()
+    q2[7:] += 0.01
+    v2[6:] += 0.5
+    second = ctrl.step(q2, v2, ref)
+    a1 = first.accelerations[jv]
+    q_cmd = q[jq] + v[jv] * dt + a1 * dt**2 / 2
+    v_cmd = v[jv] + a1 * dt
+    qb, vb = w * q2[jq] + (1 - w) * q_cmd, w * v2[jv] + (1 - w) * v_cmd
+    expected = ctrl.joint_targets(qb, vb, second.accelerations[jv], second.torques)
+    assert np.allclose(second.joint_targets, expected, atol=1e-12)
+    # After reset (a new episode) and after a failed tick the targets build on the measurement again.
+    ctrl.reset()
+    third = ctrl.step(q2, v2, ref)
+    assert np.allclose(third.joint_targets, ctrl.joint_targets(q2[jq], v2[jv], third.accelerations[jv], third.torques))
+    solve = ctrl.solve
+    ctrl.solve = lambda wbc: (_ for _ in ()).throw(QPFailure("daqp", "forced"))
+    with pytest.raises(QPFailure):
+        ctrl.step(q, v, ref)
+    ctrl.solve = solve
+    fourth = ctrl.step(q2, v2, ref)
+    assert np.allclose(fourth.joint_targets, third.joint_targets, atol=1e-12)
+    for name in ("measured_blend", "measured_blend_support"):
+        with pytest.raises(ValueError, match=name):
+            ControllerConfig(**{name: 0.0})

@@ -375,21 +375,20 @@ def _kick_with_swing_residual(env: NaoKickEnv, request: KickRequest, gains: dict
 def test_reward_prefers_outcome():
     """The default scales reward closing the ball-speed gap even though it leaves the planned path.
 
-    With an impact model that overestimates the ball's speed (``ball_speed_gain`` 1.6 instead of the
-    calibrated one) a 0.4 m/s kick leaves the ball too slow; hip pitch back + knee forward during the swing
-    lengthens the leg's last push: the speed error falls (measured in MuJoCo) and, with the default scales,
-    the speed term gains more than the tracking and residual terms lose although the foot departs from the
-    plan. Guards the reward design against tracking dominating again. (This crude hand-made residual also
-    turns the ball by 2.4 deg, which the direction term charges; a learned one need not.)
+    With an impact model that overestimates the ball's speed (``ball_speed_gain`` 1.75 instead of the
+    calibrated 1.26) a 0.4 m/s kick leaves the ball too slow (0.30 m/s); a knee-pitch residual of +0.6 of
+    its bound during the swing speeds the foot up (0.37 m/s, measured in MuJoCo) and, with the default
+    scales, the speed term gains more than the tracking and residual terms lose although the foot departs
+    from the plan. Guards the reward design against tracking dominating again.
     """
     from dataclasses import replace
 
     cfg = EnvConfig()
-    cfg = replace(cfg, runner=replace(cfg.runner, planner=replace(cfg.runner.planner, ball_speed_gain=1.6)))
+    cfg = replace(cfg, runner=replace(cfg.runner, planner=replace(cfg.runner.planner, ball_speed_gain=1.76)))
     env = NaoKickEnv(cfg)
     req = KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.4, 0.0, 0.0), foot="right")
     r0, m0 = _kick_with_swing_residual(env, req, {})
-    r1, m1 = _kick_with_swing_residual(env, req, {"RHipPitch": 1.0, "RKneePitch": -1.0})
+    r1, m1 = _kick_with_swing_residual(env, req, {"RKneePitch": 0.6})
     err0 = abs(m0["ball_speed_mps"] - 0.4) / 0.4
     err1 = abs(m1["ball_speed_mps"] - 0.4) / 0.4
     assert not m0["fell"] and not m1["fell"]

@@ -1,7 +1,8 @@
 """The ball's impact is resolved in time: its exit speed does not depend on where in a timestep contact begins.
 
-The truth is the same scene simulated at 0.5 ms throughout; the runner subdivides only the timesteps in
-which the ball is within ``impact_margin`` of a foot or shin.
+The truth is the same scene simulated throughout at the subdivided step (0.25 ms = 2 ms / 8); the runner
+subdivides only the timesteps in which the ball is within ``impact_margin`` of a foot or shin. (A 0.5 ms
+simulation is not converged at the contact: 4 % below the resolved ratio on two of these kicks.)
 """
 
 from __future__ import annotations
@@ -30,9 +31,9 @@ def _kick(sim: KickSimulation, shift: float) -> tuple[float, dict]:
 
 
 def _fine_everywhere() -> KickSimulation:
-    """The reference: every timestep at 0.5 ms (the runner's subdivision off)."""
+    """The reference: every timestep at 0.25 ms, the subdivided step (the runner's subdivision off)."""
     sim = KickSimulation(RunnerConfig(impact_substeps=1))
-    sim.set_timestep(0.0005)
+    sim.set_timestep(0.00025)
     return sim
 
 

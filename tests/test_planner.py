@@ -280,7 +280,7 @@ def test_zero_velocity_ball_form_invalid():
 
 
 @pytest.mark.parametrize("kw,limit,text", [
-    (dict(velocity=(1.5, 0.0, 0.0)), "v_max_x", "v_max_x"),
+    (dict(velocity=(1.6, 0.0, 0.0)), "v_max_x", "v_max_x"),
     (dict(ball=(0.5, -0.055, 0.05)), "reach", "reach"),
     (dict(ball=(0.05, -0.055, 0.05)), "ball_behind_foot", "behind"),
     (dict(ball=(-0.3, -0.055, 0.05), velocity=(-1.0, 0, 0)), "max_kick_angle_deg", "deg"),

@@ -60,6 +60,18 @@ class ControllerConfig:
             servo targets (1: the mean position over the tick if the joint follows the QP's motion). Through
             the servo stiffness it is a positive velocity feedback (``kp dt / 2``, about half the servo's own
             damping at the ankle); delayed by the actuation latency it can beat the damping.
+        measured_blend: Weight ``beta`` in (0, 1] of the measured joint state in the state the servo
+            targets of the limbs in the air (arms, head, the swinging leg) are built on; the rest is the
+            controller's own reference, the last tick's advanced by its QP accelerations (1: the measured
+            state alone, as before session 7). With 1 the servo stiffness closes a loop on the measured angle
+            that an actuation latency of whole ticks makes neutral, and the light links ring (QP failures in
+            every episode at 10 and 20 ms of latency); with 0.3 and ``measured_blend_support`` 0.6 no
+            validation episode failed at 0, 10 or 20 ms and the median ball speed stayed within 3 % of the
+            same (``benchmarks/latency_sweep.py``); below about 0.2 the reference drifts from the robot.
+        measured_blend_support: The same for the legs on the floor (and the shared hip yaw-pitch motor).
+            There the servo's pull towards the reference adds torques that the QP's balance constraints do
+            not see: 0.3 there took the CoP to the sole's edge and the lateral thesis kick fell; 1 left the
+            standing legs ringing at 20 ms.
         solver: qpsolvers backend.
 
     """
@@ -98,6 +110,8 @@ class ControllerConfig:
     torque_feedforward: bool = True
     damping_compensation: float = 0.75
     velocity_lead: float = 1.0
+    measured_blend: float = 0.3
+    measured_blend_support: float = 0.6
     solver: str = "daqp"
 
     def __post_init__(self) -> None:
@@ -116,6 +130,9 @@ class ControllerConfig:
             raise ValueError(f"damping_compensation: {self.damping_compensation} must be in [0, 1]")
         if not 0 <= self.velocity_lead <= 1:
             raise ValueError(f"velocity_lead: {self.velocity_lead} must be in [0, 1]")
+        for name in ("measured_blend", "measured_blend_support"):
+            if not 0 < getattr(self, name) <= 1:
+                raise ValueError(f"{name}: {getattr(self, name)} must be in (0, 1]")
         if not 0 < self.velocity_limit_scale <= 1:
             raise ValueError(f"velocity_limit_scale: {self.velocity_limit_scale} must be in (0, 1]")
         for f in fields(self):

@@ -12,7 +12,7 @@ from nao_kick.controller.config import ControllerConfig
 from nao_kick.controller.dynamics import DynamicsEvaluator, DynamicsTerms
 from nao_kick.controller.errors import InvalidState, QPFailure
 from nao_kick.controller.qp import QPBuilder, TickReference, WbcProblem
-from nao_kick.robot import COUPLED_JOINTS, SOLE_FRAMES, Robot
+from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS, SOLE_FRAMES, Robot
 
 
 @dataclass(frozen=True)
@@ -68,6 +68,17 @@ class WholeBodyController:
         self._kv = np.array([robot.servos[COUPLED_JOINTS[0] if n == COUPLED_JOINTS[1] else n].kv for n in names])
         self._il = names.index(COUPLED_JOINTS[0])
         self._ir = names.index(COUPLED_JOINTS[1])
+        self._reference: tuple[np.ndarray, np.ndarray] | None = None
+        # Joints whose servos follow the blended reference: all but the legs on the floor and the shared
+        # hip motor; keyed by the swinging sole's frame (None: double support).
+        legs = {side: np.array([n in LEG_JOINTS[side] or n in COUPLED_JOINTS for n in names]) for side in LEG_JOINTS}
+        self._free = {None: ~(legs["left"] | legs["right"])}
+        for side, other in (("left", "right"), ("right", "left")):
+            self._free[SOLE_FRAMES[side]] = ~legs[other] & ~np.isin(names, COUPLED_JOINTS)
+
+    def reset(self) -> None:
+        """Forget the servo reference: the next tick's targets are built on the measured joint state."""
+        self._reference = None
 
     def check_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Validate a measured state (shapes ``(n_q,)``, ``(n_v,)``, finite); return float copies."""
@@ -111,29 +122,83 @@ class WholeBodyController:
         """
         t0 = time.perf_counter()
         q, v = self.check_state(q, v)
-        terms = self.evaluate(q, v)
-        wbc = self.builder.build(terms, ref)
-        x = self.solve(wbc)
+        try:
+            terms = self.evaluate(q, v)
+            wbc = self.builder.build(terms, ref)
+            x = self.solve(wbc)
+            qdd = wbc.accelerations(x)
+            tau = wbc.torques(x)
+            qj, vj = self.servo_reference(q, v, ref.kick_frame)
+            aj = qdd[self._jv]
+            targets = self.joint_targets(qj, vj, aj, tau)
+        except Exception:
+            self._reference = None  # after a failed tick the next one starts from the measurement
+            raise
+        dt = self.config.dt
+        self._reference = (qj + vj * dt + aj * dt**2 / 2, vj + aj * dt)
         elapsed = time.perf_counter() - t0
-        qdd = wbc.accelerations(x)
-        tau = wbc.torques(x)
-        targets = self.joint_targets(q, v, qdd, tau)
         return Command(targets, tau, qdd, wbc.wrenches(x), elapsed, terms, wbc)
 
-    def joint_targets(self, q: np.ndarray, v: np.ndarray, qdd: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Servo position targets ``(24,)`` from the tick's accelerations and torques.
+    def servo_reference(
+        self, q: np.ndarray, v: np.ndarray, kick_frame: str | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Joint angles ``(24,)`` [rad] and velocities ``(24,)`` [rad/s] the servo targets are built on.
+
+        ``beta * measured + (1 - beta) * integrated``, the integrated reference being the last tick's
+        reference advanced by its QP accelerations over one tick (the motion the controller commanded), with
+        ``beta = ControllerConfig.measured_blend`` for the limbs in the air (arms, head and, in single
+        support, the swinging leg but the shared hip yaw-pitch motor) and
+        ``ControllerConfig.measured_blend_support`` for the legs on the floor.
+
+        The measured state alone closes a loop through the servo stiffness that an actuation latency of
+        whole ticks makes neutral: a servo that settles within a tick repeats the angle of ``d`` ticks ago,
+        and any positive velocity feedback tips it into ringing with a period of ``d + 1`` ticks. The light
+        foot, forearm and hand settle within a tick and ring first; the legs on the floor ring more slowly,
+        and there the servo's pull to a reference adds torques the QP's balance constraints never saw, so
+        they keep more of the measurement. Before the first tick and after a failed one the reference is
+        the measurement.
+
+        Args:
+            q: Measured configuration ``(n_q,)``.
+            v: Measured velocity ``(n_v,)``.
+            kick_frame: The swinging sole's frame, or ``None`` (double support).
+
+        """
+        qj, vj = q[self._jq], v[self._jv]
+        air, support = self.config.measured_blend, self.config.measured_blend_support
+        if self._reference is None or air == support == 1.0:
+            return qj, vj
+        q_ref, v_ref = self._reference
+        w = np.where(self._free[kick_frame], air, support)
+        return w * qj + (1 - w) * q_ref, w * vj + (1 - w) * v_ref
+
+    def joint_targets(self, qj: np.ndarray, vj: np.ndarray, aj: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Servo position targets ``(24,)`` from the tick's joint accelerations and torques.
 
         Without feed-forward (the thesis's output) the target is the joint angle reached by integrating
         ``q_dd`` over the tick. With feed-forward, the target is chosen so that the servo's PD law
         ``u = kp (target - q) - kv q_dot`` applies on average over the tick the QP torque, if the joint
-        follows the planned motion ``q(t) = q + v t + q_dd t^2 / 2``:
-        ``target = q + v dt/2 + q_dd dt^2/6 + (tau + kv (v + q_dd dt/2)) / kp``. The measured-velocity lead
-        ``v dt/2`` is scaled by ``velocity_lead``: with actuation latency it is a delayed positive velocity
-        feedback through the servo stiffness.
+        follows the reference motion ``q(t) = q + v t + q_dd t^2 / 2``:
+        ``target = q + v dt/2 + q_dd dt^2/6 + (tau + kv (v + q_dd dt/2)) / kp``. The lead ``v dt/2`` is
+        scaled by ``velocity_lead``: built on the measured velocity it is, through the servo stiffness, a
+        positive velocity feedback that the actuation latency delays.
         The coupled joint's servo drives both hip yaw-pitch joints with ``tau_L + tau_R``.
+
+        Args:
+            qj: Joint angles ``(24,)`` [rad] of the servo reference (:meth:`servo_reference`), in
+                ``robot.joint_names`` order.
+            vj: Joint velocities ``(24,)`` [rad/s] of the reference.
+            aj: Joint accelerations ``(24,)`` [rad/s^2] of the QP solution.
+            tau: Joint torques ``(24,)`` [N m] of the QP solution.
+
+        Returns:
+            The targets ``(24,)`` [rad].
+
+        Raises:
+            QPFailure: Non-finite targets.
+
         """
         dt = self.config.dt
-        qj, vj, aj = q[self._jq], v[self._jv], qdd[self._jv]
         if not self.config.torque_feedforward:
             target = qj + vj * dt + 0.5 * aj * dt**2
         else:

@@ -179,7 +179,7 @@ class PlannerConfig:
     verify_tol: float = 1e-6
     strike_window: float = 0.012
     follow_through: float = 0.012
-    ball_speed_gain: float = 1.14
+    ball_speed_gain: float = 1.26
 
     def __post_init__(self) -> None:
         for f in fields(self):

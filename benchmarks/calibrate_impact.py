@@ -8,10 +8,11 @@ Kicks the environment's task distribution on the nominal model with ``ball_speed
 configured one) and prints, per speed bin and overall, the median ratios of the foot's measured speed at the
 first contact to the planned one (requested / G), of the ball's speed to the foot's, and of the ball's
 speed to the requested one. The gain is a fixed point: ``G * median(ball / requested)`` is the next
-estimate. The configured 1.14 was found with the impact under-resolved (2 ms steps through the 7 ms contact,
-before ``RunnerConfig.impact_substeps``), where over 120 kicks the median scattered by a few percent; with
-the impact resolved, 1.14 gives a median of 1.008 (10-90 %: 0.922-1.038; foot / planned 0.934, ball / foot
-1.226, the same in every speed bin) and a next estimate of 1.149. Episodes are the validation resets
+estimate. 1.14 was found with the servo targets built on the measured state alone (``measured_blend`` 1),
+where the foot met the ball at 0.934 x its planned speed (median 1.008, 10-90 %: 0.922-1.038). With the
+servo reference state (session 7) the foot arrives at 0.985 x the plan; the configured 1.26 gives a median
+of 1.009 (10-90 %: 0.949-1.075; ball / foot 1.283; 1.043 for the slowest third of the requests, 0.973
+for the fastest) and a next estimate of 1.271. Episodes are the validation resets
 (``eval.benchmark`` seed 99 by default), never the benchmark's held-out seed 0.
 """
 

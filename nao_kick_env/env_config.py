@@ -237,10 +237,11 @@ class EnvConfig:
             weight shift in double support the kick leg still carries load that the balance QP distributes,
             and a correction there moves the support forces, not the kick.
         action_smoothing: Low-pass filter of the residual: the correction applied at a tick is
-            ``s * previous + (1 - s) * action`` (0: none). Under actuation latency the joints of the
-            kick leg can ring at a few tens of hertz (period about 3 ticks at 20 ms latency), and a policy
-            that reacts to it tick by tick feeds the ringing; with ``s = 0.5`` a 3-tick period passes at 0.38
-            of its amplitude. Outside the residual window the filter is reset (the correction is exactly 0).
+            ``s * previous + (1 - s) * action`` (0: none). With the servo targets on the measured state
+            alone (``ControllerConfig.measured_blend`` 1) the kick leg rang under actuation latency (period
+            3 ticks at 20 ms), and a policy that reacted tick by tick fed the ringing; with ``s = 0.5`` a
+            3-tick period passes at 0.38 of its amplitude. Outside the residual window the filter is reset
+            (the correction is exactly 0).
         command_history: Past servo commands in the observation (block ``command_history``): for each of
             the last ``command_history`` ticks, the targets then sent to the residual joints (baseline plus
             correction) minus their angles now [rad]. Under actuation latency the joints answer the commands

@@ -38,6 +38,9 @@ def main() -> None:
     for failed in (False, True):
         seeds = [s for s in res if s in base and base[s]["controller_failure"] == failed]
         b, r = [base[s] for s in seeds], [res[s] for s in seeds]
+        if not seeds:
+            print(f"| {'failed' if failed else 'solved'} | 0 | - | - | - | - |")
+            continue
         d = paired(b, r, np.random.default_rng(0))
         cells = [f"{d[k]['mean']:+.2f} [{d[k]['ci95'][0]:+.2f}, {d[k]['ci95'][1]:+.2f}]"
                  for k in ("speed_error_pct", "direction_error_deg")]  # fmt: skip

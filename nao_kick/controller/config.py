@@ -70,8 +70,8 @@ class ControllerConfig:
             same (``benchmarks/latency_sweep.py``); below about 0.2 the reference drifts from the robot.
         measured_blend_support: The same for the legs on the floor (and the shared hip yaw-pitch motor).
             There the servo's pull towards the reference adds torques that the QP's balance constraints do
-            not see: 0.3 there took the CoP to the sole's edge and the lateral thesis kick fell; 1 left the
-            standing legs ringing at 20 ms.
+            not see: 0.3 there took the CoP to the sole's edge and the lateral thesis kick fell; 1 there left
+            QP failures in the double support after touch-down at 20 ms (2 of 10 validation episodes).
         solver: qpsolvers backend.
 
     """

@@ -375,9 +375,9 @@ def _kick_with_swing_residual(env: NaoKickEnv, request: KickRequest, gains: dict
 def test_reward_prefers_outcome():
     """The default scales reward closing the ball-speed gap even though it leaves the planned path.
 
-    With an impact model that overestimates the ball's speed (``ball_speed_gain`` 1.75 instead of the
+    With an impact model that overestimates the ball's speed (``ball_speed_gain`` 1.76 instead of the
     calibrated 1.26) a 0.4 m/s kick leaves the ball too slow (0.30 m/s); a knee-pitch residual of +0.6 of
-    its bound during the swing speeds the foot up (0.37 m/s, measured in MuJoCo) and, with the default
+    its bound during the swing speeds the foot up (ball 0.36 m/s, measured in MuJoCo) and, with the default
     scales, the speed term gains more than the tracking and residual terms lose although the foot departs
     from the plan. Guards the reward design against tracking dominating again.
     """

@@ -34,6 +34,8 @@ from nao_kick_env.env import NaoKickEnv
 from policies.residual import ZeroPolicy
 
 VARIANTS = ("session3", "window", "window_gain", "damping", "default")
+#: The impact gain calibrated for the servo targets on the measured state alone (before session 7).
+GAIN_MEASURED_TARGETS = 1.14
 
 
 def variant_config(name: str, condition: str):
@@ -44,7 +46,7 @@ def variant_config(name: str, condition: str):
     planner, controller = cfg.runner.planner, cfg.runner.controller
     if name != "default":
         controller = replace(controller, measured_blend=1.0, measured_blend_support=1.0)
-        planner = replace(planner, ball_speed_gain=1.14)
+        planner = replace(planner, ball_speed_gain=GAIN_MEASURED_TARGETS)
     if name in ("session3", "window", "window_gain"):
         controller = replace(controller, damping_compensation=1.0)
     if name in ("session3", "window"):

@@ -69,12 +69,16 @@ class WholeBodyController:
         self._il = names.index(COUPLED_JOINTS[0])
         self._ir = names.index(COUPLED_JOINTS[1])
         self._reference: tuple[np.ndarray, np.ndarray] | None = None
-        # Joints whose servos follow the blended reference: all but the legs on the floor and the shared
-        # hip motor; keyed by the swinging sole's frame (None: double support).
-        legs = {side: np.array([n in LEG_JOINTS[side] or n in COUPLED_JOINTS for n in names]) for side in LEG_JOINTS}
-        self._free = {None: ~(legs["left"] | legs["right"])}
-        for side, other in (("left", "right"), ("right", "left")):
-            self._free[SOLE_FRAMES[side]] = ~legs[other] & ~np.isin(names, COUPLED_JOINTS)
+        # Weight of the measurement per joint in the servo reference, keyed by the swinging sole's frame
+        # (None: double support): measured_blend for the limbs in the air, measured_blend_support for the
+        # legs on the floor (with the shared hip motor).
+        on_floor = {side: np.isin(names, LEG_JOINTS[side] + COUPLED_JOINTS) for side in LEG_JOINTS}
+        air, support = self.config.measured_blend, self.config.measured_blend_support
+        self._measured_weight = {
+            None: np.where(on_floor["left"] | on_floor["right"], support, air),
+            SOLE_FRAMES["left"]: np.where(on_floor["right"], support, air),
+            SOLE_FRAMES["right"]: np.where(on_floor["left"], support, air),
+        }
 
     def reset(self) -> None:
         """Forget the servo reference: the next tick's targets are built on the measured joint state."""
@@ -165,11 +169,10 @@ class WholeBodyController:
 
         """
         qj, vj = q[self._jq], v[self._jv]
-        air, support = self.config.measured_blend, self.config.measured_blend_support
-        if self._reference is None or air == support == 1.0:
+        if self._reference is None or self.config.measured_blend == self.config.measured_blend_support == 1.0:
             return qj, vj
         q_ref, v_ref = self._reference
-        w = np.where(self._free[kick_frame], air, support)
+        w = self._measured_weight[kick_frame]
         return w * qj + (1 - w) * q_ref, w * vj + (1 - w) * v_ref
 
     def joint_targets(self, qj: np.ndarray, vj: np.ndarray, aj: np.ndarray, tau: np.ndarray) -> np.ndarray:

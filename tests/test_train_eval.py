@@ -114,6 +114,32 @@ def test_privileged_critic_hides_the_mismatch_from_the_actor(run_dir):
     assert value(obs) != value(other)
 
 
+def test_privileged_actor_oracle_reads_the_mismatch(tmp_path):
+    """The diagnostic oracle (``privileged_actor``): a plain actor whose action depends on the mismatch."""
+    import torch
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from eval.benchmark import env_config
+    from nao_kick_env.env import NaoKickEnv
+    from policies.residual import PrivilegedCriticPolicy, load_policy
+
+    out = tmp_path / "oracle"
+    train(TrainConfig(**{**SMALL, "total_timesteps": 128, "privileged_actor": True}), out, progress=False)
+    policy = load_policy(out)
+    net = policy.model.policy
+    assert isinstance(net, ActorCriticPolicy) and not isinstance(net, PrivilegedCriticPolicy)
+    env = NaoKickEnv(env_config("randomized", str(out)))
+    block = env.observation_structure["privileged"]
+    assert block.stop == env.observation_space.shape[0] == net.observation_space.shape[0]
+    with torch.no_grad():
+        net.action_net.weight.normal_(0.0, 0.3, generator=torch.Generator().manual_seed(0))
+    obs, _ = env.reset(seed=2)
+    other = obs.copy()
+    other[block] += 3.0
+    a = net.predict(policy.normalize(obs), deterministic=True)[0]
+    assert not np.allclose(a, net.predict(policy.normalize(other), deterministic=True)[0])
+
+
 def test_benchmark_evaluates_with_the_default_mismatch_whatever_the_run_trained_on(run_dir):
     from eval.benchmark import env_config
     from nao_kick_env.env_config import RandomizationConfig

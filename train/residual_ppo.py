@@ -53,6 +53,9 @@ class TrainConfig:
         privileged_critic: Asymmetric actor-critic: the environment appends the episode's model mismatch to
             the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
             it (the actor, the deployed part, never sees it).
+        privileged_actor: Diagnostic oracle, not a deployable policy: the actor reads the episode's model
+            mismatch too (the privileged block, unmasked). It bounds what a residual that knew the mismatch
+            could gain; the benchmark of such a run is an upper bound, never the product's figure.
         total_timesteps: Environment steps (control ticks, all environments together).
         n_envs: Parallel environments (subprocesses; one per core).
         seed: Seed of the environments, the policy initialisation and PPO's sampling.
@@ -87,6 +90,7 @@ class TrainConfig:
     action_smoothing: float = 0.0
     command_history: int = 0
     privileged_critic: bool = False
+    privileged_actor: bool = False
     total_timesteps: int = 800_000
     n_envs: int = 2
     seed: int = 0
@@ -164,7 +168,7 @@ def env_config(cfg: TrainConfig):
                      residual_stop_after_impact_s=cfg.residual_stop_after_impact_s,
                      residual_from_lift_off=cfg.residual_from_lift_off, command_history=cfg.command_history,
                      action_smoothing=cfg.action_smoothing,
-                     privileged_observation=cfg.privileged_critic)  # fmt: skip
+                     privileged_observation=cfg.privileged_critic or cfg.privileged_actor)  # fmt: skip
 
 
 def _make_env(cfg: TrainConfig, env_cfg, rank: int, log_dir: Path | None):
@@ -278,7 +282,7 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
         venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=cfg.gamma)
         pkw = policy_kwargs(cfg.net_arch, cfg.log_std_init)
         policy = "MlpPolicy"
-        if cfg.privileged_critic:
+        if cfg.privileged_critic and not cfg.privileged_actor:
             block = venv.get_attr("observation_structure", indices=[0])[0]["privileged"]
             if block.stop != venv.observation_space.shape[0]:  # the actor's mask hides the observation's tail
                 raise RuntimeError(f"the privileged block {block} is not the observation's tail")

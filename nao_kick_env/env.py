@@ -468,6 +468,11 @@ class NaoKickEnv(gym.Env):
         speed_err = abs(float(np.linalg.norm(vk[:2])) - req) / max(req, 1e-6)
         return -min(abs(err), 90.0) / 10.0, -min(speed_err, 1.0)
 
+    @property
+    def residual_active(self) -> bool:
+        """Whether the next :meth:`step`'s action reaches the servos (otherwise it is taken as 0)."""
+        return self._residual_active()
+
     def _residual_active(self) -> bool:
         """Whether this tick's action reaches the servos (otherwise it is taken as 0)."""
         sim, cfg = self.sim, self.config

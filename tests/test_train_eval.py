@@ -140,6 +140,24 @@ def test_privileged_actor_oracle_reads_the_mismatch(tmp_path):
     assert not np.allclose(a, net.predict(policy.normalize(other), deterministic=True)[0])
 
 
+def test_training_on_decisions_only(tmp_path):
+    """``skip_inactive_ticks``: the training episodes are the kick's decisions (about 30, not about 190)."""
+    import csv
+
+    from policies.residual import load_policy
+
+    out = tmp_path / "decisions"
+    cfg = TrainConfig(**{**SMALL, "total_timesteps": 128, "n_steps": 64, "skip_inactive_ticks": True,
+                         "residual_from_lift_off": True, "residual_stop_after_impact_s": 0.05})
+    train(cfg, out, progress=False)
+    with (out / "monitor_0.monitor.csv").open() as fh:
+        next(fh)  # the monitor's JSON header
+        lengths = [int(row["l"]) for row in csv.DictReader(fh)]
+    assert lengths and all(20 <= n <= 45 for n in lengths)
+    policy = load_policy(out)
+    assert policy(np.zeros(policy.obs_mean.shape[0], dtype=np.float32)).shape == (5,)
+
+
 def test_benchmark_evaluates_with_the_default_mismatch_whatever_the_run_trained_on(run_dir):
     from eval.benchmark import env_config
     from nao_kick_env.env_config import RandomizationConfig

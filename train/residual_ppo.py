@@ -56,7 +56,12 @@ class TrainConfig:
         privileged_actor: Diagnostic oracle, not a deployable policy: the actor reads the episode's model
             mismatch too (the privileged block, unmasked). It bounds what a residual that knew the mismatch
             could gain; the benchmark of such a run is an upper bound, never the product's figure.
-        total_timesteps: Environment steps (control ticks, all environments together).
+        skip_inactive_ticks: Train on the decisions only (:class:`~nao_kick_env.wrappers.ActiveTicksOnly`):
+            the ticks where the residual is ignored are stepped through with a zero action and their rewards
+            added to the next decision's. Steps (``total_timesteps``, ``n_steps``, the frequencies) then
+            count decisions, about 30 per episode instead of about 190 ticks.
+        total_timesteps: Environment steps (control ticks, all environments together; decisions with
+            ``skip_inactive_ticks``).
         n_envs: Parallel environments (subprocesses; one per core).
         seed: Seed of the environments, the policy initialisation and PPO's sampling.
         n_steps: Rollout length per environment and update.
@@ -91,6 +96,7 @@ class TrainConfig:
     command_history: int = 0
     privileged_critic: bool = False
     privileged_actor: bool = False
+    skip_inactive_ticks: bool = False
     total_timesteps: int = 800_000
     n_envs: int = 2
     seed: int = 0
@@ -179,6 +185,10 @@ def _make_env(cfg: TrainConfig, env_cfg, rank: int, log_dir: Path | None):
         import nao_kick_env  # noqa: F401  (registers the environments)
 
         env = gym.make(cfg.env_id, config=env_cfg)
+        if cfg.skip_inactive_ticks:
+            from nao_kick_env.wrappers import ActiveTicksOnly
+
+            env = ActiveTicksOnly(env)
         return Monitor(env, str(log_dir / f"monitor_{rank}") if log_dir else None,
                        info_keywords=())  # fmt: skip
 

@@ -20,3 +20,21 @@ def test_shipped_policy_runs_in_the_environment_its_config_builds():
     assert policy.model.observation_space.shape == env.observation_space.shape
     e = run_episode(env, policy, seed=12345)
     assert e["steps"] > 100 and np.isfinite(e["return"]) and 0 < e["mean_sq_action"] <= 1
+
+
+def test_shipped_policy_was_trained_with_the_recipe_its_command_names():
+    """``command.txt`` names a config file of this repository whose settings are the run's saved ones."""
+    import dataclasses
+    import json
+    import shlex
+    from pathlib import Path
+
+    from train.residual_ppo import TrainConfig
+
+    root = Path(__file__).resolve().parents[1]
+    shipped = root / "policies" / "trained" / "residual_ppo"
+    argv = shlex.split((shipped / "command.txt").read_text())
+    recipe = json.loads((root / argv[argv.index("--config") + 1]).read_text())
+    saved = json.loads((shipped / "config.json").read_text())["train"]
+    rebuilt = json.loads(json.dumps(dataclasses.asdict(TrainConfig(**recipe)), default=str))
+    assert rebuilt == saved

@@ -54,8 +54,8 @@ class TrainConfig:
             the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
             it (the actor, the deployed part, never sees it).
         privileged_actor: Diagnostic oracle, not a deployable policy: the actor reads the episode's model
-            mismatch too (the privileged block, unmasked). It bounds what a residual that knew the mismatch
-            could gain; the benchmark of such a run is an upper bound, never the product's figure.
+            mismatch too (the privileged block, unmasked). It asks whether knowing the mismatch would help
+            the residual; the benchmark of such a run is never the product's figure.
         skip_inactive_ticks: Train on the decisions only (:class:`~nao_kick_env.wrappers.ActiveTicksOnly`):
             the ticks where the residual is ignored are stepped through with a zero action and their rewards
             added to the next decision's. Steps (``total_timesteps``, ``n_steps``, the frequencies) then

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.benchmark import env_config
+from eval.benchmark import env_config, episode_seed
 from nao_kick_env.env import NaoKickEnv
 
 BANDS_MS = ((0, 4), (6, 10), (12, 16), (18, 20))
@@ -64,12 +64,14 @@ def bootstrap_ci(x: np.ndarray, rng: np.random.Generator, n: int = 2000) -> tupl
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="eval/results", help="an eval.benchmark output directory")
-    ap.add_argument("--seed", type=int, default=0, help="that benchmark run's --seed (checked)")
+    ap.add_argument("--seed", type=int, default=0, help="that benchmark run's --seed (its reset seeds are checked)")
     args = ap.parse_args()
     episodes = json.loads((Path(args.results) / "episodes.json").read_text())
     by = {c: {e["seed"]: e for e in episodes if e["condition"] == "randomized" and e["controller"] == c}
           for c in ("model_based", "residual")}  # fmt: skip
     seeds = sorted(by["model_based"])
+    if seeds != [episode_seed(args.seed, i) for i in range(len(seeds))]:
+        raise SystemExit(f"{args.results}: its episodes are not those of benchmark --seed {args.seed}")
     has_residual = sorted(by["residual"]) == seeds
     d = draws([by["model_based"][s] for s in seeds])
     lat = np.array([d[s]["latency_ms"] for s in seeds])

@@ -64,7 +64,9 @@ class ActiveTicksOnly(gym.Wrapper):
         obs, terminated, truncated, last, ticks = self._skip(obs, sums, 0)
         self._carry = sums
         self._ended = (obs, terminated, truncated, last) if terminated or truncated else None
-        return obs, {**info, "skipped_ticks": ticks}
+        # The state's entries (phase, tick, ...) are those of the last tick simulated, not of the reset.
+        state = {k: v for k, v in last.items() if not k.startswith("reward_") and k != "metrics"}
+        return obs, {**info, **state, "skipped_ticks": ticks}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """One decision and the inactive ticks after it."""

@@ -38,6 +38,7 @@ def test_wrapped_episode_is_the_plain_episode(level):
     obs, info = wrapped.reset(seed=3)
     sim = wrapped.unwrapped.sim
     assert sim.phase_tick == sim.plan.lift_index and wrapped.unwrapped.residual_active  # the first decision
+    assert info["phase_tick"] == sim.phase_tick and info["skipped_ticks"] > 0
     ret, ticks, decisions, done = 0.0, info["skipped_ticks"], 0, False
     while not done:
         obs, r, te, tr, info = wrapped.step(action)

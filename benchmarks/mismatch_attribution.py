@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.benchmark import env_config, episode_seed
+from eval.benchmark import env_config, episode_seed, paired
 from nao_kick_env.env import NaoKickEnv
 
 BANDS_MS = ((0, 4), (6, 10), (12, 16), (18, 20))
@@ -53,12 +53,6 @@ def draws(episodes: list[dict]) -> dict[int, dict]:
                           "mirror": mirror}  # fmt: skip
     env.close()
     return out
-
-
-def bootstrap_ci(x: np.ndarray, rng: np.random.Generator, n: int = 2000) -> tuple[float, float]:
-    """95 % percentile interval of the mean of ``x``."""
-    means = x[rng.integers(0, len(x), (n, len(x)))].mean(axis=1)
-    return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
 
 
 def main() -> None:
@@ -106,13 +100,13 @@ def main() -> None:
         da = np.array([by["model_based"][s]["direction_error_deg"] for s in band])
         row = f"| {lo}-{hi} | {len(band)} | {np.nanmean(sa):.2f} |"
         if has_residual:
-            sb = np.array([by["residual"][s]["speed_error_pct"] for s in band])
-            db = np.array([by["residual"][s]["direction_error_deg"] for s in band])
-            ds, dd = sb - sa, db - da
-            ls, hs = bootstrap_ci(ds[np.isfinite(ds)], rng)
-            ld, hd = bootstrap_ci(dd[np.isfinite(dd)], rng)
-            row += (f" {np.nanmean(sb):.2f} | {np.nanmean(ds):+.2f} [{ls:+.2f}, {hs:+.2f}] | {np.nanmean(da):.2f} |"
-                    f" {np.nanmean(db):.2f} | {np.nanmean(dd):+.2f} [{ld:+.2f}, {hd:+.2f}] |")
+            res = [by["residual"][s] for s in band]
+            d = paired([by["model_based"][s] for s in band], res, rng)
+            cell = {k: f"{d[k]['mean']:+.2f} [{d[k]['ci95'][0]:+.2f}, {d[k]['ci95'][1]:+.2f}]"
+                    for k in ("speed_error_pct", "direction_error_deg")}  # fmt: skip
+            row += (f" {np.nanmean([e['speed_error_pct'] for e in res]):.2f} | {cell['speed_error_pct']} |"
+                    f" {np.nanmean(da):.2f} | {np.nanmean([e['direction_error_deg'] for e in res]):.2f} |"
+                    f" {cell['direction_error_deg']} |")
         else:
             row += f" - | - | {np.nanmean(da):.2f} | - | - |"
         print(row)

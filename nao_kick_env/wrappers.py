@@ -20,6 +20,12 @@ import numpy as np
 from nao_kick_env.env import REWARD_TERMS
 
 
+def _add_terms(sums: dict[str, float], info: dict) -> None:
+    """Add one tick's scaled reward terms (its ``info``'s ``reward_<term>``) to ``sums`` in place."""
+    for name in REWARD_TERMS:
+        sums[name] += info[f"reward_{name}"]
+
+
 class ActiveTicksOnly(gym.Wrapper):
     """Step through the ticks where the residual is inactive with a zero action.
 
@@ -51,8 +57,7 @@ class ActiveTicksOnly(gym.Wrapper):
         while not self.env.unwrapped.residual_active:
             obs, _, terminated, truncated, info = self.env.step(self._zero())
             ticks += 1
-            for name in REWARD_TERMS:
-                sums[name] += info[f"reward_{name}"]
+            _add_terms(sums, info)
             if terminated or truncated:
                 break
         return obs, terminated, truncated, info, ticks
@@ -78,8 +83,7 @@ class ActiveTicksOnly(gym.Wrapper):
             ticks = 0
         else:
             obs, _, terminated, truncated, info = self.env.step(action)
-            for name in REWARD_TERMS:
-                sums[name] += info[f"reward_{name}"]
+            _add_terms(sums, info)
             ticks = 1
             if not (terminated or truncated):
                 obs, terminated, truncated, last, ticks = self._skip(obs, sums, ticks)

@@ -80,22 +80,37 @@ def test_fresh_policy_outputs_zero_residual():
     env.close()
 
 
-def test_privileged_critic_hides_the_mismatch_from_the_actor(run_dir):
-    """The actor ignores the ``privileged`` block (also with a non-zero head); the critic reads it."""
+def _with_random_head(run):
+    """A run's policy with a random (not zero) action head, so that the actor's output depends on its input.
+
+    Returns:
+        ``(policy, net, env, block)``: the loaded policy, its SB3 network, the benchmark's randomized
+        environment of the run and that environment's ``privileged`` observation slice.
+
+    """
     import torch
 
     from eval.benchmark import env_config
     from nao_kick_env.env import NaoKickEnv
-    from policies.residual import PrivilegedCriticPolicy, load_policy
+    from policies.residual import load_policy
 
-    policy = load_policy(run_dir)
+    policy = load_policy(run)
     net = policy.model.policy
-    assert isinstance(net, PrivilegedCriticPolicy)
-    env = NaoKickEnv(env_config("randomized", str(run_dir)))
-    block = env.observation_structure["privileged"]
-    assert net.n_privileged == block.stop - block.start and block.stop == env.observation_space.shape[0]
-    with torch.no_grad():  # a head that is not zero, so that the actor's output depends on its input
+    env = NaoKickEnv(env_config("randomized", str(run)))
+    with torch.no_grad():
         net.action_net.weight.normal_(0.0, 0.3, generator=torch.Generator().manual_seed(0))
+    return policy, net, env, env.observation_structure["privileged"]
+
+
+def test_privileged_critic_hides_the_mismatch_from_the_actor(run_dir):
+    """The actor ignores the ``privileged`` block (also with a non-zero head); the critic reads it."""
+    import torch
+
+    from policies.residual import PrivilegedCriticPolicy
+
+    policy, net, env, block = _with_random_head(run_dir)
+    assert isinstance(net, PrivilegedCriticPolicy)
+    assert net.n_privileged == block.stop - block.start and block.stop == env.observation_space.shape[0]
     obs, _ = env.reset(seed=2)
     for _ in range(40):  # into the kick (zero residual: the random head would throw the robot over)
         obs, *_ = env.step(np.zeros(env.action_space.shape))
@@ -116,23 +131,15 @@ def test_privileged_critic_hides_the_mismatch_from_the_actor(run_dir):
 
 def test_privileged_actor_oracle_reads_the_mismatch(tmp_path):
     """The diagnostic oracle (``privileged_actor``): a plain actor whose action depends on the mismatch."""
-    import torch
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    from eval.benchmark import env_config
-    from nao_kick_env.env import NaoKickEnv
-    from policies.residual import PrivilegedCriticPolicy, load_policy
+    from policies.residual import PrivilegedCriticPolicy
 
     out = tmp_path / "oracle"
     train(TrainConfig(**{**SMALL, "total_timesteps": 128, "privileged_actor": True}), out, progress=False)
-    policy = load_policy(out)
-    net = policy.model.policy
+    policy, net, env, block = _with_random_head(out)
     assert isinstance(net, ActorCriticPolicy) and not isinstance(net, PrivilegedCriticPolicy)
-    env = NaoKickEnv(env_config("randomized", str(out)))
-    block = env.observation_structure["privileged"]
     assert block.stop == env.observation_space.shape[0] == net.observation_space.shape[0]
-    with torch.no_grad():
-        net.action_net.weight.normal_(0.0, 0.3, generator=torch.Generator().manual_seed(0))
     obs, _ = env.reset(seed=2)
     other = obs.copy()
     other[block] += 3.0

@@ -73,10 +73,13 @@ def main() -> None:
                 e = run_episode(env, policy, episode_seed(args.seed, i))
                 e["aborted"] = bool(env.sim.aborted)
                 eps.append(e)
-            print(f"| {name} | {condition} | {np.mean([e['success'] for e in eps]):.3f} | "
-                  f"{sum(e['fell'] for e in eps)} | {sum(e['aborted'] for e in eps)} | "
-                  f"{np.nanmean([e['speed_error_pct'] for e in eps]):.1f} | "
-                  f"{np.nanmean([e['direction_error_deg'] for e in eps]):.2f} |", flush=True)
+            print(
+                f"| {name} | {condition} | {np.mean([e['success'] for e in eps]):.3f} | "
+                f"{sum(e['fell'] for e in eps)} | {sum(e['aborted'] for e in eps)} | "
+                f"{np.nanmean([e['speed_error_pct'] for e in eps]):.1f} | "
+                f"{np.nanmean([e['direction_error_deg'] for e in eps]):.2f} |",
+                flush=True,
+            )
             env.close()
 
 

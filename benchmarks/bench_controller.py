@@ -81,8 +81,10 @@ def max_speed_sweep() -> float:
             print(f"  {speed:.1f} m/s: planner refuses ({exc.__class__.__name__})")
             break
         ok = not res["fell"] and res["qp_failures"] == 0
-        print(f"  {speed:.1f} m/s: fell={res['fell']} ball {res['ball_speed_mps']:.2f} m/s "
-              f"dir err {res['direction_error_deg']:.1f} deg")
+        print(
+            f"  {speed:.1f} m/s: fell={res['fell']} ball {res['ball_speed_mps']:.2f} m/s "
+            f"dir err {res['direction_error_deg']:.1f} deg"
+        )
         if not ok:
             break
         best = float(speed)
@@ -98,9 +100,11 @@ def main() -> None:
     args = ap.parse_args()
     for solver in args.solvers:
         r = time_solver(solver, args.kicks)
-        print(f"{r['solver']:>8}: {r['ticks']} ticks, per-tick build+solve median {r['median_ms']:.3f} ms, "
-              f"p99 {r['p99_ms']:.3f} ms, max {r['max_ms']:.3f} ms (build {r['build_median_ms']:.3f} ms, "
-              f"solve {r['solve_median_ms']:.3f} ms); falls {r['falls']}, QP failures {r['qp_failures']}")
+        print(
+            f"{r['solver']:>8}: {r['ticks']} ticks, per-tick build+solve median {r['median_ms']:.3f} ms, "
+            f"p99 {r['p99_ms']:.3f} ms, max {r['max_ms']:.3f} ms (build {r['build_median_ms']:.3f} ms, "
+            f"solve {r['solve_median_ms']:.3f} ms); falls {r['falls']}, QP failures {r['qp_failures']}"
+        )
     if not args.no_sweep:
         print("forward-kick speed sweep (ball in front of the right foot):")
         print(f"max impact speed without falling: {max_speed_sweep():.1f} m/s")

@@ -48,9 +48,11 @@ def run(solver: str, reqs: list[KickRequest]) -> None:
             pass
         times.append((time.perf_counter() - t0) * 1e3)
     t = np.array(times)
-    print(f"solver={solver:7s} n={len(reqs)} feasible={ok / len(reqs):.3f} "
-          f"median={np.median(t):.3f} ms p95={np.percentile(t, 95):.3f} ms max={t.max():.2f} ms "
-          f"QPs/plan median={np.median(solves) if solves else float('nan'):.0f}")
+    print(
+        f"solver={solver:7s} n={len(reqs)} feasible={ok / len(reqs):.3f} "
+        f"median={np.median(t):.3f} ms p95={np.percentile(t, 95):.3f} ms max={t.max():.2f} ms "
+        f"QPs/plan median={np.median(solves) if solves else float('nan'):.0f}"
+    )
 
 
 def main() -> None:
@@ -60,7 +62,7 @@ def main() -> None:
     ap.add_argument("--solver", default="daqp", choices=["daqp", "proxqp", "osqp", "all"])
     args = ap.parse_args()
     reqs = random_requests(args.n, args.seed)
-    for s in (["daqp", "proxqp", "osqp"] if args.solver == "all" else [args.solver]):
+    for s in ["daqp", "proxqp", "osqp"] if args.solver == "all" else [args.solver]:
         run(s, reqs if s != "osqp" else reqs[: max(20, args.n // 5)])
 
 

@@ -28,8 +28,13 @@ from nao_kick_env.env import NaoKickEnv
 from nao_kick_env.env_config import EnvConfig
 
 
-def kicks(episodes: int, seed: int, gain: float | None = None, impact_substeps: int | None = None,
-          timestep: float | None = None) -> list[dict]:
+def kicks(
+    episodes: int,
+    seed: int,
+    gain: float | None = None,
+    impact_substeps: int | None = None,
+    timestep: float | None = None,
+) -> list[dict]:
     """The kick metrics (``sim.result()``) of each nominal validation episode that touched the ball.
 
     Args:
@@ -86,12 +91,16 @@ def main() -> None:
     for lo, hi in ((0.0, 0.55), (0.55, 0.8), (0.8, 10.0)):
         s = (req >= lo) & (req < hi)
         if s.any():
-            print(f"| {lo:.2f}-{min(hi, 1.0):.2f} | {s.sum()} | {np.median(foot[s] / planned[s]):.3f} | "
-                  f"{np.median(ball[s] / foot[s]):.3f} | {np.median(ball[s] / req[s]):.3f} |")
+            print(
+                f"| {lo:.2f}-{min(hi, 1.0):.2f} | {s.sum()} | {np.median(foot[s] / planned[s]):.3f} | "
+                f"{np.median(ball[s] / foot[s]):.3f} | {np.median(ball[s] / req[s]):.3f} |"
+            )
     ratio = float(np.median(ball / req))
     spread = np.percentile(ball / req, [10, 90])
-    print(f"| all | {len(req)} | {np.median(foot / planned):.3f} | {np.median(ball / foot):.3f} | {ratio:.3f} "
-          f"(10-90 %: {spread[0]:.3f}-{spread[1]:.3f}) |")
+    print(
+        f"| all | {len(req)} | {np.median(foot / planned):.3f} | {np.median(ball / foot):.3f} | {ratio:.3f} "
+        f"(10-90 %: {spread[0]:.3f}-{spread[1]:.3f}) |"
+    )
     print(f"\nkicked with ball_speed_gain = {gain:.3f}; next estimate {gain * ratio:.3f}")
 
 

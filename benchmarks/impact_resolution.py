@@ -48,13 +48,17 @@ def main() -> None:
     variants = [("2 ms, no subdivision", 1, 0.002), ("2 ms, 4 impact substeps", 4, 0.002),
                 ("2 ms, 8 impact substeps (default)", 8, 0.002), ("0.5 ms throughout", 1, 0.0005),
                 ("0.25 ms throughout", 1, 0.00025)]  # fmt: skip
-    print("| simulation | kicks | ball/foot mean | ball/foot sd | ball/requested median | ball/requested sd "
-          "| speed error [%] | wall per episode [s] |")
+    print(
+        "| simulation | kicks | ball/foot mean | ball/foot sd | ball/requested median | ball/requested sd "
+        "| speed error [%] | wall per episode [s] |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for name, k, dt in variants:
         r = run_variant(k, dt, args.episodes, args.seed)
-        print(f"| {name} | {r['kicks']} | {r['ball_foot_mean']:.3f} | {r['ball_foot_sd']:.3f} | "
-              f"{r['ball_req_median']:.3f} | {r['ball_req_sd']:.3f} | {r['speed_error_pct']:.1f} | {r['wall_s']:.2f} |")
+        print(
+            f"| {name} | {r['kicks']} | {r['ball_foot_mean']:.3f} | {r['ball_foot_sd']:.3f} | "
+            f"{r['ball_req_median']:.3f} | {r['ball_req_sd']:.3f} | {r['speed_error_pct']:.1f} | {r['wall_s']:.2f} |"
+        )
 
 
 if __name__ == "__main__":

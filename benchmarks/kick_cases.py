@@ -18,8 +18,10 @@ from nao_kick_env.runner import KickSimulation, run_kick  # noqa: E402
 
 def main() -> None:
     sim = KickSimulation()
-    print("| case | fell | foot tracking max [mm] | rmse [mm] | support slip [mm] | min CoP margin [mm] | "
-          "ball speed [m/s] | direction error [deg] |")
+    print(
+        "| case | fell | foot tracking max [mm] | rmse [mm] | support slip [mm] | min CoP margin [mm] | "
+        "ball speed [m/s] | direction error [deg] |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     rows = [(f"{f} foot_target {t} v {v}", KickRequest(foot_target=t, velocity=v, foot=f)) for f, t, v in THESIS_CASES]
     rows += [(f"{f} ball {b} v {tuple(round(x, 3) for x in v)}", KickRequest(ball=b, velocity=v, foot=f))
@@ -29,8 +31,10 @@ def main() -> None:
         ball = f"{r['ball_speed_mps']:.2f}" if r["ball_touched"] else "-"
         err = f"{r['direction_error_deg']:.1f}" if r["direction_error_deg"] is not None and r["ball_touched"] else "-"
         track = f"{r['foot_tracking_max_m'] * 1e3:.2f} | {r['foot_tracking_rmse_m'] * 1e3:.2f}"
-        print(f"| {name} | {r['fell']} | {track} | "
-              f"{r['support_slip_m'] * 1e3:.2f} | {r['min_cop_margin_m'] * 1e3:.1f} | {ball} | {err} |")
+        print(
+            f"| {name} | {r['fell']} | {track} | "
+            f"{r['support_slip_m'] * 1e3:.2f} | {r['min_cop_margin_m'] * 1e3:.1f} | {ball} | {err} |"
+        )
 
 
 if __name__ == "__main__":

@@ -48,8 +48,10 @@ def run(latency_ms: float, episodes: int, seed: int, policy_dir: str | None, con
 def row(eps: list[dict]) -> str:
     """Table cells of one controller's episodes."""
     r = evaluate(eps)
-    return (f"{r['success']:.2f} | {r['speed_err_pct']:.1f} | {r['ratio_median']:.3f} | "
-            f"{r['direction_err_deg']:.2f} | {r['falls']} | {r['controller_failures']}")
+    return (
+        f"{r['success']:.2f} | {r['speed_err_pct']:.1f} | {r['ratio_median']:.3f} | "
+        f"{r['direction_err_deg']:.2f} | {r['falls']} | {r['controller_failures']}"
+    )
 
 
 def main() -> None:

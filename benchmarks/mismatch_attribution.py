@@ -74,8 +74,10 @@ def main() -> None:
     mirror = np.array([d[s]["mirror"] for s in seeds])
     print(f"{len(seeds)} randomized episodes of {args.results}\n")
     print("Signed direction error (outward +) against the draw (least squares):\n")
-    print("| controller | deg per mm ball offset across | deg per mm along | deg per ms latency | "
-          "variance explained by the ball offset alone | by all three + requested direction |")
+    print(
+        "| controller | deg per mm ball offset across | deg per mm along | deg per ms latency | "
+        "variance explained by the ball offset alone | by all three + requested direction |"
+    )
     print("| --- | --- | --- | --- | --- | --- |")
     controllers = ("model_based", "residual") if has_residual else ("model_based",)
     for c in controllers:
@@ -89,8 +91,10 @@ def main() -> None:
         r2_ball = 1 - np.sum((y - x_ball @ cb) ** 2) / np.sum((y - y.mean()) ** 2)
         print(f"| {c} | {coef[1]:+.3f} | {coef[2]:+.3f} | {coef[3]:+.3f} | {r2_ball:.2f} | {r2_full:.2f} |")
     print("\nErrors per latency band (mean; residual - model-based paired, 95 % bootstrap interval):\n")
-    print("| latency [ms] | episodes | speed error model-based [%] | residual | difference | "
-          "direction model-based [deg] | residual | difference |")
+    print(
+        "| latency [ms] | episodes | speed error model-based [%] | residual | difference | "
+        "direction model-based [deg] | residual | difference |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     rng = np.random.default_rng(0)
     for lo, hi in BANDS_MS:
@@ -104,9 +108,11 @@ def main() -> None:
             d = paired([by["model_based"][s] for s in band], res, rng)
             cell = {k: f"{d[k]['mean']:+.2f} [{d[k]['ci95'][0]:+.2f}, {d[k]['ci95'][1]:+.2f}]"
                     for k in ("speed_error_pct", "direction_error_deg")}  # fmt: skip
-            row += (f" {np.nanmean([e['speed_error_pct'] for e in res]):.2f} | {cell['speed_error_pct']} |"
-                    f" {np.nanmean(da):.2f} | {np.nanmean([e['direction_error_deg'] for e in res]):.2f} |"
-                    f" {cell['direction_error_deg']} |")
+            row += (
+                f" {np.nanmean([e['speed_error_pct'] for e in res]):.2f} | {cell['speed_error_pct']} |"
+                f" {np.nanmean(da):.2f} | {np.nanmean([e['direction_error_deg'] for e in res]):.2f} |"
+                f" {cell['direction_error_deg']} |"
+            )
         else:
             row += f" - | - | {np.nanmean(da):.2f} | - | - |"
         print(row)

@@ -33,8 +33,10 @@ def main() -> None:
     res = {e["seed"]: e for e in eps if e["controller"] == "residual"}
     if not res:
         raise SystemExit(f"{args.results}: no residual episodes (run the benchmark with --policy)")
-    print(f"| {args.condition}: model-based QP | episodes | success mb / res | falls mb / res | "
-          "speed error diff [%] | direction error diff [deg] |\n| --- | --- | --- | --- | --- | --- |")
+    print(
+        f"| {args.condition}: model-based QP | episodes | success mb / res | falls mb / res | "
+        "speed error diff [%] | direction error diff [deg] |\n| --- | --- | --- | --- | --- | --- |"
+    )
     for failed in (False, True):
         seeds = [s for s in res if s in base and base[s]["controller_failure"] == failed]
         b, r = [base[s] for s in seeds], [res[s] for s in seeds]

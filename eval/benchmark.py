@@ -360,8 +360,11 @@ def main(argv: list[str] | None = None) -> int:
         for k in controllers:
             results[c][k] = summarize([e for e in episodes if e["condition"] == c and e["controller"] == k], rng)
         if len(controllers) == 2:
-            paired_res[c] = paired([e for e in episodes if e["condition"] == c and e["controller"] == "model_based"],
-                                   [e for e in episodes if e["condition"] == c and e["controller"] == "residual"], rng)
+            paired_res[c] = paired(
+                [e for e in episodes if e["condition"] == c and e["controller"] == "model_based"],
+                [e for e in episodes if e["condition"] == c and e["controller"] == "residual"],
+                rng,
+            )
     (args.out / "results.json").write_text(json.dumps(results, indent=2))
     (args.out / "paired.json").write_text(json.dumps(paired_res, indent=2))
     slim = [{k: v for k, v in e.items() if k != "trace"} for e in episodes]
@@ -374,8 +377,10 @@ def main(argv: list[str] | None = None) -> int:
     for c in args.conditions:
         for k in controllers:
             r = results[c][k]
-            print(f"{c:>10} {k:>11}: success {_fmt(r['success_rate'])}, falls {_fmt(r['fall_rate'])}, "
-                  f"dir err {_fmt(r['direction_error_deg_mean'])} deg, speed err {_fmt(r['speed_error_pct_mean'])} %")
+            print(
+                f"{c:>10} {k:>11}: success {_fmt(r['success_rate'])}, falls {_fmt(r['fall_rate'])}, "
+                f"dir err {_fmt(r['direction_error_deg_mean'])} deg, speed err {_fmt(r['speed_error_pct_mean'])} %"
+            )
     print(f"wrote {args.out / 'results.json'}, {args.out / 'report.md'} ({wall:.0f} s)")
     return 0
 

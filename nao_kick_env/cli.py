@@ -46,19 +46,33 @@ def _add_request_args(p: argparse.ArgumentParser) -> None:
     """The kick request's arguments, shared by ``plan`` and ``kick``."""
     tgt = p.add_mutually_exclusive_group(required=True)
     tgt.add_argument("--ball", nargs=3, type=_vec3, metavar=("X", "Y", "Z"), help="ball centre [m]")
-    tgt.add_argument("--foot-target", nargs=3, type=_vec3, metavar=("DX", "DY", "DZ"),
-                     help="thesis form: sole displacement at impact [m] (see below)")
-    p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
-                   help="kick velocity [m/s] (--ball: the ball's; --foot-target: the foot's at impact)")
+    tgt.add_argument(
+        "--foot-target",
+        nargs=3,
+        type=_vec3,
+        metavar=("DX", "DY", "DZ"),
+        help="thesis form: sole displacement at impact [m] (see below)",
+    )
+    p.add_argument(
+        "--velocity",
+        nargs=3,
+        type=_vec3,
+        metavar=("VX", "VY", "VZ"),
+        required=True,
+        help="kick velocity [m/s] (--ball: the ball's; --foot-target: the foot's at impact)",
+    )
     p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
 
 
 def _add_plan_parser(subparsers) -> None:
     p = subparsers.add_parser(
-        "plan", help="plan a minimum-time kick-foot trajectory",
+        "plan",
+        help="plan a minimum-time kick-foot trajectory",
         description="Plan the kicking foot's trajectory (CoM shift, lift-off, swing, impact, return, "
-                    "touch-down) at dt = 10 ms.",
-        epilog=_PLAN_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        "touch-down) at dt = 10 ms.",
+        epilog=_PLAN_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     _add_request_args(p)
     p.add_argument("--solver", choices=("daqp", "proxqp", "osqp"), default=None, help="QP backend")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -101,8 +115,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     try:
         cfg = PlannerConfig() if args.solver is None else PlannerConfig(solver=args.solver)
-        req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity,
-                          foot=args.foot)
+        req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity, foot=args.foot)
         plan = plan_kick(req, cfg)
     except InvalidRequest as exc:
         if args.json:
@@ -126,13 +139,19 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(plan.to_json_dict()))
     else:
-        print(f"kick foot: {plan.kick_foot}  impact after lift-off: {plan.impact_time_s:.2f} s  "
-              f"return: {plan.return_time_s:.2f} s  duration: {plan.duration_s:.2f} s")
-        print(f"impact position: {[round(float(v), 4) for v in plan.impact_position]} m  "
-              f"velocity: {[round(float(v), 4) for v in plan.impact_velocity]} m/s")
-        print(f"min floor clearance {plan.min_floor_clearance_m:.4f} m, min foot separation "
-              f"{plan.min_foot_separation_m:.4f} m, max reach {plan.max_reach_m:.4f} m, max |a| "
-              f"{plan.max_acceleration_mps2:.2f} m/s^2, solve {plan.solve_time_ms:.2f} ms ({plan.solver})")
+        print(
+            f"kick foot: {plan.kick_foot}  impact after lift-off: {plan.impact_time_s:.2f} s  "
+            f"return: {plan.return_time_s:.2f} s  duration: {plan.duration_s:.2f} s"
+        )
+        print(
+            f"impact position: {[round(float(v), 4) for v in plan.impact_position]} m  "
+            f"velocity: {[round(float(v), 4) for v in plan.impact_velocity]} m/s"
+        )
+        print(
+            f"min floor clearance {plan.min_floor_clearance_m:.4f} m, min foot separation "
+            f"{plan.min_foot_separation_m:.4f} m, max reach {plan.max_reach_m:.4f} m, max |a| "
+            f"{plan.max_acceleration_mps2:.2f} m/s^2, solve {plan.solve_time_ms:.2f} ms ({plan.solver})"
+        )
     return EXIT_OK
 
 
@@ -150,13 +169,20 @@ _KICK_EPILOG = _PLAN_EPILOG.replace(
 
 def _add_kick_parser(subparsers) -> None:
     p = subparsers.add_parser(
-        "kick", help="simulate the model-based kick in MuJoCo",
+        "kick",
+        help="simulate the model-based kick in MuJoCo",
         description="Plan and execute a balanced kick of the NAO V5 in MuJoCo and report what happened.",
-        epilog=_KICK_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=_KICK_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     _add_request_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--plot", metavar="FILE", default=None,
-                   help="PNG: planned vs achieved foot trajectory and the CoP inside the sole")
+    p.add_argument(
+        "--plot",
+        metavar="FILE",
+        default=None,
+        help="PNG: planned vs achieved foot trajectory and the CoP inside the sole",
+    )
     p.add_argument("--video", metavar="FILE", default=None, help="rendered video (animated .gif, headless)")
     p.add_argument("--seed", type=int, default=0, help="recorded in the output (the simulation is deterministic)")
 
@@ -189,8 +215,12 @@ def _plot_kick(sim, path: str) -> None:
     side = sim.plan.support_foot
     (x0, x1), (y0, y1) = SOLE_OUTLINE[side]
     sole = sim.to_kick(sim.sole_position(side))
-    ax.plot(sole[0] + np.array([x0, x1, x1, x0, x0]), sole[1] + np.array([y0, y0, y1, y1, y0]), "k-",
-            label=f"{side} sole outline")
+    ax.plot(
+        sole[0] + np.array([x0, x1, x1, x0, x0]),
+        sole[1] + np.array([y0, y0, y1, y1, y0]),
+        "k-",
+        label=f"{side} sole outline",
+    )
     for support, style in (("double", "b."), (side, "r.")):
         pts = np.array([sim.to_kick(np.array([e[2], e[3], 0.0]))[:2] for e in sim.cop_trace if e[1] == support])
         if len(pts):

@@ -34,9 +34,7 @@ class ContactReader:
             g for g in range(model.ngeom) if model.body(model.geom_bodyid[g]).name in STRIKER_BODIES
         ])  # fmt: skip
         robot_root = model.body("torso").id
-        self.robot_geoms = {
-            g for g in range(model.ngeom) if model.body_rootid[model.geom_bodyid[g]] == robot_root
-        }
+        self.robot_geoms = {g for g in range(model.ngeom) if model.body_rootid[model.geom_bodyid[g]] == robot_root}
         # Sole outline corners in the sole frame (xy; z = 0), counter-clockwise.
         self._outline_xy = {
             side: [(x0, y0), (x1, y0), (x1, y1), (x0, y1)] for side, ((x0, x1), (y0, y1)) in SOLE_OUTLINE.items()
@@ -153,9 +151,11 @@ def polygon_margin(point: np.ndarray, corners: np.ndarray | list[tuple[float, fl
     def half(seq: list) -> list:
         out: list = []
         for p in seq:
-            while len(out) >= 2 and (
-                (out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])
-            ) <= 0:
+            while (
+                len(out) >= 2
+                and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0]))
+                <= 0
+            ):
                 out.pop()
             out.append(p)
         return out

@@ -227,8 +227,10 @@ def test_stand_keyframe_holds_for_10_s(robot):
             if k % 50 == 0:
                 max_force_err = max(max_force_err, abs(_vertical_contact_force(model, data) - mg) / mg)
     drift = np.linalg.norm(data.site_xpos[sites] - start, axis=1).max()
-    print(f"stand 10 s: drift {drift * 1e3:.4f} mm, tilt {max_tilt:.3f} deg, coupling {max_coupling:.2e} rad, "
-          f"|sum fz - mg|/mg {max_force_err:.2e}")
+    print(
+        f"stand 10 s: drift {drift * 1e3:.4f} mm, tilt {max_tilt:.3f} deg, coupling {max_coupling:.2e} rad, "
+        f"|sum fz - mg|/mg {max_force_err:.2e}"
+    )
     assert drift < 1e-3
     assert max_tilt < 1.0
     assert max_coupling < 1e-3

@@ -60,10 +60,10 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     z = x[:, 2]
     assert z.min() >= -tol
     assert z.max() <= Z_MAX + tol
-    assert z[il + K_LIFT: it - K_LIFT + 1].min() >= Z_CLEAR - tol
+    assert z[il + K_LIFT : it - K_LIFT + 1].min() >= Z_CLEAR - tol
     # vertical-only lift-off / touch-down windows
-    np.testing.assert_allclose(a[il: il + K_LIFT, :2], 0.0, atol=tol)
-    np.testing.assert_allclose(a[it - K_LIFT: it, :2], 0.0, atol=tol)
+    np.testing.assert_allclose(a[il : il + K_LIFT, :2], 0.0, atol=tol)
+    np.testing.assert_allclose(a[it - K_LIFT : it, :2], 0.0, atol=tol)
     assert np.all(np.abs(a) <= A_MAX + 1e-6)
     assert np.all(np.abs(v) <= V_MAX + tol)
     assert np.all(np.abs(v[:, 2]) <= np.minimum(0.60, 0.25 + 4.5 * z) + tol)
@@ -96,8 +96,8 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     # strike window: constant impact velocity (zero acceleration) from k_pre steps before to k_post after
     kp, kq = plan.window_steps
     assert kp >= 0 and kq >= 0 and il < ii - kp and ii + kq < it
-    np.testing.assert_allclose(v[ii - kp:ii + kq + 1], np.broadcast_to(v[ii], (kp + kq + 1, 3)), atol=1e-9)
-    np.testing.assert_allclose(a[ii - kp:ii + kq], 0.0, atol=1e-9)
+    np.testing.assert_allclose(v[ii - kp : ii + kq + 1], np.broadcast_to(v[ii], (kp + kq + 1, 3)), atol=1e-9)
+    np.testing.assert_allclose(a[ii - kp : ii + kq], 0.0, atol=1e-9)
     # impact model: the foot strikes at the requested (ball) velocity / ball_speed_gain
     gain = plan.config.ball_speed_gain if plan.ball is not None else 1.0
     np.testing.assert_allclose(v[ii] * gain, plan.kick_velocity, atol=1e-9)
@@ -184,8 +184,14 @@ def test_plan_fields_and_timeline():
     ball, d = natural_ball("right", 0.0)
     plan = plan_kick(KickRequest(ball=ball, velocity=0.8 * d))
     n = len(plan.t)
-    for arr in (plan.position, plan.velocity, plan.acceleration, plan.com_position,
-                plan.com_velocity, plan.com_acceleration):
+    for arr in (
+        plan.position,
+        plan.velocity,
+        plan.acceleration,
+        plan.com_position,
+        plan.com_velocity,
+        plan.com_acceleration,
+    ):
         assert arr.shape == (n, 3)
     assert plan.phase.shape == plan.support.shape == (n,)
     assert set(plan.phase) == {"shift", "lift", "swing", "impact", "return", "land", "shift_back"}
@@ -217,10 +223,20 @@ def test_minimum_time_is_minimal():
     n1 = plan.impact_index - kp - plan.lift_index
     p0 = plan.start_position
     pre = plan.target_position - plan.target_velocity * kp * cfg.dt
-    spec = PhaseSpec(x0=p0, v0=np.zeros(3), xf=pre, vf=plan.target_velocity,
-                     fixed_xy="start",
-                     clear_from=cfg.k_lift, clear_to_end=0, halfplane=None, sep_sign=-1.0,
-                     sep_bound=0.05 - cfg.foot_separation, hip=plan.hip_position, cuts=[])
+    spec = PhaseSpec(
+        x0=p0,
+        v0=np.zeros(3),
+        xf=pre,
+        vf=plan.target_velocity,
+        fixed_xy="start",
+        clear_from=cfg.k_lift,
+        clear_to_end=0,
+        halfplane=None,
+        sep_sign=-1.0,
+        sep_bound=0.05 - cfg.foot_separation,
+        hip=plan.hip_position,
+        cuts=[],
+    )
     prob, _ = build_problem(spec, n1 - 1, cfg)
     assert solve_checked(prob, "daqp") is None
     prob, _ = build_problem(spec, n1, cfg)
@@ -256,18 +272,21 @@ def _req(**kw):
     return KickRequest(**base)
 
 
-@pytest.mark.parametrize("kw", [
-    dict(ball=(np.nan, -0.05, 0.05)),
-    dict(ball=(0.2, np.inf, 0.05)),
-    dict(velocity=(1.0, np.nan, 0.0)),
-    dict(ball=(0.2, -0.05)),
-    dict(velocity=[[1.0, 0.0, 0.0]]),
-    dict(ball="abc"),
-    dict(foot="both"),
-    dict(foot_target=(0.0, 0.0, 0.0)),        # both ball and foot_target
-    dict(ball=None),                          # neither
-    dict(left_sole=(0.0, 0.05, 0.02)),
-])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(ball=(np.nan, -0.05, 0.05)),
+        dict(ball=(0.2, np.inf, 0.05)),
+        dict(velocity=(1.0, np.nan, 0.0)),
+        dict(ball=(0.2, -0.05)),
+        dict(velocity=[[1.0, 0.0, 0.0]]),
+        dict(ball="abc"),
+        dict(foot="both"),
+        dict(foot_target=(0.0, 0.0, 0.0)),  # both ball and foot_target
+        dict(ball=None),  # neither
+        dict(left_sole=(0.0, 0.05, 0.02)),
+    ],
+)
 def test_invalid_requests(kw):
     with pytest.raises(InvalidRequest) as exc:
         _req(**kw)
@@ -279,15 +298,18 @@ def test_zero_velocity_ball_form_invalid():
         plan_kick(_req(velocity=(0.0, 0.0, 0.0)))
 
 
-@pytest.mark.parametrize("kw,limit,text", [
-    (dict(velocity=(1.6, 0.0, 0.0)), "v_max_x", "v_max_x"),
-    (dict(ball=(0.5, -0.055, 0.05)), "reach", "reach"),
-    (dict(ball=(0.05, -0.055, 0.05)), "ball_behind_foot", "behind"),
-    (dict(ball=(-0.3, -0.055, 0.05), velocity=(-1.0, 0, 0)), "max_kick_angle_deg", "deg"),
-    (dict(velocity=(0.5, 0.0, 0.3)), "max_vz_fraction", "max_vz_fraction"),
-    (dict(ball=(0.2, -0.055, 0.02)), "min_clearance", "clearance"),
-    (dict(ball=(0.2, 0.0, 0.05)), "support_foot_clearance", "support"),
-])
+@pytest.mark.parametrize(
+    "kw,limit,text",
+    [
+        (dict(velocity=(1.6, 0.0, 0.0)), "v_max_x", "v_max_x"),
+        (dict(ball=(0.5, -0.055, 0.05)), "reach", "reach"),
+        (dict(ball=(0.05, -0.055, 0.05)), "ball_behind_foot", "behind"),
+        (dict(ball=(-0.3, -0.055, 0.05), velocity=(-1.0, 0, 0)), "max_kick_angle_deg", "deg"),
+        (dict(velocity=(0.5, 0.0, 0.3)), "max_vz_fraction", "max_vz_fraction"),
+        (dict(ball=(0.2, -0.055, 0.02)), "min_clearance", "clearance"),
+        (dict(ball=(0.2, 0.0, 0.05)), "support_foot_clearance", "support"),
+    ],
+)
 def test_infeasible_requests_name_the_limit(kw, limit, text):
     with pytest.raises(InfeasibleRequest) as exc:
         plan_kick(_req(**kw))
@@ -308,11 +330,18 @@ def test_unreachable_in_time_raises_min_time_search():
     assert exc.value.limit == "min_time_search"
 
 
-@pytest.mark.parametrize("kw,field", [
-    (dict(dt=0.0), "dt"), (dict(v_max=(1.0, 1.0)), "v_max"), (dict(a_max=(1.0, -1.0, 1.0)), "a_max"),
-    (dict(reach_max=float("nan")), "reach_max"), (dict(solver="cvx"), "solver"),
-    (dict(max_steps=0), "max_steps"), (dict(strike_height=0.05), "strike_height"),
-])
+@pytest.mark.parametrize(
+    "kw,field",
+    [
+        (dict(dt=0.0), "dt"),
+        (dict(v_max=(1.0, 1.0)), "v_max"),
+        (dict(a_max=(1.0, -1.0, 1.0)), "a_max"),
+        (dict(reach_max=float("nan")), "reach_max"),
+        (dict(solver="cvx"), "solver"),
+        (dict(max_steps=0), "max_steps"),
+        (dict(strike_height=0.05), "strike_height"),
+    ],
+)
 def test_config_validation_names_field(kw, field):
     with pytest.raises(InvalidRequest, match=field):
         PlannerConfig(**kw)
@@ -322,12 +351,42 @@ def test_config_validation_names_field(kw, field):
 def test_cli_exit_codes(capsys, tmp_path):
     from nao_kick_env.cli import main
 
-    assert main(["plan", "--foot-target", "0.08", "-0.06", "0.04", "--velocity", "0.3", "0", "0",
-                 "--foot", "right", "--json"]) == 0
+    assert (
+        main(
+            [
+                "plan",
+                "--foot-target",
+                "0.08",
+                "-0.06",
+                "0.04",
+                "--velocity",
+                "0.3",
+                "0",
+                "0",
+                "--foot",
+                "right",
+                "--json",
+            ]
+        )
+        == 0
+    )
     out = json.loads(capsys.readouterr().out)
-    for key in ("feasible", "reason", "kick_foot", "dt_s", "impact_time_s", "duration_s", "solve_time_ms",
-                "impact_position", "impact_velocity", "min_floor_clearance_m", "min_foot_separation_m",
-                "max_reach_m", "max_acceleration_mps2", "trajectory"):
+    for key in (
+        "feasible",
+        "reason",
+        "kick_foot",
+        "dt_s",
+        "impact_time_s",
+        "duration_s",
+        "solve_time_ms",
+        "impact_position",
+        "impact_velocity",
+        "min_floor_clearance_m",
+        "min_foot_separation_m",
+        "max_reach_m",
+        "max_acceleration_mps2",
+        "trajectory",
+    ):
         assert key in out
     assert out["feasible"] is True and out["reason"] is None
     tr = out["trajectory"]
@@ -342,17 +401,35 @@ def test_cli_exit_codes(capsys, tmp_path):
     assert main(["plan", "--ball", "0.2", "0", "--velocity", "1", "0", "0"]) == 2
 
     png = tmp_path / "plan.png"
-    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0",
-                 "--plot", str(png)]) == 0
+    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0", "--plot", str(png)]) == 0
     assert png.stat().st_size > 1000
 
 
 def test_cli_subprocess_and_light_import():
-    code = ("import sys, nao_kick_env.cli as c; "
-            "assert 'mujoco' not in sys.modules and 'nao_kick.planner' not in sys.modules")
+    code = (
+        "import sys, nao_kick_env.cli as c; "
+        "assert 'mujoco' not in sys.modules and 'nao_kick.planner' not in sys.modules"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)
-    r = subprocess.run([sys.executable, "-m", "nao_kick_env.cli", "plan", "--ball", "0.2", "-0.055", "0.05",
-                        "--velocity", "5", "0", "0", "--json"], capture_output=True, text=True)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "nao_kick_env.cli",
+            "plan",
+            "--ball",
+            "0.2",
+            "-0.055",
+            "0.05",
+            "--velocity",
+            "5",
+            "0",
+            "0",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 3
     assert json.loads(r.stdout)["feasible"] is False
 
@@ -377,9 +454,14 @@ def test_phase_specs_give_inspectable_problem():
 
 def test_measured_soles_com_start_and_hip_shift():
     cfg = PlannerConfig(hip_shift_y=0.01)
-    req = KickRequest(foot_target=(0.03, 0.0, 0.0), velocity=(0.4, 0, 0), foot="left",
-                      left_sole=(0.01, 0.055, 0.0005), right_sole=(-0.01, -0.052, 0.0),
-                      com_start=(0.005, 0.001, 0.25))
+    req = KickRequest(
+        foot_target=(0.03, 0.0, 0.0),
+        velocity=(0.4, 0, 0),
+        foot="left",
+        left_sole=(0.01, 0.055, 0.0005),
+        right_sole=(-0.01, -0.052, 0.0),
+        com_start=(0.005, 0.001, 0.25),
+    )
     plan = plan_kick(req, cfg)
     np.testing.assert_allclose(plan.position[0], [0.01, 0.055, 0.0])
     np.testing.assert_allclose(plan.position[-1], [0.01, 0.055, 0.0], atol=1e-6)
@@ -432,8 +514,10 @@ def test_strike_window_shrinks_where_the_full_one_is_infeasible():
     assert plan_kick(req, none).window_steps == (0, 0)
 
 
-@pytest.mark.parametrize("field,value", [("strike_window", -0.01), ("follow_through", float("nan")),
-                                         ("ball_speed_gain", 0.0), ("ball_speed_gain", -1.0)])
+@pytest.mark.parametrize(
+    "field,value",
+    [("strike_window", -0.01), ("follow_through", float("nan")), ("ball_speed_gain", 0.0), ("ball_speed_gain", -1.0)],
+)
 def test_window_and_impact_model_config_is_validated(field, value):
     with pytest.raises(InvalidRequest, match=field):
         PlannerConfig(**{field: value})

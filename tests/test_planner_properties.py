@@ -41,8 +41,14 @@ def test_ball_kicks_feasible_and_constrained(foot, angle, speed, forward):
 
 
 @settings(**SETTINGS)
-@given(foot=feet, dx=st.floats(-0.03, 0.06), dy_out=st.floats(-0.01, 0.05), dz=st.floats(0.0, 0.05),
-       vx=st.floats(-0.3, 0.8), vy=st.floats(-0.4, 0.4))
+@given(
+    foot=feet,
+    dx=st.floats(-0.03, 0.06),
+    dy_out=st.floats(-0.01, 0.05),
+    dz=st.floats(0.0, 0.05),
+    vx=st.floats(-0.3, 0.8),
+    vy=st.floats(-0.4, 0.4),
+)
 def test_foot_target_kicks_feasible_and_constrained(foot, dx, dy_out, dz, vx, vy):
     s = 1.0 if foot == "left" else -1.0
     ft = np.array([dx, s * dy_out, dz])
@@ -59,8 +65,13 @@ def test_foot_target_kicks_feasible_and_constrained(foot, dx, dy_out, dz, vx, vy
 
 
 @settings(**SETTINGS)
-@given(foot=feet, ball_xy=st.tuples(st.floats(-0.1, 0.4), st.floats(-0.25, 0.25)),
-       angle=st.floats(-70.0, 70.0), speed=st.floats(0.05, 1.6), vz=st.floats(-0.2, 0.2))
+@given(
+    foot=feet,
+    ball_xy=st.tuples(st.floats(-0.1, 0.4), st.floats(-0.25, 0.25)),
+    angle=st.floats(-70.0, 70.0),
+    speed=st.floats(0.05, 1.6),
+    vz=st.floats(-0.2, 0.2),
+)
 def test_any_request_gives_valid_plan_or_typed_error(foot, ball_xy, angle, speed, vz):
     d = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle)), 0.0])
     try:

@@ -154,8 +154,16 @@ def test_training_on_decisions_only(tmp_path):
     from policies.residual import load_policy
 
     out = tmp_path / "decisions"
-    cfg = TrainConfig(**{**SMALL, "total_timesteps": 128, "n_steps": 64, "skip_inactive_ticks": True,
-                         "residual_from_lift_off": True, "residual_stop_after_impact_s": 0.05})
+    cfg = TrainConfig(
+        **{
+            **SMALL,
+            "total_timesteps": 128,
+            "n_steps": 64,
+            "skip_inactive_ticks": True,
+            "residual_from_lift_off": True,
+            "residual_stop_after_impact_s": 0.05,
+        }
+    )
     train(cfg, out, progress=False)
     with (out / "monitor_0.monitor.csv").open() as fh:
         next(fh)  # the monitor's JSON header
@@ -201,8 +209,17 @@ def test_benchmark_end_to_end(run_dir, tmp_path):
     for cond in results.values():
         assert set(cond) == {"model_based", "residual"}
         for metrics in cond.values():
-            for key in ("episodes", "success_rate", "fall_rate", "direction_error_deg_mean", "direction_error_deg_p95",
-                        "speed_error_pct_mean", "speed_error_pct_p95", "foot_tracking_rmse_m", "controller_failures"):
+            for key in (
+                "episodes",
+                "success_rate",
+                "fall_rate",
+                "direction_error_deg_mean",
+                "direction_error_deg_p95",
+                "speed_error_pct_mean",
+                "speed_error_pct_p95",
+                "foot_tracking_rmse_m",
+                "controller_failures",
+            ):
                 assert key in metrics, key
             assert metrics["episodes"] == 2
     report = (out / "report.md").read_text()
@@ -211,7 +228,10 @@ def test_benchmark_end_to_end(run_dir, tmp_path):
         assert (out / png).stat().st_size > 1000
     # Same held-out episodes for both controllers.
     eps = json.loads((out / "episodes.json").read_text())
-    seeds = {(e["condition"], e["controller"]): sorted(x["seed"] for x in eps if x["condition"] == e["condition"]
-                                                       and x["controller"] == e["controller"]) for e in eps}
+    seeds = {
+        (e["condition"], e["controller"]): sorted(
+            x["seed"] for x in eps if x["condition"] == e["condition"] and x["controller"] == e["controller"]
+        )
+        for e in eps
+    }
     assert seeds[("nominal", "model_based")] == seeds[("nominal", "residual")]
-

@@ -220,8 +220,10 @@ def build(params: dict) -> str:
     w("  </contact>")
     w("  <equality>")
     w("    <!-- LHipYawPitch and RHipYawPitch are driven by one motor: q_R = q_L. -->")
-    w('    <joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" '
-      'polycoef="0 1 0 0 0" solref="0.004 1"/>')
+    w(
+        '    <joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" '
+        'polycoef="0 1 0 0 0" solref="0.004 1"/>'
+    )
     w("  </equality>")
     w("  <custom>")
     w("    <!-- Joint velocity limits [rad/s] (URDF nominal, = V3.x motor no-load speed / gear ratio);")

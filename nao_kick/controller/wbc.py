@@ -143,9 +143,7 @@ class WholeBodyController:
         elapsed = time.perf_counter() - t0
         return Command(targets, tau, qdd, wbc.wrenches(x), elapsed, terms, wbc)
 
-    def servo_reference(
-        self, q: np.ndarray, v: np.ndarray, kick_frame: str | None
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def servo_reference(self, q: np.ndarray, v: np.ndarray, kick_frame: str | None) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles ``(24,)`` [rad] and velocities ``(24,)`` [rad/s] the servo targets are built on.
 
         ``beta * measured + (1 - beta) * integrated``, the integrated reference being the last tick's

@@ -195,39 +195,59 @@ class PlannerConfig:
                     raise InvalidRequest(f"PlannerConfig.{f.name} must be a positive int, got {v!r}")
             elif f.name == "solver":
                 if v not in ("daqp", "proxqp", "osqp"):
-                    raise InvalidRequest(
-                        f"PlannerConfig.solver must be 'daqp', 'proxqp' or 'osqp', got {v!r}")
+                    raise InvalidRequest(f"PlannerConfig.solver must be 'daqp', 'proxqp' or 'osqp', got {v!r}")
             else:
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                     raise InvalidRequest(f"PlannerConfig.{f.name} must be a finite number, got {v!r}")
                 object.__setattr__(self, f.name, float(v))
         positive = (
-            "dt", "ankle_height", "foot_x_toe", "toe_radius", "toe_height", "foot_inner_half_width",
-            "ball_radius", "reach_max", "max_height", "com_height", "v_z0", "shift_time",
-            "shift_back_time", "lift_time", "ball_speed_gain",
+            "dt",
+            "ankle_height",
+            "foot_x_toe",
+            "toe_radius",
+            "toe_height",
+            "foot_inner_half_width",
+            "ball_radius",
+            "reach_max",
+            "max_height",
+            "com_height",
+            "v_z0",
+            "shift_time",
+            "shift_back_time",
+            "lift_time",
+            "ball_speed_gain",
         )
         for name in positive:
             if getattr(self, name) <= 0:
                 raise InvalidRequest(f"PlannerConfig.{name} must be > 0, got {getattr(self, name)}")
-        nonneg = ("foot_margin", "reach_cut_margin", "min_clearance", "jerk_weight", "v_z_slope",
-                  "qp_margin", "verify_tol", "strike_height", "max_vz_fraction", "strike_window",
-                  "follow_through")
+        nonneg = (
+            "foot_margin",
+            "reach_cut_margin",
+            "min_clearance",
+            "jerk_weight",
+            "v_z_slope",
+            "qp_margin",
+            "verify_tol",
+            "strike_height",
+            "max_vz_fraction",
+            "strike_window",
+            "follow_through",
+        )
         for name in nonneg:
             if getattr(self, name) < 0:
                 raise InvalidRequest(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)}")
         if self.foot_x_back >= 0:
             raise InvalidRequest(f"PlannerConfig.foot_x_back must be < 0, got {self.foot_x_back}")
         if not 0 < self.max_kick_angle_deg <= 90:
-            raise InvalidRequest(
-                f"PlannerConfig.max_kick_angle_deg must be in (0, 90], got {self.max_kick_angle_deg}")
+            raise InvalidRequest(f"PlannerConfig.max_kick_angle_deg must be in (0, 90], got {self.max_kick_angle_deg}")
         if not self.min_clearance < self.max_height:
             raise InvalidRequest(
-                f"PlannerConfig.max_height ({self.max_height}) must exceed min_clearance "
-                f"({self.min_clearance})")
+                f"PlannerConfig.max_height ({self.max_height}) must exceed min_clearance ({self.min_clearance})"
+            )
         if self.strike_height > self.toe_height:
             raise InvalidRequest(
-                f"PlannerConfig.strike_height ({self.strike_height}) must be within the toe height "
-                f"({self.toe_height})")
+                f"PlannerConfig.strike_height ({self.strike_height}) must be within the toe height ({self.toe_height})"
+            )
         if self.reach_cut_margin >= self.reach_max:
             raise InvalidRequest("PlannerConfig.reach_cut_margin must be < reach_max")
         if self.k_lift < 1:

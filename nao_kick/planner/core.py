@@ -122,12 +122,17 @@ def _prepare(request: KickRequest, config: PlannerConfig | None, window_scale: f
             raise InfeasibleRequest(
                 "max_kick_angle_deg",
                 f"kick direction {ang:.1f} deg is outside +-{cfg.max_kick_angle_deg:.1f} deg of +x",
-                abs(ang), cfg.max_kick_angle_deg)
+                abs(ang),
+                cfg.max_kick_angle_deg,
+            )
         if abs(vel[2]) > cfg.max_vz_fraction * vxy:
             raise InfeasibleRequest(
                 "max_vz_fraction",
                 f"|v_z| = {abs(vel[2]):.3f} m/s exceeds max_vz_fraction={cfg.max_vz_fraction} x "
-                f"|v_xy| = {cfg.max_vz_fraction * vxy:.3f} m/s", abs(vel[2]), cfg.max_vz_fraction * vxy)
+                f"|v_xy| = {cfg.max_vz_fraction * vxy:.3f} m/s",
+                abs(vel[2]),
+                cfg.max_vz_fraction * vxy,
+            )
         toe_imp = ball - (cfg.ball_radius + cfg.toe_radius) * d
         target = np.array([toe_imp[0] - toe_off[0], toe_imp[1] - toe_off[1], ball[2] - cfg.strike_height])
         strike = np.array([ball[0] - cfg.ball_radius * d[0], ball[1] - cfg.ball_radius * d[1], ball[2]])
@@ -136,13 +141,19 @@ def _prepare(request: KickRequest, config: PlannerConfig | None, window_scale: f
             if gap_sup < 0:
                 raise InfeasibleRequest(
                     "ball_on_support_foot",
-                    f"the ball overlaps the support foot's outline by {-gap_sup:.3f} m", -gap_sup, 0.0)
+                    f"the ball overlaps the support foot's outline by {-gap_sup:.3f} m",
+                    -gap_sup,
+                    0.0,
+                )
         gap = float(d @ (target - p0))
         if gap < 0:
             raise InfeasibleRequest(
                 "ball_behind_foot",
                 f"the ball is behind (or overlapping) the toe along the kick direction: the toe would "
-                f"have to move {gap:.3f} m backwards to reach the strike position", gap, 0.0)
+                f"have to move {gap:.3f} m backwards to reach the strike position",
+                gap,
+                0.0,
+            )
     else:
         target = p0 + np.array([0.0, 0.0, cfg.min_clearance]) + np.asarray(request.foot_target, dtype=float)
         if vxy > 1e-9:
@@ -155,7 +166,10 @@ def _prepare(request: KickRequest, config: PlannerConfig | None, window_scale: f
             raise InfeasibleRequest(
                 f"v_max_{names[ax]}",
                 f"|v_{names[ax]}| = {abs(vel[ax]):.3f} m/s exceeds the foot velocity limit "
-                f"v_max_{names[ax]} = {cfg.v_max[ax]:.3f} m/s", abs(vel[ax]), cfg.v_max[ax])
+                f"v_max_{names[ax]} = {cfg.v_max[ax]:.3f} m/s",
+                abs(vel[ax]),
+                cfg.v_max[ax],
+            )
     sep_bound = s0[1] + side * cfg.foot_separation
     r_cut = cfg.reach_max - cfg.reach_cut_margin
     _check_start(cfg, p0, s0, side, sep_bound, hip, off)
@@ -174,55 +188,115 @@ def _prepare(request: KickRequest, config: PlannerConfig | None, window_scale: f
             _check_point(cfg, what, pt, vel, s0, side, sep_bound, hip, off, r_cut, limit="strike_window")
 
     zero = np.zeros(3)
-    spec1 = PhaseSpec(x0=p0, v0=zero, xf=pre, vf=vel, fixed_xy="start", clear_from=cfg.k_lift,
-                      clear_to_end=0, halfplane=d if ball is not None else None, sep_sign=side,
-                      sep_bound=sep_bound, hip=hip, cuts=[])
-    return SimpleNamespace(cfg=cfg, foot=foot, support_foot=support_foot, p0=p0, s0=s0, side=side, hip=hip,
-                           vel=vel, d=d, strike=strike, ball=ball, target=target, sep_bound=sep_bound,
-                           off=off, spec1=spec1, window=(k_pre, k_post), post=post, kick_vel=kick_vel)
+    spec1 = PhaseSpec(
+        x0=p0,
+        v0=zero,
+        xf=pre,
+        vf=vel,
+        fixed_xy="start",
+        clear_from=cfg.k_lift,
+        clear_to_end=0,
+        halfplane=d if ball is not None else None,
+        sep_sign=side,
+        sep_bound=sep_bound,
+        hip=hip,
+        cuts=[],
+    )
+    return SimpleNamespace(
+        cfg=cfg,
+        foot=foot,
+        support_foot=support_foot,
+        p0=p0,
+        s0=s0,
+        side=side,
+        hip=hip,
+        vel=vel,
+        d=d,
+        strike=strike,
+        ball=ball,
+        target=target,
+        sep_bound=sep_bound,
+        off=off,
+        spec1=spec1,
+        window=(k_pre, k_post),
+        post=post,
+        kick_vel=kick_vel,
+    )
 
 
-def _check_start(cfg: PlannerConfig, p0: np.ndarray, s0: np.ndarray, side: float, sep_bound: float,
-                 hip: np.ndarray, off: np.ndarray) -> None:
+def _check_start(
+    cfg: PlannerConfig, p0: np.ndarray, s0: np.ndarray, side: float, sep_bound: float, hip: np.ndarray, off: np.ndarray
+) -> None:
     """Pre-check the kicking sole's start: support-foot clearance and reach."""
     if side * (p0[1] - sep_bound) < -1e-12:
         raise InfeasibleRequest(
             "support_foot_clearance",
             f"start sole y = {p0[1]:.4f} m is within {cfg.foot_separation:.3f} m (centre-to-centre) of the "
-            f"support foot at y = {s0[1]:.4f} m", abs(float(p0[1] - s0[1])), cfg.foot_separation)
+            f"support foot at y = {s0[1]:.4f} m",
+            abs(float(p0[1] - s0[1])),
+            cfg.foot_separation,
+        )
     dist = float(np.linalg.norm(p0 + off - hip))
     if dist > cfg.reach_max:
         raise InfeasibleRequest(
-            "reach", f"start hip-to-ankle distance {dist:.4f} m exceeds the leg reach {cfg.reach_max:.4f} m",
-            dist, cfg.reach_max)
+            "reach",
+            f"start hip-to-ankle distance {dist:.4f} m exceeds the leg reach {cfg.reach_max:.4f} m",
+            dist,
+            cfg.reach_max,
+        )
 
 
-def _check_point(cfg: PlannerConfig, what: str, pt: np.ndarray, vel: np.ndarray, s0: np.ndarray, side: float,
-                 sep_bound: float, hip: np.ndarray, off: np.ndarray, r_cut: float, limit: str | None = None) -> None:
+def _check_point(
+    cfg: PlannerConfig,
+    what: str,
+    pt: np.ndarray,
+    vel: np.ndarray,
+    s0: np.ndarray,
+    side: float,
+    sep_bound: float,
+    hip: np.ndarray,
+    off: np.ndarray,
+    r_cut: float,
+    limit: str | None = None,
+) -> None:
     """Pre-check a sole point the foot passes at velocity ``vel`` (the impact, the strike window's ends).
 
     Height within [min_clearance, max_height], the vertical speed bound at that height, the support-foot
     clearance and the reach (cut radius). Each raises :class:`InfeasibleRequest` naming its limit, or
     ``limit`` for all of them (the strike window reports ``"strike_window"``: a smaller one may fit).
     """
+
     def fail(name: str, msg: str, value: float, bound: float) -> InfeasibleRequest:
         return InfeasibleRequest(limit or name, f"{what} {msg}", value, bound)
 
     z = float(pt[2])
     if z < cfg.min_clearance - 1e-12:
-        raise fail("min_clearance", f"sole height {z:.4f} m is below the floor clearance {cfg.min_clearance:.4f} m",
-                   z, cfg.min_clearance)
+        raise fail(
+            "min_clearance",
+            f"sole height {z:.4f} m is below the floor clearance {cfg.min_clearance:.4f} m",
+            z,
+            cfg.min_clearance,
+        )
     if z > cfg.max_height:
-        raise fail("max_height", f"sole height {z:.4f} m exceeds max foot height {cfg.max_height:.3f} m",
-                   z, cfg.max_height)
+        raise fail(
+            "max_height", f"sole height {z:.4f} m exceeds max foot height {cfg.max_height:.3f} m", z, cfg.max_height
+        )
     vzb = _vz_bound(cfg, z)
     if abs(vel[2]) > vzb:
-        raise fail("v_max_z", f"|v_z| = {abs(vel[2]):.3f} m/s exceeds the vertical velocity limit {vzb:.3f} m/s "
-                   f"at height {z:.3f} m", abs(vel[2]), vzb)
+        raise fail(
+            "v_max_z",
+            f"|v_z| = {abs(vel[2]):.3f} m/s exceeds the vertical velocity limit {vzb:.3f} m/s at height {z:.3f} m",
+            abs(vel[2]),
+            vzb,
+        )
     if side * (pt[1] - sep_bound) < -1e-12:
-        raise fail("support_foot_clearance", f"sole y = {pt[1]:.4f} m is within {cfg.foot_separation:.3f} m "
-                   f"(centre-to-centre) of the support foot at y = {s0[1]:.4f} m", abs(float(pt[1] - s0[1])),
-                   cfg.foot_separation)
+        raise fail(
+            "support_foot_clearance",
+            f"sole y = {pt[1]:.4f} m is within {cfg.foot_separation:.3f} m "
+            f"(centre-to-centre) of the support foot at y = {s0[1]:.4f} m",
+            abs(float(pt[1] - s0[1])),
+            cfg.foot_separation,
+        )
     dist = float(np.linalg.norm(pt + off - hip))
     if dist > r_cut:
         raise fail("reach", f"hip-to-ankle distance {dist:.4f} m exceeds the leg reach {r_cut:.4f} m", dist, r_cut)
@@ -239,9 +313,21 @@ def return_spec(ctx_spec1: PhaseSpec, cfg: PlannerConfig, start: np.ndarray) -> 
 
     """
     s1 = ctx_spec1
-    return PhaseSpec(x0=np.asarray(start, dtype=float), v0=s1.vf, xf=s1.x0, vf=np.zeros(3), fixed_xy="end",
-                     clear_from=0, clear_to_end=cfg.k_lift, halfplane=None, sep_sign=s1.sep_sign,
-                     sep_bound=s1.sep_bound, hip=s1.hip, cuts=list(s1.cuts), families=set(s1.families) - {"half"})
+    return PhaseSpec(
+        x0=np.asarray(start, dtype=float),
+        v0=s1.vf,
+        xf=s1.x0,
+        vf=np.zeros(3),
+        fixed_xy="end",
+        clear_from=0,
+        clear_to_end=cfg.k_lift,
+        halfplane=None,
+        sep_sign=s1.sep_sign,
+        sep_bound=s1.sep_bound,
+        hip=s1.hip,
+        cuts=list(s1.cuts),
+        families=set(s1.families) - {"half"},
+    )
 
 
 def phase_specs(request: KickRequest, config: PlannerConfig | None = None) -> tuple[PhaseSpec, PhaseSpec]:
@@ -271,13 +357,15 @@ def _search_phases(ctx: SimpleNamespace, counter: list) -> tuple:
             "min_time_search",
             f"no trajectory from lift-off to impact within max_steps={cfg.max_steps} "
             f"({cfg.max_steps * dt:.2f} s) satisfies the limits (a_max={cfg.a_max} m/s^2, "
-            f"v_max={cfg.v_max} m/s, reach {cfg.reach_max} m, height, clearance)")
+            f"v_max={cfg.v_max} m/s, reach {cfg.reach_max} m, height, clearance)",
+        )
     r2 = search_min_steps(return_spec(ctx.spec1, cfg, ctx.post), cfg, counter)
     if r2 is None:
         raise InfeasibleRequest(
             "min_time_search",
             f"no return trajectory from impact to touch-down within max_steps={cfg.max_steps} satisfies "
-            f"the limits (a_max={cfg.a_max} m/s^2, v_max={cfg.v_max} m/s, reach {cfg.reach_max} m)")
+            f"the limits (a_max={cfg.a_max} m/s^2, v_max={cfg.v_max} m/s, reach {cfg.reach_max} m)",
+        )
     return r1, r2
 
 
@@ -325,13 +413,16 @@ def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> Kick
     i_td = i_imp + kq + n2
     n_tot = i_td + nb + 1
     acc = np.zeros((n_tot, 3))
-    acc[i_lift:i_lift + n1] = acc1
-    acc[i_imp + kq:i_td] = acc2
+    acc[i_lift : i_lift + n1] = acc1
+    acc[i_imp + kq : i_td] = acc2
     pos, velo = integrate(p0, zero, acc[:-1], dt)
     t = np.arange(n_tot) * dt
 
-    com0 = (np.array(request.com_start, dtype=float) if request.com_start is not None
-            else np.array([0.0, 0.0, cfg.com_height]))
+    com0 = (
+        np.array(request.com_start, dtype=float)
+        if request.com_start is not None
+        else np.array([0.0, 0.0, cfg.com_height])
+    )
     offs = cfg.com_offset_left if support_foot == "left" else cfg.com_offset_right
     com_t = np.array([s0[0] + offs[0], s0[1] + offs[1], com0[2]])
     com_p = np.empty((n_tot, 3))
@@ -339,9 +430,9 @@ def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> Kick
     com_a = np.zeros((n_tot, 3))
     cp, cv, ca = _quintic(com0, com_t, ns, dt)
     com_p[: ns + 1], com_v[: ns + 1], com_a[: ns + 1] = cp, cv, ca
-    com_p[ns:i_td + 1] = com_t
-    com_v[ns:i_td + 1] = 0.0
-    com_a[ns:i_td + 1] = 0.0
+    com_p[ns : i_td + 1] = com_t
+    com_v[ns : i_td + 1] = 0.0
+    com_a[ns : i_td + 1] = 0.0
     cp, cv, ca = _quintic(com_t, com0, nb, dt)
     com_p[i_td:], com_v[i_td:], com_a[i_td:] = cp, cv, ca
 
@@ -363,23 +454,45 @@ def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> Kick
     for arr in (t, pos, velo, acc, com_p, com_v, com_a, phase, support):
         arr.setflags(write=False)
     plan = KickPlan(
-        t=t, position=pos, velocity=velo, acceleration=acc,
-        com_position=com_p, com_velocity=com_v, com_acceleration=com_a,
-        phase=phase, support=support, kick_foot=foot, support_foot=support_foot,
-        lift_index=i_lift, impact_index=i_imp, touchdown_index=i_td,
-        impact_time_s=(n1 + kp) * dt, return_time_s=(kq + n2) * dt, window_steps=(kp, kq),
-        duration_s=float(t[-1]), solve_time_ms=0.0,
-        impact_position=pos[i_imp].copy(), impact_velocity=velo[i_imp].copy(),
-        target_position=target, target_velocity=vel, kick_velocity=ctx.kick_vel, strike_point=strike,
-        kick_direction=d, ball=ball,
-        start_position=p0, support_position=s0, hip_position=hip,
+        t=t,
+        position=pos,
+        velocity=velo,
+        acceleration=acc,
+        com_position=com_p,
+        com_velocity=com_v,
+        com_acceleration=com_a,
+        phase=phase,
+        support=support,
+        kick_foot=foot,
+        support_foot=support_foot,
+        lift_index=i_lift,
+        impact_index=i_imp,
+        touchdown_index=i_td,
+        impact_time_s=(n1 + kp) * dt,
+        return_time_s=(kq + n2) * dt,
+        window_steps=(kp, kq),
+        duration_s=float(t[-1]),
+        solve_time_ms=0.0,
+        impact_position=pos[i_imp].copy(),
+        impact_velocity=velo[i_imp].copy(),
+        target_position=target,
+        target_velocity=vel,
+        kick_velocity=ctx.kick_vel,
+        strike_point=strike,
+        kick_direction=d,
+        ball=ball,
+        start_position=p0,
+        support_position=s0,
+        hip_position=hip,
         min_floor_clearance_m=float(np.min(pos[lifted, 2])),
         min_foot_separation_m=float(np.min(sepd)),
         min_foot_gap_m=float(np.min(sepd) - 2 * cfg.foot_inner_half_width),
         max_reach_m=float(np.max(reach)),
         max_acceleration_mps2=float(np.max(np.abs(acc))),
         max_speed_mps=float(np.max(np.linalg.norm(velo, axis=1))),
-        solver=cfg.solver, qp_solves=counter[0], config=cfg,
+        solver=cfg.solver,
+        qp_solves=counter[0],
+        config=cfg,
     )
     verify(plan)
     object.__setattr__(plan, "solve_time_ms", (time.perf_counter() - t_start) * 1e3)
@@ -397,8 +510,7 @@ def check(plan: KickPlan) -> list[str]:
     out: list[str] = []
     pos, vel, acc = plan.position, plan.velocity, plan.acceleration
     n = pos.shape[0]
-    for name, arr in (("position", pos), ("velocity", vel), ("acceleration", acc),
-                      ("com_position", plan.com_position)):
+    for name, arr in (("position", pos), ("velocity", vel), ("acceleration", acc), ("com_position", plan.com_position)):
         if arr.shape != (n, 3) or not np.all(np.isfinite(arr)):
             out.append(f"{name} has shape {arr.shape} or non-finite values")
     if out:
@@ -422,10 +534,10 @@ def check(plan: KickPlan) -> list[str]:
     if z.max() > cfg.max_height + tol:
         out.append(f"sole above max_height {cfg.max_height}: max z = {z.max():.6f} m")
     kl = cfg.k_lift
-    lifted = z[i_l + kl: i_t - kl + 1]
+    lifted = z[i_l + kl : i_t - kl + 1]
     if lifted.size and lifted.min() < cfg.min_clearance - tol:
         out.append(f"sole below min_clearance {cfg.min_clearance} while lifted: {lifted.min():.6f} m")
-    if (np.abs(acc[i_l:i_l + kl, :2]) > tol).any() or (np.abs(acc[i_t - kl:i_t, :2]) > tol).any():
+    if (np.abs(acc[i_l : i_l + kl, :2]) > tol).any() or (np.abs(acc[i_t - kl : i_t, :2]) > tol).any():
         out.append("horizontal acceleration in the vertical-only lift/touch-down window")
     amax = np.asarray(cfg.a_max)
     if (np.abs(acc) > amax + 1e-6).any():
@@ -456,7 +568,7 @@ def check(plan: KickPlan) -> list[str]:
     kp, kq = plan.window_steps
     if min(kp, kq) < 0 or i_i - kp < i_l or i_i + kq > i_t:
         out.append(f"strike window of {kp} + {kq} steps does not fit between lift-off and touch-down")
-    elif np.abs(vel[i_i - kp:i_i + kq + 1] - plan.target_velocity).max() > 1e-6:
+    elif np.abs(vel[i_i - kp : i_i + kq + 1] - plan.target_velocity).max() > 1e-6:
         out.append(f"velocity not constant over the strike window ({kp} steps before, {kq} after the impact)")
     if np.ptp(plan.com_position[:, 2]) > 1e-12:
         out.append("CoM height not constant")

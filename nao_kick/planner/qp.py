@@ -105,7 +105,7 @@ def _cost(n: int, jerk_weight: float, k_lift: int, fixed_xy: str) -> tuple[np.nd
     free = np.concatenate([free_xy, n + free_xy, 2 * n + np.arange(n)])
     p_full = np.zeros((3 * n, 3 * n))
     for i in range(3):
-        p_full[i * n:(i + 1) * n, i * n:(i + 1) * n] = blk
+        p_full[i * n : (i + 1) * n, i * n : (i + 1) * n] = blk
     p = np.ascontiguousarray(p_full[np.ix_(free, free)])
     p.setflags(write=False)
     free.setflags(write=False)
@@ -115,12 +115,17 @@ def _cost(n: int, jerk_weight: float, k_lift: int, fixed_xy: str) -> tuple[np.nd
 def _row_families(mxa, mva, sep_sign, s):
     """(family, (axis, matrix)) of the static rows, in a fixed order (see ``_static_rhs``)."""
     return [
-        ("zmax", (2, mxa[2])),                 # z <= max_height
-        ("zmin", (2, -mxa[2])),                # z >= floor / clearance
-        ("sep", (1, -sep_sign * mxa[1])),      # lateral support-foot clearance
-        ("vx", (0, mva[0])), ("vx", (0, -mva[0])), ("vy", (1, mva[1])), ("vy", (1, -mva[1])),
-        ("vzl", (2, mva[2] - s * mxa[2])), ("vzl", (2, -mva[2] - s * mxa[2])),
-        ("vzc", (2, mva[2])), ("vzc", (2, -mva[2])),
+        ("zmax", (2, mxa[2])),  # z <= max_height
+        ("zmin", (2, -mxa[2])),  # z >= floor / clearance
+        ("sep", (1, -sep_sign * mxa[1])),  # lateral support-foot clearance
+        ("vx", (0, mva[0])),
+        ("vx", (0, -mva[0])),
+        ("vy", (1, mva[1])),
+        ("vy", (1, -mva[1])),
+        ("vzl", (2, mva[2] - s * mxa[2])),
+        ("vzl", (2, -mva[2] - s * mxa[2])),
+        ("vzc", (2, mva[2])),
+        ("vzc", (2, -mva[2])),
     ]
 
 
@@ -148,7 +153,7 @@ def _static_rows(n: int, fixed_xy: str, sep_sign: float, cfg: PlannerConfig, fam
     spec_rows = [r for f, r in _row_families(mxa, mva, sep_sign, s) if f in fams]
     g = np.zeros((m * len(spec_rows), nf))
     for i, (ax, mat) in enumerate(spec_rows):
-        g[i * m:(i + 1) * m, cols[ax]] = mat
+        g[i * m : (i + 1) * m, cols[ax]] = mat
     norms = np.sqrt(np.einsum("ij,ij->i", g, g))
     keep = norms >= 1e-12
     g = np.ascontiguousarray(g[keep] / norms[keep, None])
@@ -261,11 +266,11 @@ def build_problem(
         g = np.empty((m * len(dyn), nf))
         h = np.empty(m * len(dyn))
         for i, (nv, hv) in enumerate(dyn):
-            blk = g[i * m:(i + 1) * m]
+            blk = g[i * m : (i + 1) * m]
             blk[:, :nxy] = nv[0] * mxa[0]
-            blk[:, nxy:2 * nxy] = nv[1] * mxa[1]
-            blk[:, 2 * nxy:] = nv[2] * mxa[2]
-            h[i * m:(i + 1) * m] = hv
+            blk[:, nxy : 2 * nxy] = nv[1] * mxa[1]
+            blk[:, 2 * nxy :] = nv[2] * mxa[2]
+            h[i * m : (i + 1) * m] = hv
         rn = np.sqrt(np.einsum("ij,ij->i", g, g))
         ok = rn >= 1e-12
         if np.any(h[~ok] < -1e-9):
@@ -281,8 +286,7 @@ def build_problem(
     # terminal equalities: x[n] = xf, v[n] = vf (unit-normalised rows)
     a_eq, scale, lb, ub = _terminal(n, spec.fixed_xy, cfg)
     b_eq = np.concatenate([spec.xf - spec.x0 - n * dt * spec.v0, spec.vf - spec.v0]) / scale
-    problem = qpsolvers.Problem(P=p.copy(), q=np.zeros(nf), G=g, h=h, A=a_eq.copy(), b=b_eq, lb=lb.copy(),
-                                ub=ub.copy())
+    problem = qpsolvers.Problem(P=p.copy(), q=np.zeros(nf), G=g, h=h, A=a_eq.copy(), b=b_eq, lb=lb.copy(), ub=ub.copy())
     return problem, free
 
 
@@ -305,8 +309,15 @@ def solve_checked(problem: qpsolvers.Problem, solver: str, tol: float = 1e-7) ->
 
         kwargs = {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": True, "max_iter": 20000}
         problem = qpsolvers.Problem(
-            P=sp.csc_matrix(problem.P), q=problem.q, G=sp.csc_matrix(problem.G), h=problem.h,
-            A=sp.csc_matrix(problem.A), b=problem.b, lb=problem.lb, ub=problem.ub)
+            P=sp.csc_matrix(problem.P),
+            q=problem.q,
+            G=sp.csc_matrix(problem.G),
+            h=problem.h,
+            A=sp.csc_matrix(problem.A),
+            b=problem.b,
+            lb=problem.lb,
+            ub=problem.ub,
+        )
     elif solver == "proxqp":
         kwargs = {"eps_abs": 1e-9}
     with warnings.catch_warnings():
@@ -468,9 +479,7 @@ def lower_bound_steps(spec: PhaseSpec, cfg: PlannerConfig) -> int:
     return max(cfg.k_lift + 1, int(math.ceil(t / cfg.dt - 1e-9)))
 
 
-def search_min_steps(
-    spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]
-) -> tuple[int, np.ndarray] | None:
+def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) -> tuple[int, np.ndarray] | None:
     """Minimum-time search over the number of steps.
 
     Starts at the closed-form lower bound, gallops (+1, +2, +4, ...) until a feasible ``n`` is

@@ -17,7 +17,8 @@ import numpy as np
 
 from nao_kick.controller import ControllerConfig
 from nao_kick.planner import KickRequest, PlannerError
-from nao_kick_env.runner import KickSimulation, RunnerConfig, run_kick
+from nao_kick_env.config import RunnerConfig
+from nao_kick_env.runner import KickSimulation, run_kick
 
 S = 0.5**0.5
 REQUESTS = [

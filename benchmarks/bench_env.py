@@ -20,8 +20,8 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 import nao_kick_env.runner as runner_mod  # noqa: E402
+from nao_kick_env.config import EnvConfig  # noqa: E402
 from nao_kick_env.env import NaoKickEnv  # noqa: E402
-from nao_kick_env.env_config import EnvConfig  # noqa: E402
 
 
 class Timer:

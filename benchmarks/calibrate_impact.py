@@ -24,8 +24,8 @@ from dataclasses import replace
 import numpy as np
 
 from eval.benchmark import episode_seed
+from nao_kick_env.config import EnvConfig
 from nao_kick_env.env import NaoKickEnv
-from nao_kick_env.env_config import EnvConfig
 
 
 def kicks(

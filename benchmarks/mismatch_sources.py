@@ -24,8 +24,8 @@ import dataclasses
 import numpy as np
 
 from eval.benchmark import episode_seed, paired, run_episode
+from nao_kick_env.config import EnvConfig, RandomizationConfig
 from nao_kick_env.env import NaoKickEnv
-from nao_kick_env.env_config import EnvConfig, RandomizationConfig
 from policies.residual import ZeroPolicy
 
 _OFF = dict(mass=0.0, com=0.0, friction=0.0, servo_strength=0.0, servo_stiffness=0.0, latency=(0.0, 0.0),

@@ -50,7 +50,7 @@ def env_config(condition: str, policy_dir: str | None):
     """
     from dataclasses import replace
 
-    from nao_kick_env.env_config import EnvConfig, RandomizationConfig
+    from nao_kick_env.config import EnvConfig, RandomizationConfig
 
     base = EnvConfig()
     if policy_dir is not None and (Path(policy_dir) / "config.json").exists():

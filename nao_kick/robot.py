@@ -1,6 +1,6 @@
 """The NAO V5 as the controller sees it: Pinocchio on the project's one robot file.
 
-The robot file ``nao_kick_env/assets/nao_v5.xml`` (MJCF) is the only description of the robot. MuJoCo
+The robot file ``nao_kick/assets/nao_v5.xml`` (MJCF) is the only description of the robot. MuJoCo
 simulates it and Pinocchio loads it here with :func:`pinocchio.buildModelFromMJCF`; joints are always
 addressed by name. Things Pinocchio's MJCF parser does not keep (actuator torque limits and servo gains,
 the hip yaw-pitch coupling) are read from the same file with :mod:`xml.etree`.
@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 #: The robot file (MJCF), the single description of the robot.
-MODEL_PATH = Path(__file__).resolve().parents[1] / "nao_kick_env" / "assets" / "nao_v5.xml"
+MODEL_PATH = Path(__file__).resolve().parent / "assets" / "nao_v5.xml"
 #: The scene file (floor, ball, ``stand`` keyframe) that includes :data:`MODEL_PATH`.
 SCENE_PATH = MODEL_PATH.with_name("scene.xml")
 

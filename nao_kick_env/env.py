@@ -20,16 +20,12 @@ from gymnasium import spaces
 
 from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig
 from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS
-from nao_kick_env.env_config import EnvConfig, RewardScales, TaskConfig
+from nao_kick_env.config import EnvConfig, RewardScales, TaskConfig
 from nao_kick_env.randomize import ModelRandomizer
 from nao_kick_env.runner import SIDES, KickSimulation
 
 #: Phase labels of the observation's one-hot (the plan's phases, then ``hold``: standing after the plan).
 PHASES = ("shift", "lift", "swing", "impact", "return", "land", "shift_back", "hold")
-#: Arm joints corrected with ``include_arms``.
-ARM_JOINTS = tuple(
-    f"{p}{j}" for p in "LR" for j in ("ShoulderPitch", "ShoulderRoll", "ElbowYaw", "ElbowRoll", "WristYaw")
-)
 #: Names of the reward terms (``info["reward_<term>"]``), the fields of :class:`RewardScales`.
 REWARD_TERMS = ("direction", "speed", "tracking", "balance", "fall", "residual")
 #: Kick metrics that are wall-clock timings (not reproducible between runs).
@@ -44,21 +40,19 @@ KICK_LEG_JOINTS = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll"
 _KICK_LEG_MIRROR = (-1.0, 1.0, 1.0, 1.0, -1.0)
 
 
-def residual_joint_names(include_arms: bool, kick_foot: str | None = None) -> tuple[str, ...]:
-    """The joints the action corrects: the servo-driven leg joints (and optionally the arms).
+def residual_joint_names(kick_foot: str | None = None) -> tuple[str, ...]:
+    """The joints the action corrects: the servo-driven leg joints, or the kicking leg's.
 
     ``RHipYawPitch`` has no servo of its own (it is coupled to ``LHipYawPitch``), so it is not part of the
     action; its target always takes the ``LHipYawPitch`` value.
 
     Args:
-        include_arms: Append the 10 arm joints.
         kick_foot: ``"left"``/``"right"``: only the kicking leg's :data:`KICK_LEG_JOINTS` (``None``: both legs).
 
     """
     if kick_foot is not None:
         return tuple(f"{kick_foot[0].upper()}{j}" for j in KICK_LEG_JOINTS)
-    legs = tuple(n for side in SIDES for n in LEG_JOINTS[side] if n != COUPLED_JOINTS[1])
-    return legs + (ARM_JOINTS if include_arms else ())
+    return tuple(n for side in SIDES for n in LEG_JOINTS[side] if n != COUPLED_JOINTS[1])
 
 
 def sample_request(rng: np.random.Generator, task: TaskConfig, planner: PlannerConfig) -> KickRequest:
@@ -203,7 +197,7 @@ class NaoKickEnv(gym.Env):
     ## Arguments
 
     ``gymnasium.make("NaoKick-v0", config=EnvConfig(...), render_mode="rgb_array")``; ``config`` is an
-    :class:`~nao_kick_env.env_config.EnvConfig` (residual bound, arms, truncation, randomisation, pushes,
+    :class:`~nao_kick_env.config.EnvConfig` (residual bound, arms, truncation, randomisation, pushes,
     task ranges, reward scales, runner); ``randomize=True`` is a shortcut for ``EnvConfig(randomize=True)``.
     ``render_mode``: ``"rgb_array"`` (headless, (480, 640, 3) uint8, camera ``side``) or ``"human"``
     (MuJoCo's passive viewer; needs a display).
@@ -260,8 +254,6 @@ class NaoKickEnv(gym.Env):
             ("target_velocity", 3), ("ball", 3),
             ("baseline_command", n), ("kick_foot", 2), ("foot_error", 6), ("previous_action", n),
         ]  # fmt: skip
-        if config.command_history:
-            sizes.append(("command_history", config.command_history * n))
         if config.privileged_observation:
             sizes.append(("privileged", 6 + 2 * n))
         self.observation_structure: dict[str, slice] = {}
@@ -275,7 +267,6 @@ class NaoKickEnv(gym.Env):
         self._viewer = None
         self._baseline = np.zeros(len(names))
         self._prev_action = np.zeros(n)
-        self._sent: list[np.ndarray] = []  # the last ``command_history`` sent targets, newest first
         self._ball_offset = np.zeros(3)
         self._privileged = self._nominal_privileged()
         self._noise = False
@@ -364,8 +355,6 @@ class NaoKickEnv(gym.Env):
         self._ball_rewarded = False
         self._prev_action = np.zeros(self.action_space.shape[0])
         self._baseline = sim.baseline()
-        # Before the first tick the settled servos hold (about) the first tick's command.
-        self._sent = [self._baseline.copy()] * self.config.command_history
         info.update(
             request={"ball": np.asarray(request.ball).tolist(), "velocity": np.asarray(request.velocity).tolist(),
                      "foot": sim.plan.kick_foot},
@@ -415,8 +404,6 @@ class NaoKickEnv(gym.Env):
         targets[self._ir] = targets[self._il]
         targets = np.minimum(np.maximum(targets, np.minimum(self._q_lo, base)), np.maximum(self._q_hi, base))
         sim.apply(targets)
-        if self._sent:
-            self._sent = [targets.copy(), *self._sent[:-1]]
         self._steps += 1
         self._prev_action = a
 
@@ -503,7 +490,7 @@ class NaoKickEnv(gym.Env):
 
     def _select_residual_joints(self, kick_foot: str | None) -> None:
         """Set the corrected joints (all legs, or the kicking leg's), their indices and mirror signs."""
-        self.residual_joints = residual_joint_names(self.config.include_arms, kick_foot)
+        self.residual_joints = residual_joint_names(kick_foot)
         self._res_idx = np.array([self._names.index(n) for n in self.residual_joints])
         self._res_act = np.array([self._act_names.index(n) for n in self.residual_joints])  # by name
         sign = _KICK_LEG_MIRROR if kick_foot == "right" else (1.0,) * len(self.residual_joints)
@@ -564,11 +551,6 @@ class NaoKickEnv(gym.Env):
             e[:3] = sim.to_kick(sim.sole_position(foot)) - plan.position[k]
             e[3:] = sim._rot.T @ sim.sole_velocity(foot) - plan.velocity[k]
         obs[s["previous_action"]] = self._prev_action
-        if "command_history" in s:
-            n = len(self._res_idx)
-            h = obs[s["command_history"]]  # a view
-            for i, sent in enumerate(self._sent):
-                h[i * n : (i + 1) * n] = self._res_sign * (sent[self._res_idx] - q[self._res_idx])
         if "privileged" in s:
             obs[s["privileged"]] = self._privileged
         return obs.astype(np.float32)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nao_kick_env.env_config import RandomizationConfig
+from nao_kick_env.config import RandomizationConfig
 from nao_kick_env.measure import FOOT_GEOMS
 
 

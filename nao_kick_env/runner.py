@@ -13,71 +13,19 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from nao_kick.controller import ControllerConfig, ControllerError, TickReference, WholeBodyController
-from nao_kick.planner import KickPlan, KickRequest, PlannerConfig, plan_kick
+from nao_kick.controller import ControllerError, TickReference, WholeBodyController
+from nao_kick.planner import KickPlan, KickRequest, plan_kick
 from nao_kick.robot import SCENE_PATH, SOLE_FRAMES, Robot, load_robot
+from nao_kick_env.config import RunnerConfig
 from nao_kick_env.measure import ContactReader, tilt_deg
 from nao_kick_env.sim import StateMap
 
 SIDES = ("left", "right")
-
-
-@dataclass(frozen=True)
-class RunnerConfig:
-    """Configuration of a simulated kick.
-
-    Attributes:
-        controller: Whole-body controller configuration.
-        planner: Planner configuration.
-        settle_time: Standing under the controller before the kick starts [s].
-        hold_time: Standing after the plan has ended [s].
-        fall_height: A torso below this height [m] counts as a fall.
-        fall_tilt_deg: A torso tilted more than this [deg] counts as a fall.
-        max_consecutive_failures: Consecutive QP failures after which the kick is aborted (the servos
-            then hold the last good targets: the safe stance).
-        impact_substeps: MuJoCo steps per timestep while the ball is near the robot's feet or shins
-            (1 = off). The ball's contact (``solref`` time constant 5 ms) lasts about three 2 ms timesteps,
-            so at the scene's timestep the ball's exit speed depends on where in a timestep the contact
-            begins: the ball / foot speed ratio scatters by 0.14 (1 sd) over the validation kicks, by 0.27
-            (range) over one kick with the ball shifted by fractions of a millimetre. Eight substeps (0.25 ms)
-            resolve it: 0.034 sd over the kicks (what is left is the kicks' own variety; a 0.5 ms simulation
-            throughout gives 0.038), 0.004 range over the shifts (four substeps: 0.033 and 0.067), at a cost
-            only while the ball is close (``benchmarks/impact_resolution.py``).
-        impact_margin: Distance between the ball and the nearest foot or shin geom below which a timestep is
-            subdivided [m]. Geom positions lag one timestep behind the state, so it must cover two
-            timesteps of the fastest approach (2.5 m/s x 4 ms = 1 cm).
-
-    """
-
-    controller: ControllerConfig = field(default_factory=ControllerConfig)
-    planner: PlannerConfig = field(default_factory=PlannerConfig)
-    settle_time: float = 0.2
-    hold_time: float = 0.5
-    fall_height: float = 0.2
-    fall_tilt_deg: float = 45.0
-    max_consecutive_failures: int = 3
-    impact_substeps: int = 8
-    impact_margin: float = 0.01
-
-    def __post_init__(self) -> None:
-        k = self.impact_substeps
-        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-            raise ValueError(f"impact_substeps: {self.impact_substeps!r} must be an int >= 1")
-        if not (math.isfinite(self.impact_margin) and self.impact_margin >= 0):
-            raise ValueError(f"impact_margin: {self.impact_margin!r} must be a finite number >= 0")
-        for name in ("settle_time", "hold_time", "fall_height", "fall_tilt_deg"):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"{name}: {getattr(self, name)} must be >= 0")
-        if self.max_consecutive_failures < 1:
-            raise ValueError(f"max_consecutive_failures: {self.max_consecutive_failures} must be >= 1")
-        if abs(self.controller.dt - self.planner.dt) > 1e-12:
-            raise ValueError(f"controller.dt {self.controller.dt} != planner.dt {self.planner.dt}")
 
 
 def _smoothstep(s: float) -> float:

@@ -13,8 +13,8 @@ from gymnasium.utils.env_checker import check_env
 import nao_kick_env  # noqa: F401  (registers the environments)
 from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig, plan_kick
 from nao_kick.robot import JOINT_NAMES
+from nao_kick_env.config import EnvConfig, PushConfig, RandomizationConfig, RewardScales, TaskConfig
 from nao_kick_env.env import REWARD_TERMS, TIMING_METRICS, NaoKickEnv, sample_request
-from nao_kick_env.env_config import EnvConfig, PushConfig, RandomizationConfig, RewardScales, TaskConfig
 from nao_kick_env.measure import polygon_margin
 from nao_kick_env.randomize import ModelRandomizer
 from nao_kick_env.runner import KickSimulation, run_kick
@@ -56,8 +56,6 @@ def test_registered_spaces_and_layout(env):
     priv = NaoKickEnv(EnvConfig(privileged_observation=True))
     tail = priv.observation_structure["privileged"]
     assert tail.start == pos and tail.stop == priv.observation_space.shape[0] == pos + 6 + 2 * n
-    arms = NaoKickEnv(EnvConfig(include_arms=True))
-    assert arms.action_space.shape == (21,)
     assert gym.spec("NaoKickRandomized-v0").kwargs == {"randomize": True}
 
 
@@ -532,8 +530,8 @@ def test_kick_leg_only_corrects_the_kicking_leg_mirrored_and_leaves_the_support_
     moved = {n for n, v in delta.items() if v != 0.0}
     assert moved == {f"{p}HipRoll", f"{p}HipPitch"}  # the support leg and the hip yaw-pitch motor untouched
     assert obs.shape == env.observation_space.shape == (84 + 2 * 5 + 6 + 2 * 5,)
-    with pytest.raises(ValueError, match="kick_leg_only"):
-        EnvConfig(kick_leg_only=True, include_arms=True)
+    with pytest.raises(TypeError, match="kick_leg_only"):
+        EnvConfig(kick_leg_only=1)
 
 
 @pytest.mark.parametrize("from_lift_off", [False, True])
@@ -573,36 +571,6 @@ def test_residual_window_ignores_actions_outside_it(from_lift_off):
         if term or trunc:
             break
     assert _metrics(info["metrics"]) != out[0][1]  # the corrections inside the window did act
-
-
-def test_command_history_reports_the_commands_the_servos_received():
-    """The ``command_history`` block is the targets MuJoCo's servos were given 1 and 2 ticks ago minus the
-    joint angles now (read from ``MjData.ctrl``, mirrored like the action for the right leg), and the run
-    itself is the run without the block, bit for bit."""
-    cfg = EnvConfig(kick_leg_only=True, residual_from_lift_off=True, command_history=2)
-    env, plain = NaoKickEnv(cfg), NaoKickEnv(EnvConfig(kick_leg_only=True, residual_from_lift_off=True))
-    rng = np.random.default_rng(5)
-    for seed in (2, 7):
-        env.reset(seed=seed)
-        plain.reset(seed=seed)
-        sim, s, n = env.sim, env.observation_structure, 5
-        assert s["command_history"] == slice(84 + 2 * n, 84 + 4 * n)  # after previous_action
-        act = [sim.model.actuator(j).id for j in env.residual_joints]
-        sign = -1.0 if sim.plan.kick_foot == "right" else 1.0
-        mirror = np.array([sign, 1.0, 1.0, 1.0, sign])  # the rolls mirror for the right leg
-        received = []
-        for _ in range(sim.plan.impact_index + 5):
-            a = rng.uniform(-1, 1, n)
-            obs, *_ = env.step(a)
-            pobs, *_ = plain.step(a)
-            received.insert(0, sim.data.ctrl[act].copy())  # latency 0: what was sent this tick is applied
-            q = sim.data.qpos[sim.smap.mj_qpos][[env._names.index(j) for j in env.residual_joints]]
-            h = obs[s["command_history"]].astype(float)
-            np.testing.assert_allclose(h[:n], mirror * (received[0] - q), atol=1e-6)
-            np.testing.assert_allclose(h[n:], mirror * (received[1 if len(received) > 1 else 0] - q), atol=1e-6)
-            assert np.array_equal(obs[: s["command_history"].start], pobs)
-    with pytest.raises(ValueError, match="command_history"):
-        EnvConfig(command_history=-1)
 
 
 def test_action_smoothing_is_the_filtered_action_applied():

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from nao_kick.planner import KickRequest
-from nao_kick_env.runner import KickSimulation, RunnerConfig
+from nao_kick_env.config import RunnerConfig
+from nao_kick_env.runner import KickSimulation
 
 REQUEST = KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.6, 0.0, 0.0), foot="right")
 #: Ball shifts along the kick [m]: the foot (0.53 m/s) covers 1 mm in 1.9 ms, about one 2 ms timestep, so
@@ -80,7 +81,10 @@ def test_subdivision_only_near_the_ball():
     assert 0 < a.fine_steps <= 8 * 100
 
 
-@pytest.mark.parametrize("field,value", [("impact_substeps", 0), ("impact_substeps", 2.0), ("impact_margin", -0.01)])
-def test_runner_config_rejects_bad_impact_settings(field, value):
-    with pytest.raises(ValueError, match=field):
+@pytest.mark.parametrize(
+    "field,value,error",
+    [("impact_substeps", 0, ValueError), ("impact_substeps", 2.0, TypeError), ("impact_margin", -0.01, ValueError)],
+)
+def test_runner_config_rejects_bad_impact_settings(field, value, error):
+    with pytest.raises(error, match=field):
         RunnerConfig(**{field: value})

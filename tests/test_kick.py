@@ -119,7 +119,7 @@ def test_strike_window_makes_the_kick_robust_to_the_ball_position(sim):
     window the same kicks meet it accelerating or braking (a 0.4 m/s kick even misses the farther ball)."""
     from dataclasses import replace
 
-    from nao_kick_env.runner import RunnerConfig
+    from nao_kick_env.config import RunnerConfig
 
     for speed in (0.4, 0.8):
         for offset in (-0.01, 0.0, 0.01):
@@ -141,7 +141,7 @@ def test_no_ringing_at_two_ticks_of_latency(blend, rings):
     """
     from dataclasses import replace
 
-    from nao_kick_env.runner import RunnerConfig
+    from nao_kick_env.config import RunnerConfig
 
     cfg = RunnerConfig()
     if blend is not None:

@@ -175,7 +175,7 @@ def test_training_on_decisions_only(tmp_path):
 
 def test_benchmark_evaluates_with_the_default_mismatch_whatever_the_run_trained_on(run_dir):
     from eval.benchmark import env_config
-    from nao_kick_env.env_config import RandomizationConfig
+    from nao_kick_env.config import RandomizationConfig
 
     trained = json.loads((run_dir / "config.json").read_text())["env"]
     assert trained["randomization"]["ball_position"] == 0.0 and trained["randomize_probability"] == 1.0

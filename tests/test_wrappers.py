@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import nao_kick_env  # noqa: F401  (registers the environments)
+from nao_kick_env.config import EnvConfig
 from nao_kick_env.env import REWARD_TERMS, TIMING_METRICS
-from nao_kick_env.env_config import EnvConfig
 from nao_kick_env.wrappers import ActiveTicksOnly
 
 CFG = EnvConfig(kick_leg_only=True, residual_from_lift_off=True, residual_stop_after_impact_s=0.05,

@@ -1,4 +1,4 @@
-"""Write ``nao_kick_env/assets/nao_v5.xml`` (the robot) from the NAO V5 fact sheet.
+"""Write ``nao_kick/assets/nao_v5.xml`` (the robot) from the NAO V5 fact sheet.
 
 The fact sheet is ``../shared/nao_v5/parameters.json`` (masses, centres of mass, inertia tensors about the
 CoM, joint origins/axes/limits, motor data, sole geometry). This script is the only producer of the robot
@@ -44,7 +44,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_PARAMS = ROOT.parent / "shared" / "nao_v5" / "parameters.json"
-DEFAULT_OUT = ROOT / "nao_kick_env" / "assets" / "nao_v5.xml"
+DEFAULT_OUT = ROOT / "nao_kick" / "assets" / "nao_v5.xml"
 
 #: Rotor inertia estimate per motor type [kg m^2] (see module docstring).
 ROTOR_INERTIA = {"1": 1.0e-7, "2": 3.0e-8, "3": 3.0e-8}

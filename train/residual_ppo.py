@@ -39,17 +39,15 @@ class TrainConfig:
         env_id: Registered environment id.
         randomize: Model mismatch per episode (the gap the residual is meant to close).
         randomize_probability: Fraction of the training episodes with a mismatch (the rest nominal).
-        randomization: Overrides of :class:`~nao_kick_env.env_config.RandomizationConfig` fields for
+        randomization: Overrides of :class:`~nao_kick_env.config.RandomizationConfig` fields for
             training (e.g. ``{"ball_position": 0.0}``: the ball offset is invisible to the actor and only adds
             noise to its return). The benchmark always evaluates with the default mismatch.
         residual_bound: Residual joint correction at action 1 [rad].
-        include_arms: Whether the action also corrects the arm joints.
         kick_leg_only: Correct only the kicking leg (5 joints, mirrored for the right leg; see ``EnvConfig``).
         residual_stop_after_impact_s: Ignore the action from this long after the planned impact on [s]
             (``None``: the whole episode; see ``EnvConfig``).
         residual_from_lift_off: Ignore the action before the kick foot lifts off (see ``EnvConfig``).
         action_smoothing: Low-pass filter of the residual (see ``EnvConfig``).
-        command_history: Past servo commands in the actor's observation [ticks] (see ``EnvConfig``).
         privileged_critic: Asymmetric actor-critic: the environment appends the episode's model mismatch to
             the observation and :class:`~policies.residual.PrivilegedCriticPolicy` lets only the critic read
             it (the actor, the deployed part, never sees it).
@@ -88,12 +86,10 @@ class TrainConfig:
     randomize_probability: float = 1.0
     randomization: dict = field(default_factory=dict)
     residual_bound: float = 0.05
-    include_arms: bool = False
     kick_leg_only: bool = False
     residual_stop_after_impact_s: float | None = None
     residual_from_lift_off: bool = False
     action_smoothing: float = 0.0
-    command_history: int = 0
     privileged_critic: bool = False
     privileged_actor: bool = False
     skip_inactive_ticks: bool = False
@@ -134,7 +130,7 @@ class TrainConfig:
         except (TypeError, ValueError) as exc:
             raise ValueError(f"randomization: {exc}") from exc
         try:
-            env_config(self)  # the environment's own validation (residual window, command history, ...)
+            env_config(self)  # the environment's own validation (residual window, smoothing, ...)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"environment settings: {exc}") from exc
         if not self.residual_bound > 0:
@@ -147,8 +143,8 @@ class TrainConfig:
             raise ValueError(f"net_arch: {self.net_arch} must be non-empty positive sizes")
 
     def randomization_config(self):
-        """The training mismatch: :class:`~nao_kick_env.env_config.RandomizationConfig` with ``randomization``."""
-        from nao_kick_env.env_config import RandomizationConfig, config_from_dict
+        """The training mismatch: :class:`~nao_kick_env.config.RandomizationConfig` with ``randomization``."""
+        from nao_kick_env.config import RandomizationConfig, config_from_dict
 
         return config_from_dict(RandomizationConfig, self.randomization)
 
@@ -165,14 +161,14 @@ class TrainConfig:
 
 
 def env_config(cfg: TrainConfig):
-    """The :class:`~nao_kick_env.env_config.EnvConfig` of a run."""
-    from nao_kick_env.env_config import EnvConfig
+    """The :class:`~nao_kick_env.config.EnvConfig` of a run."""
+    from nao_kick_env.config import EnvConfig
 
     return EnvConfig(randomize=cfg.randomize, randomize_probability=cfg.randomize_probability,
                      randomization=cfg.randomization_config(),
-                     residual_bound=cfg.residual_bound, include_arms=cfg.include_arms, kick_leg_only=cfg.kick_leg_only,
+                     residual_bound=cfg.residual_bound, kick_leg_only=cfg.kick_leg_only,
                      residual_stop_after_impact_s=cfg.residual_stop_after_impact_s,
-                     residual_from_lift_off=cfg.residual_from_lift_off, command_history=cfg.command_history,
+                     residual_from_lift_off=cfg.residual_from_lift_off,
                      action_smoothing=cfg.action_smoothing,
                      privileged_observation=cfg.privileged_critic or cfg.privileged_actor)  # fmt: skip
 

@@ -1,4 +1,4 @@
-"""Configuration of the Gymnasium kick environment: task sampling, rewards, model mismatch, pushes.
+"""Configuration of the simulated kick and the Gymnasium environment: runner, task, rewards, mismatch, pushes.
 
 All configuration objects are frozen dataclasses validated in ``__post_init__``; an invalid value raises
 ``ValueError`` (or ``TypeError`` for a wrong type) whose message starts with the field's name.
@@ -6,67 +6,16 @@ All configuration objects are frozen dataclasses validated in ``__post_init__``;
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-from nao_kick_env.runner import RunnerConfig
+from nao_kick import validate as check
+from nao_kick.controller import ControllerConfig
+from nao_kick.planner import PlannerConfig
+from nao_kick.validate import config_from_dict
 
 #: Feet the task sampler may choose.
 FOOT_OPTIONS = ("left", "right", "both")
-
-
-def _range(owner: str, name: str, value: tuple[float, float], lo: float = -math.inf, hi: float = math.inf) -> None:
-    """Validate a closed range ``(low, high)`` with ``lo <= low <= high <= hi`` (an empty range is an error)."""
-    label = f"{owner}.{name}"
-    try:
-        a, b = (float(v) for v in value)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{label}: must be a pair (low, high) of numbers, got {value!r}") from exc
-    if not (math.isfinite(a) and math.isfinite(b)):
-        raise ValueError(f"{label}: must be finite, got {value!r}")
-    if a > b:
-        raise ValueError(f"{label}: empty range, low {a} > high {b}")
-    if a < lo or b > hi:
-        raise ValueError(f"{label}: {value!r} must lie within [{lo}, {hi}]")
-
-
-def config_from_dict(cls: type, data: dict[str, Any]) -> Any:
-    """Rebuild a (nested) frozen config dataclass from ``dataclasses.asdict`` output (e.g. a run's ``config.json``).
-
-    Nested configs are recognised by their ``default_factory`` being a dataclass; JSON lists become tuples.
-    Every ``__post_init__`` validation runs again.
-
-    Args:
-        cls: The dataclass to build.
-        data: Its fields by name (missing fields keep their defaults).
-
-    Raises:
-        ValueError: A key that is not a field of ``cls`` (named).
-
-    """
-    known = {f.name: f for f in fields(cls)}
-    unknown = set(data) - set(known)
-    if unknown:
-        raise ValueError(f"{cls.__name__}: unknown keys {sorted(unknown)}")
-    kwargs = {}
-    for name, value in data.items():
-        factory = known[name].default_factory
-        if dataclasses.is_dataclass(factory) and isinstance(value, dict):
-            kwargs[name] = config_from_dict(factory, value)
-        elif isinstance(value, list):
-            kwargs[name] = tuple(tuple(v) if isinstance(v, list) else v for v in value)
-        else:
-            kwargs[name] = value
-    return cls(**kwargs)
-
-
-def _nonneg(owner: str, obj: object, names: tuple[str, ...]) -> None:
-    for name in names:
-        v = getattr(obj, name)
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-            raise ValueError(f"{owner}.{name}: {v!r} must be a finite number >= 0")
 
 
 @dataclass(frozen=True)
@@ -105,17 +54,16 @@ class TaskConfig:
     max_retries: int = 20
 
     def __post_init__(self) -> None:
-        if self.foot not in FOOT_OPTIONS:
-            raise ValueError(f"TaskConfig.foot: unknown option {self.foot!r}, expected one of {FOOT_OPTIONS}")
-        _range("TaskConfig", "direction_deg", self.direction_deg, -60.0, 60.0)
-        _range("TaskConfig", "speed", self.speed, 0.0, 2.0)
+        check.choice("TaskConfig", "foot", self.foot, FOOT_OPTIONS)
+        check.interval("TaskConfig", "direction_deg", self.direction_deg, -60.0, 60.0)
+        check.interval("TaskConfig", "speed", self.speed, 0.0, 2.0)
         if self.speed[0] <= 0:
             raise ValueError(f"TaskConfig.speed: low {self.speed[0]} must be > 0")
-        _range("TaskConfig", "ball_x", self.ball_x, 0.0, 0.5)
-        _range("TaskConfig", "ball_y_jitter", self.ball_y_jitter, -0.05, 0.05)
-        _nonneg("TaskConfig", self, ("inward_offset", "outward_offset", "outward_speed_at_max"))
-        if isinstance(self.max_retries, bool) or not isinstance(self.max_retries, int) or self.max_retries < 0:
-            raise ValueError(f"TaskConfig.max_retries: {self.max_retries!r} must be an int >= 0")
+        check.interval("TaskConfig", "ball_x", self.ball_x, 0.0, 0.5)
+        check.interval("TaskConfig", "ball_y_jitter", self.ball_y_jitter, -0.05, 0.05)
+        for name in ("inward_offset", "outward_offset", "outward_speed_at_max"):
+            check.number("TaskConfig", name, getattr(self, name), lo=0.0)
+        check.integer("TaskConfig", "max_retries", self.max_retries, lo=0)
 
 
 @dataclass(frozen=True)
@@ -149,7 +97,8 @@ class RewardScales:
     residual: float = 0.05
 
     def __post_init__(self) -> None:
-        _nonneg("RewardScales", self, tuple(f.name for f in fields(self)))
+        for name in (f.name for f in fields(self)):
+            check.number("RewardScales", name, getattr(self, name), lo=0.0)
 
 
 @dataclass(frozen=True)
@@ -186,12 +135,10 @@ class RandomizationConfig:
     ball_position: float = 0.01
 
     def __post_init__(self) -> None:
-        names = tuple(f.name for f in fields(self) if f.name != "latency")
-        _nonneg("RandomizationConfig", self, names)
-        for name in ("mass", "friction", "servo_strength", "servo_stiffness"):
-            if getattr(self, name) >= 1.0:
-                raise ValueError(f"RandomizationConfig.{name}: {getattr(self, name)} must be < 1")
-        _range("RandomizationConfig", "latency", self.latency, 0.0, 0.1)
+        relative = ("mass", "friction", "servo_strength", "servo_stiffness")
+        for name in (f.name for f in fields(self) if f.name != "latency"):
+            check.number("RandomizationConfig", name, getattr(self, name), lo=0.0, hi=1.0, hi_open=name in relative)
+        check.interval("RandomizationConfig", "latency", self.latency, 0.0, 0.1)
 
 
 @dataclass(frozen=True)
@@ -212,11 +159,59 @@ class PushConfig:
     start: tuple[float, float] = (0.2, 1.0)
 
     def __post_init__(self) -> None:
-        _nonneg("PushConfig", self, ("probability", "duration"))
-        if self.probability > 1:
-            raise ValueError(f"PushConfig.probability: {self.probability} must be <= 1")
-        _range("PushConfig", "force", self.force, 0.0)
-        _range("PushConfig", "start", self.start, 0.0)
+        check.number("PushConfig", "probability", self.probability, lo=0.0, hi=1.0)
+        check.number("PushConfig", "duration", self.duration, lo=0.0)
+        check.interval("PushConfig", "force", self.force, 0.0)
+        check.interval("PushConfig", "start", self.start, 0.0)
+
+
+@dataclass(frozen=True)
+class RunnerConfig:
+    """Configuration of a simulated kick.
+
+    Attributes:
+        controller: Whole-body controller configuration.
+        planner: Planner configuration.
+        settle_time: Standing under the controller before the kick starts [s].
+        hold_time: Standing after the plan has ended [s].
+        fall_height: A torso below this height [m] counts as a fall.
+        fall_tilt_deg: A torso tilted more than this [deg] counts as a fall.
+        max_consecutive_failures: Consecutive QP failures after which the kick is aborted (the servos
+            then hold the last good targets: the safe stance).
+        impact_substeps: MuJoCo steps per timestep while the ball is near the robot's feet or shins
+            (1 = off). The ball's contact (``solref`` time constant 5 ms) lasts about three 2 ms timesteps,
+            so at the scene's timestep the ball's exit speed depends on where in a timestep the contact
+            begins: the ball / foot speed ratio scatters by 0.14 (1 sd) over the validation kicks, by 0.27
+            (range) over one kick with the ball shifted by fractions of a millimetre. Eight substeps (0.25 ms)
+            resolve it: 0.034 sd over the kicks (what is left is the kicks' own variety; a 0.5 ms simulation
+            throughout gives 0.038), 0.004 range over the shifts (four substeps: 0.033 and 0.067), at a cost
+            only while the ball is close (``benchmarks/impact_resolution.py``).
+        impact_margin: Distance between the ball and the nearest foot or shin geom below which a timestep is
+            subdivided [m]. Geom positions lag one timestep behind the state, so it must cover two
+            timesteps of the fastest approach (2.5 m/s x 4 ms = 1 cm).
+
+    """
+
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    settle_time: float = 0.2
+    hold_time: float = 0.5
+    fall_height: float = 0.2
+    fall_tilt_deg: float = 45.0
+    max_consecutive_failures: int = 3
+    impact_substeps: int = 8
+    impact_margin: float = 0.01
+
+    def __post_init__(self) -> None:
+        owner = "RunnerConfig"
+        check.instance(owner, "controller", self.controller, ControllerConfig)
+        check.instance(owner, "planner", self.planner, PlannerConfig)
+        check.integer(owner, "impact_substeps", self.impact_substeps, lo=1)
+        for name in ("settle_time", "hold_time", "fall_height", "fall_tilt_deg", "impact_margin"):
+            check.number(owner, name, getattr(self, name), lo=0.0)
+        check.integer(owner, "max_consecutive_failures", self.max_consecutive_failures, lo=1)
+        if abs(self.controller.dt - self.planner.dt) > 1e-12:
+            raise ValueError(f"RunnerConfig.controller: dt {self.controller.dt} != planner.dt {self.planner.dt}")
 
 
 @dataclass(frozen=True)
@@ -225,11 +220,10 @@ class EnvConfig:
 
     Attributes:
         residual_bound: Residual joint correction at action +-1 [rad].
-        include_arms: Also correct the 10 arm joints (default: the 11 servo-driven leg joints only).
         kick_leg_only: Correct only the kicking leg's five joints (hip roll and pitch, knee, ankle pitch and
             roll; :data:`~nao_kick_env.env.KICK_LEG_JOINTS`), mirrored for the right leg so that an action
             means the same motion for either foot. The support leg and the shared hip yaw-pitch motor stay
-            with the controller's balance loop (not with ``include_arms``).
+            with the controller's balance loop.
         residual_stop_after_impact_s: Ignore the action (take it as 0) from this long after the planned
             impact on [s]: the return and the landing are then the controller's alone (``None``: correct
             the whole episode). Corrections after the strike cannot change the kick, only the balance.
@@ -242,10 +236,6 @@ class EnvConfig:
             3 ticks at 20 ms), and a policy that reacted tick by tick fed the ringing; with ``s = 0.5`` a
             3-tick period passes at 0.38 of its amplitude. Outside the residual window the filter is reset
             (the correction is exactly 0).
-        command_history: Past servo commands in the observation (block ``command_history``): for each of
-            the last ``command_history`` ticks, the targets then sent to the residual joints (baseline plus
-            correction) minus their angles now [rad]. Under actuation latency the joints answer the commands
-            of one or two ticks ago, so these blocks show how late the servos are (0: no block).
         max_steps: Truncation limit [control ticks of 10 ms].
         randomize: Draw a model mismatch per episode (see ``randomization``).
         randomize_probability: With ``randomize``, the probability that an episode gets a mismatch (the rest
@@ -268,12 +258,10 @@ class EnvConfig:
     """
 
     residual_bound: float = 0.05
-    include_arms: bool = False
     kick_leg_only: bool = False
     residual_stop_after_impact_s: float | None = None
     residual_from_lift_off: bool = False
     action_smoothing: float = 0.0
-    command_history: int = 0
     max_steps: int = 400
     randomize: bool = False
     randomize_probability: float = 1.0
@@ -291,34 +279,19 @@ class EnvConfig:
         return config_from_dict(cls, data)
 
     def __post_init__(self) -> None:
-        b = self.residual_bound
-        if isinstance(b, bool) or not isinstance(b, (int, float)) or not math.isfinite(b) or b < 0:
-            raise ValueError(f"EnvConfig.residual_bound: {b!r} must be a finite number >= 0")
-        t = self.residual_stop_after_impact_s
-        if t is not None and (isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t)):
-            raise ValueError(f"EnvConfig.residual_stop_after_impact_s: {t!r} must be a finite number or None")
-        p = self.randomize_probability
-        if isinstance(p, bool) or not isinstance(p, (int, float)) or not 0.0 <= p <= 1.0:
-            raise ValueError(f"EnvConfig.randomize_probability: {p!r} must be a number in [0, 1]")
-        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) or self.max_steps < 1:
-            raise ValueError(f"EnvConfig.max_steps: {self.max_steps!r} must be an int >= 1")
-        sm = self.action_smoothing
-        if isinstance(sm, bool) or not isinstance(sm, (int, float)) or not 0.0 <= sm < 1.0:
-            raise ValueError(f"EnvConfig.action_smoothing: {sm!r} must be a number in [0, 1)")
-        h = self.command_history
-        if isinstance(h, bool) or not isinstance(h, int) or not 0 <= h <= 10:
-            raise ValueError(f"EnvConfig.command_history: {h!r} must be an int in [0, 10] [ticks]")
-        flags = ("include_arms", "kick_leg_only", "residual_from_lift_off", "randomize", "metrics_every_step",
-                 "privileged_observation")  # fmt: skip
-        for name in flags:
-            if not isinstance(getattr(self, name), bool):
-                raise TypeError(f"EnvConfig.{name}: {getattr(self, name)!r} must be a bool")
-        if self.kick_leg_only and self.include_arms:
-            raise ValueError("EnvConfig.kick_leg_only: cannot be combined with include_arms")
+        owner = "EnvConfig"
+        check.number(owner, "residual_bound", self.residual_bound, lo=0.0)
+        if self.residual_stop_after_impact_s is not None:
+            check.number(owner, "residual_stop_after_impact_s", self.residual_stop_after_impact_s)
+        check.number(owner, "randomize_probability", self.randomize_probability, lo=0.0, hi=1.0)
+        check.integer(owner, "max_steps", self.max_steps, lo=1)
+        check.number(owner, "action_smoothing", self.action_smoothing, lo=0.0, hi=1.0, hi_open=True)
+        for name in ("kick_leg_only", "residual_from_lift_off", "randomize", "metrics_every_step",
+                     "privileged_observation"):  # fmt: skip
+            check.flag(owner, name, getattr(self, name))
         types = {
             "task": TaskConfig, "rewards": RewardScales, "randomization": RandomizationConfig,
             "push": PushConfig, "runner": RunnerConfig,
         }  # fmt: skip
         for name, cls in types.items():
-            if not isinstance(getattr(self, name), cls):
-                raise TypeError(f"EnvConfig.{name}: expected {cls.__name__}, got {type(getattr(self, name)).__name__}")
+            check.instance(owner, name, getattr(self, name), cls)

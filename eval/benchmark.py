@@ -119,7 +119,7 @@ def run_episode(env, policy, seed: int) -> dict:
         "kick_foot": m.get("kick_foot"),
         "mean_sq_action": float(np.mean(residual)) if residual else 0.0,
         "steps": len(residual),
-        "trace": [(t, p.tolist(), pd.tolist()) for t, p, pd in sim.foot_trace],
+        "trace": [(t, p.tolist(), pd.tolist()) for t, p, pd in sim.metrics.foot_trace],
     }
 
 

@@ -196,9 +196,9 @@ def _plot_kick(sim, path: str) -> None:
 
     from nao_kick_env.measure import SOLE_OUTLINE
 
-    t = np.array([e[0] for e in sim.foot_trace])
-    got = np.array([e[1] for e in sim.foot_trace])
-    want = np.array([e[2] for e in sim.foot_trace])
+    t = np.array([e[0] for e in sim.metrics.foot_trace])
+    got = np.array([e[1] for e in sim.metrics.foot_trace])
+    want = np.array([e[2] for e in sim.metrics.foot_trace])
     fig = plt.figure(figsize=(12, 7))
     for i, name in enumerate("xyz"):
         ax = fig.add_subplot(3, 2, 2 * i + 1)
@@ -222,7 +222,7 @@ def _plot_kick(sim, path: str) -> None:
         label=f"{side} sole outline",
     )
     for support, style in (("double", "b."), (side, "r.")):
-        pts = np.array([sim.to_kick(np.array([e[2], e[3], 0.0]))[:2] for e in sim.cop_trace if e[1] == support])
+        pts = np.array([sim.to_kick(np.array([e[2], e[3], 0.0]))[:2] for e in sim.metrics.cop_trace if e[1] == support])
         if len(pts):
             label = "CoP, double support" if support == "double" else "CoP, single support"
             ax.plot(pts[:, 0], pts[:, 1], style, ms=3, label=label)

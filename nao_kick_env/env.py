@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import replace
 from typing import Any
 
 if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
@@ -18,22 +19,18 @@ import mujoco  # noqa: E402
 import numpy as np
 from gymnasium import spaces
 
-from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig
+from nao_kick.outcome import KickOutcome, requested_direction_deg
+from nao_kick.planner import InfeasibleRequest
 from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS
-from nao_kick_env.config import EnvConfig, RewardScales, TaskConfig
-from nao_kick_env.randomize import ModelRandomizer
+from nao_kick_env import mismatch as mm
+from nao_kick_env.config import EnvConfig
+from nao_kick_env.observation import PHASES, Observer, phase_name, privileged_block
+from nao_kick_env.rewards import REWARD_TERMS, ball_terms, scale, tick_terms
 from nao_kick_env.runner import SIDES, KickSimulation
+from nao_kick_env.tasks import sample_request
 
-#: Phase labels of the observation's one-hot (the plan's phases, then ``hold``: standing after the plan).
-PHASES = ("shift", "lift", "swing", "impact", "return", "land", "shift_back", "hold")
-#: Names of the reward terms (``info["reward_<term>"]``), the fields of :class:`RewardScales`.
-REWARD_TERMS = ("direction", "speed", "tracking", "balance", "fall", "residual")
 #: Kick metrics that are wall-clock timings (not reproducible between runs).
 TIMING_METRICS = ("qp_time_ms", "wall_time_s", "plan_solve_time_ms")
-
-_G = 9.81
-
-
 #: Joints of the kicking leg corrected with ``kick_leg_only`` (prefixed ``L``/``R``), and the mirror sign of
 #: each for the right leg: roll joints flip, so that +1 means the same motion (outward roll) for either foot.
 KICK_LEG_JOINTS = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
@@ -55,41 +52,6 @@ def residual_joint_names(kick_foot: str | None = None) -> tuple[str, ...]:
     return tuple(n for side in SIDES for n in LEG_JOINTS[side] if n != COUPLED_JOINTS[1])
 
 
-def sample_request(rng: np.random.Generator, task: TaskConfig, planner: PlannerConfig) -> KickRequest:
-    """Draw a kick request from the task ranges (foot, direction, speed, then a natural ball position).
-
-    Args:
-        rng: Random generator (the environment's ``np_random``).
-        task: Sampling ranges.
-        planner: Planner configuration (default sole positions, toe offset, ball radius).
-
-    Returns:
-        The request (ball form, kick frame).
-
-    """
-    foot = task.foot if task.foot != "both" else ("left", "right")[int(rng.integers(2))]
-    out = 1.0 if foot == "left" else -1.0  # sign of the outward lateral direction
-    theta = float(rng.uniform(*task.direction_deg))
-    inward = -out * theta / 45.0  # > 0: kick towards the other foot, 1 at 45 deg
-    sole_y = (planner.left_sole if foot == "left" else planner.right_sole)[1]
-    y = sole_y + out * planner.toe_y_offset
-    lo, hi = task.speed
-    if inward >= 0:
-        y -= out * task.inward_offset * inward
-    else:
-        y += out * task.outward_offset * (-inward)
-        hi = max(lo, min(hi, hi - (hi - task.outward_speed_at_max) * (-inward)))
-    speed = float(rng.uniform(lo, hi))
-    x = float(rng.uniform(*task.ball_x))
-    y += float(rng.uniform(*task.ball_y_jitter))
-    rad = math.radians(theta)
-    return KickRequest(
-        ball=(x, y, planner.ball_radius),
-        velocity=(speed * math.cos(rad), speed * math.sin(rad), 0.0),
-        foot=foot,
-    )
-
-
 class NaoKickEnv(gym.Env):
     """NAO V5 kick with a residual policy on top of the model-based kicking engine.
 
@@ -104,11 +66,10 @@ class NaoKickEnv(gym.Env):
 
     ## Action Space
 
-    ``Box(-1, 1, (n,), float32)`` with ``n = 11`` (or 21 with ``include_arms``): normalised residual
+    ``Box(-1, 1, (n,), float32)`` with ``n = 11``: normalised residual
     joint-position corrections, scaled by ``residual_bound`` [rad] and added to the baseline targets of
     :attr:`residual_joints` (in that order): ``LHipYawPitch, LHipRoll, LHipPitch, LKneePitch, LAnklePitch,
-    LAnkleRoll, RHipRoll, RHipPitch, RKneePitch, RAnklePitch, RAnkleRoll`` (then ``L/R ShoulderPitch,
-    ShoulderRoll, ElbowYaw, ElbowRoll, WristYaw``). ``RHipYawPitch`` has no servo; it follows
+    LAnkleRoll, RHipRoll, RHipPitch, RKneePitch, RAnklePitch, RAnkleRoll``. ``RHipYawPitch`` has no servo; it follows
     ``LHipYawPitch``. Actions outside [-1, 1] are clipped; a corrected target is clipped to the joint
     limits (never further out than the baseline's own target). With ``residual_stop_after_impact_s`` the
     action is ignored (taken as 0, also in ``previous_action`` and the residual penalty) from that long
@@ -121,7 +82,7 @@ class NaoKickEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(-inf, inf, (84 + (2 + h) n,), float32)`` (106 by default; ``h = command_history``): what a real
+    ``Box(-inf, inf, (84 + 2 n,), float32)`` (106 by default): what a real
     NAO senses plus the task;
     :attr:`observation_structure` maps each name to its slice (``n`` = number of residual joints):
 
@@ -144,9 +105,6 @@ class NaoKickEnv(gym.Env):
     | 78+n:84+n | ``foot_error``: kick sole position and velocity minus the plan's at this tick (kick frame; 0
       after the plan) | m, m/s |
     | 84+n:84+2n | ``previous_action``: the last action (clipped, smoothed; 0 after reset) | - |
-    | 84+2n:84+(2+h)n | ``command_history`` (with ``command_history = h``): the targets sent to the residual
-      joints 1..h ticks ago (baseline + correction) minus their angles now, newest first, mirrored like
-      the action (the first tick's command before the first tick) | rad |
 
     With ``privileged_observation`` a block ``privileged`` (``6 + 2 n`` entries) follows: the episode's
     mismatch (latency [s], ball offset x, y [m], floor and foot friction factors, robot mass factor, then the
@@ -162,17 +120,9 @@ class NaoKickEnv(gym.Env):
 
     ## Rewards
 
-    ``reward = sum of scale x term`` over the :class:`RewardScales` terms, each in ``info["reward_<term>"]``
-    (already scaled):
-
-    - ``direction`` (once, when the ball leaves the foot): ``-direction * min(err_deg, 90) / 10``;
-    - ``speed`` (once, then): ``-speed * min(|v_ball - v_req| / v_req, 1)``; a ball never kicked counts as
-      90 deg and 100 % error at the episode's end;
-    - ``tracking`` (per tick in single support): ``-tracking * |p_sole - p_plan| / 0.01 m``;
-    - ``balance`` (per tick): ``balance * clip(CoP margin / 0.02 m, -1, 1)``: the signed distance of the
-      measured CoP to the edge of the supporting soles' outline hull (-1 when nothing carries the robot);
-    - ``fall`` (once): ``-fall``;
-    - ``residual`` (per tick): ``-residual * mean(action^2)``.
+    ``reward = sum of scale x term`` over the :class:`RewardScales` terms (``direction``, ``speed``,
+    ``tracking``, ``balance``, ``fall``, ``residual``; defined in :mod:`nao_kick_env.rewards`), each scaled
+    term in ``info["reward_<term>"]``.
 
     ## Starting State
 
@@ -180,7 +130,8 @@ class NaoKickEnv(gym.Env):
     sampled (foot, direction in +-45 deg, speed 0.3-1.0 m/s, a natural ball position for them, see
     :class:`TaskConfig`) and planned from the measured state. Infeasible draws are resampled (bounded by
     ``task.max_retries``; ``info["sample_retries"]``). With ``randomize``, a model mismatch is drawn first
-    (link masses and CoMs, friction, servo strength and stiffness, latency, sensor noise, ball position).
+    (link masses and CoMs, friction, servo strength and stiffness, latency, sensor noise, ball position;
+    :mod:`nao_kick_env.mismatch`), and a push if ``push.probability`` > 0.
 
     ## Episode End
 
@@ -192,12 +143,12 @@ class NaoKickEnv(gym.Env):
     - Truncated: ``max_steps`` control ticks.
 
     The last step's info carries the kick metrics (``info["metrics"]``: the fields of
-    :meth:`KickSimulation.result`); with ``metrics_every_step`` every step's does.
+    :meth:`~nao_kick_env.runner.KickSimulation.result`); with ``metrics_every_step`` every step's does.
 
     ## Arguments
 
     ``gymnasium.make("NaoKick-v0", config=EnvConfig(...), render_mode="rgb_array")``; ``config`` is an
-    :class:`~nao_kick_env.config.EnvConfig` (residual bound, arms, truncation, randomisation, pushes,
+    :class:`~nao_kick_env.config.EnvConfig` (residual bound, truncation, randomisation, pushes,
     task ranges, reward scales, runner); ``randomize=True`` is a shortcut for ``EnvConfig(randomize=True)``.
     ``render_mode``: ``"rgb_array"`` (headless, (480, 640, 3) uint8, camera ``side``) or ``"human"``
     (MuJoCo's passive viewer; needs a display).
@@ -223,8 +174,6 @@ class NaoKickEnv(gym.Env):
         if not isinstance(config, EnvConfig):
             raise TypeError(f"config: expected EnvConfig, got {type(config).__name__}")
         if randomize is not None:
-            from dataclasses import replace
-
             config = replace(config, randomize=randomize)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: unknown {render_mode!r}, expected one of {self.metadata['render_modes']}")
@@ -233,43 +182,24 @@ class NaoKickEnv(gym.Env):
         self.config = config
         self.render_mode = render_mode
         self.camera = camera
-        self.sim = KickSimulation(config.runner)
-        sim = self.sim
+        self.sim = sim = KickSimulation(config.runner)
         self._names = list(sim.robot.joint_names)
         self._act_names = [sim.model.actuator(i).name for i in range(sim.model.nu)]
         self._select_residual_joints("left" if config.kick_leg_only else None)
-        names = self._names
-        self._il, self._ir = names.index(COUPLED_JOINTS[0]), names.index(COUPLED_JOINTS[1])
+        self._il, self._ir = self._names.index(COUPLED_JOINTS[0]), self._names.index(COUPLED_JOINTS[1])
         self._q_lo, self._q_hi = sim.robot.q_lower.copy(), sim.robot.q_upper.copy()
-        self._mg = sim.robot.total_mass * _G
-        self._quat_adr = sim.model.sensor_adr[sim.model.sensor("imu_quat").id]
-        self._gyro_adr = sim.model.sensor_adr[sim.model.sensor("imu_gyro").id]
-        self.randomizer = ModelRandomizer(sim.model, config.randomization)
-        self._nominal_mass = float(sim.model.body_mass[self.randomizer.robot_bodies].sum())
+        self.nominal = mm.NominalModel(sim.model)
         n = len(self.residual_joints)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
-        sizes = [
-            ("joint_pos", 24), ("joint_vel", 24), ("gravity", 3), ("gyro", 3), ("left_foot", 3),
-            ("right_foot", 3), ("phase", len(PHASES)), ("time", 1), ("time_to_impact", 1),
-            ("target_velocity", 3), ("ball", 3),
-            ("baseline_command", n), ("kick_foot", 2), ("foot_error", 6), ("previous_action", n),
-        ]  # fmt: skip
-        if config.privileged_observation:
-            sizes.append(("privileged", 6 + 2 * n))
-        self.observation_structure: dict[str, slice] = {}
-        i = 0
-        for name, size in sizes:
-            self.observation_structure[name] = slice(i, i + size)
-            i += size
-        self.observation_space = spaces.Box(-np.inf, np.inf, (i,), np.float32)
-        self._sole_site = sim.contacts.sole_site
+        self._observer = Observer(sim, n, config.privileged_observation)
+        self.observation_structure: dict[str, slice] = self._observer.structure
+        self.observation_space = spaces.Box(-np.inf, np.inf, (self._observer.size,), np.float32)
         self._renderer: mujoco.Renderer | None = None
         self._viewer = None
-        self._baseline = np.zeros(len(names))
+        self._baseline = np.zeros(len(self._names))
         self._prev_action = np.zeros(n)
-        self._ball_offset = np.zeros(3)
-        self._privileged = self._nominal_privileged()
-        self._noise = False
+        self.mismatch: mm.Mismatch | None = None
+        self._privileged = privileged_block(None, 1.0, self._res_act)
         self._steps = 0
         self._ended = False
         self._ball_rewarded = False
@@ -299,31 +229,25 @@ class NaoKickEnv(gym.Env):
         cfg, sim, rng = self.config, self.sim, self.np_random
         info: dict[str, Any] = {}
         # (no draw for p = 1: the random stream of NaoKickRandomized-v0 stays as it always was)
-        mismatch = cfg.randomize and (cfg.randomize_probability >= 1.0 or rng.uniform() < cfg.randomize_probability)
-        if mismatch:
-            draw = self.randomizer.sample(rng, sim.model.opt.timestep)
-            sim.latency_substeps = draw.latency_substeps
-            self._ball_offset = draw.ball_offset
-            self._noise = True
+        on = cfg.randomize and (cfg.randomize_probability >= 1.0 or rng.uniform() < cfg.randomize_probability)
+        n_bodies, nu, timestep = len(self.nominal.robot_bodies), sim.model.nu, sim.model.opt.timestep
+        self.mismatch = mm.draw(rng, cfg.randomization, n_bodies, nu, timestep) if on else None
+        push = mm.draw_push(rng, cfg.push)
+        mm.apply(sim, self.nominal, self.mismatch, push)
+        if self.mismatch is not None:
             info["randomization"] = {
-                "latency_s": draw.latency_substeps * sim.model.opt.timestep,
-                "ball_offset_m": draw.ball_offset.tolist(),
-                "friction_scale": list(draw.friction_scale),
+                "latency_s": self.mismatch.latency_s,
+                "ball_offset_m": self.mismatch.ball_offset.tolist(),
+                "friction_scale": list(self.mismatch.friction_scale),
             }
-        else:
-            draw = None
-            self.randomizer.restore()
-            sim.latency_substeps = 0
-            self._ball_offset = np.zeros(3)
-            self._noise = False
-        sim.push = None
+        if push is not None:
+            info["push"] = {"start_s": push.start, "duration_s": push.duration, "force_n": push.force.tolist()}
         given = options.get("request")
         retries = 0
         while True:
             request = given if given is not None else sample_request(rng, cfg.task, cfg.runner.planner)
-            ball_actual = None if not mismatch else np.asarray(request.ball) + self._ball_offset
             try:
-                sim.reset(request, ball_actual=ball_actual)
+                sim.reset(request)
                 break
             except InfeasibleRequest as exc:
                 if given is not None:
@@ -336,20 +260,8 @@ class NaoKickEnv(gym.Env):
         self.request = request
         if cfg.kick_leg_only:
             self._select_residual_joints(sim.plan.kick_foot)
-        if draw is None:
-            self._privileged = self._nominal_privileged()
-        else:
-            mass = float(sim.model.body_mass[self.randomizer.robot_bodies].sum()) / self._nominal_mass
-            self._privileged = np.concatenate([
-                [draw.latency_substeps * sim.model.opt.timestep], draw.ball_offset[:2], draw.friction_scale, [mass],
-                draw.servo_strength[self._res_act], draw.servo_stiffness[self._res_act],
-            ])  # fmt: skip
-        p = cfg.push
-        if p.probability > 0 and rng.uniform() < p.probability:
-            ang = rng.uniform(-np.pi, np.pi)
-            mag = rng.uniform(*p.force)
-            sim.push = (float(rng.uniform(*p.start)), p.duration, np.array([mag * np.cos(ang), mag * np.sin(ang), 0]))
-            info["push"] = {"start_s": sim.push[0], "duration_s": p.duration, "force_n": sim.push[2].tolist()}
+        mass = 1.0 if self.mismatch is None else mm.robot_mass_ratio(sim, self.nominal)
+        self._privileged = privileged_block(self.mismatch, mass, self._res_act)
         self._steps = 0
         self._ended = False
         self._ball_rewarded = False
@@ -394,7 +306,7 @@ class NaoKickEnv(gym.Env):
         if self._ended:
             raise RuntimeError("step after the episode ended (terminated or truncated): call reset first")
         a = np.minimum(np.maximum(a, -1.0), 1.0)
-        if not self._residual_active():
+        if not self.residual_active:
             a = np.zeros_like(a)
         elif self.config.action_smoothing:
             a = self.config.action_smoothing * self._prev_action + (1.0 - self.config.action_smoothing) * a
@@ -407,7 +319,7 @@ class NaoKickEnv(gym.Env):
         self._steps += 1
         self._prev_action = a
 
-        terms = self._reward_terms(a)
+        terms = self._tick_terms(a)
         finished = sim.done
         if not finished:
             self._baseline = sim.baseline()  # the next tick's command (part of the observation)
@@ -416,13 +328,9 @@ class NaoKickEnv(gym.Env):
         if (terminated or truncated) and not self._ball_rewarded:
             terms["direction"], terms["speed"] = self._ball_terms()
         self._ended = terminated or truncated
-        scales = self.config.rewards
         info = self._step_info()
-        reward = 0.0
-        for name in REWARD_TERMS:
-            value = getattr(scales, name) * terms[name]
-            info[f"reward_{name}"] = value
-            reward += value
+        reward, scaled = scale(terms, self.config.rewards)
+        info.update(scaled)
         if self.config.metrics_every_step or terminated or truncated:
             info["metrics"] = sim.result()
         if self.render_mode == "human":
@@ -432,61 +340,48 @@ class NaoKickEnv(gym.Env):
     def _step_info(self) -> dict[str, Any]:
         sim = self.sim
         return {
-            "phase": self._phase_name(),
+            "phase": phase_name(sim),
             "phase_tick": int(sim.phase_tick),
             "fell": bool(sim.fell),
-            "aborted": bool(sim.aborted),
-            "qp_failures": int(sim.qp_failures),
-            "ball_touched": bool(sim.ball_touched),
+            "aborted": bool(sim.engine.aborted),
+            "qp_failures": int(sim.engine.qp_failures),
+            "ball_touched": bool(sim.metrics.ball_touched),
         }
 
     # ------------------------------------------------------------------ reward
     def _ball_terms(self) -> tuple[float, float]:
         """Unscaled ``(direction, speed)`` terms from the ball's velocity as it left the foot."""
         self._ball_rewarded = True
-        v = self.sim.ball_out_velocity
-        plan = self.sim.plan
-        if v is None:
-            return -9.0, -1.0
-        vk = self.sim._rot.T @ v
-        vt = plan.kick_velocity
-        err = (math.degrees(math.atan2(vk[1], vk[0]) - math.atan2(vt[1], vt[0])) + 180.0) % 360.0 - 180.0
-        req = float(np.linalg.norm(vt[:2]))
-        speed_err = abs(float(np.linalg.norm(vk[:2])) - req) / max(req, 1e-6)
-        return -min(abs(err), 90.0) / 10.0, -min(speed_err, 1.0)
+        sim, plan = self.sim, self.sim.plan
+        v = sim.metrics.ball_out_velocity
+        ball = None if v is None else sim.frame.vector_to_kick(v)
+        req_dir = requested_direction_deg(plan.kick_velocity, plan.kick_direction)
+        return ball_terms(KickOutcome(ball, plan.kick_velocity, req_dir))
+
+    def _tick_terms(self, a: np.ndarray) -> dict[str, float]:
+        """Unscaled reward terms of the tick just simulated (state after the action)."""
+        sim = self.sim
+        k = sim.phase_tick
+        tracking = None
+        if sim.support_at(k) != "double" and k < sim.plan_length:
+            tracking = math.dist(sim.sole_position(sim.plan.kick_foot), sim.to_world(sim.plan.position[k]))
+        _, cop, margin = sim.support_cop()  # shared with the metrics (same state and support)
+        terms = tick_terms(tracking, None if cop is None else margin, sim.fell, a)
+        if not self._ball_rewarded and sim.metrics.ball_out_velocity is not None:
+            terms["direction"], terms["speed"] = self._ball_terms()
+        return terms
 
     @property
     def residual_active(self) -> bool:
         """Whether the next :meth:`step`'s action reaches the servos (otherwise it is taken as 0)."""
-        return self._residual_active()
-
-    def _residual_active(self) -> bool:
-        """Whether this tick's action reaches the servos (otherwise it is taken as 0)."""
         sim, cfg = self.sim, self.config
-        if sim.aborted:
+        if sim.engine.aborted:
             return False  # the kick was given up: the held stance is not corrected either
         if cfg.residual_from_lift_off and sim.phase_tick < sim.plan.lift_index:
             return False  # double support: the kick foot still carries weight the balance QP shares out
         stop = cfg.residual_stop_after_impact_s
         # After the stop the strike is over: the return and the landing are the controller's alone.
         return stop is None or (sim.phase_tick - sim.plan.impact_index) * sim.dt <= stop
-
-    def _reward_terms(self, a: np.ndarray) -> dict[str, float]:
-        """Unscaled reward terms of the tick just simulated (state after the action)."""
-        sim = self.sim
-        terms = {name: 0.0 for name in REWARD_TERMS}
-        if not self._ball_rewarded and sim.ball_out_velocity is not None:
-            terms["direction"], terms["speed"] = self._ball_terms()
-        k = sim.phase_tick
-        support = sim.support_at(k)
-        if support != "double" and k < sim.plan_length:
-            err = math.dist(sim.sole_position(sim.plan.kick_foot), sim.to_world(sim.plan.position[k]))
-            terms["tracking"] = -err / 0.01
-        _, cop, margin = sim.support_cop()  # shared with the runner's CoP metric (same state and support)
-        terms["balance"] = -1.0 if cop is None else min(max(margin / 0.02, -1.0), 1.0)
-        terms["fall"] = -1.0 if sim.fell else 0.0
-        terms["residual"] = -float(a @ a) / a.size if a.size else 0.0
-        return terms
 
     def _select_residual_joints(self, kick_foot: str | None) -> None:
         """Set the corrected joints (all legs, or the kicking leg's), their indices and mirror signs."""
@@ -497,63 +392,12 @@ class NaoKickEnv(gym.Env):
         self._res_sign = np.array(sign)
 
     # ------------------------------------------------------------------ observation
-    def _nominal_privileged(self) -> np.ndarray:
-        """The ``privileged`` block of the nominal model: no latency, no offset, every factor 1."""
-        n = len(self.residual_joints)
-        return np.concatenate([np.zeros(3), np.ones(3 + 2 * n)])
-
-    def _phase_name(self) -> str:
-        k, sim = self.sim.phase_tick, self.sim
-        return str(sim.plan.phase[k]) if 0 <= k < sim.plan_length else "hold"
-
     def _observation(self) -> np.ndarray:
-        sim, d, s = self.sim, self.sim.data, self.observation_structure
-        rnd = self.config.randomization
-        obs = np.zeros(self.observation_space.shape, np.float64)
-        q = d.qpos[sim.smap.mj_qpos]
-        qd = d.qvel[sim.smap.mj_qvel]
-        quat = d.sensordata[self._quat_adr : self._quat_adr + 4]
-        rot = np.empty(9)
-        mujoco.mju_quat2Mat(rot, quat)
-        gravity = -rot[6:9]  # R^T (0, 0, -1): the world's -z in the IMU frame
-        gyro = d.sensordata[self._gyro_adr : self._gyro_adr + 3].copy()
-        if self._noise:
-            rng = self.np_random
-            q = q + rng.normal(0.0, rnd.joint_angle_noise, q.shape)
-            qd = qd + rng.normal(0.0, rnd.joint_velocity_noise, qd.shape)
-            gravity = gravity + rng.normal(0.0, rnd.imu_noise, 3)
-            gravity /= np.linalg.norm(gravity)
-            gyro = gyro + rng.normal(0.0, rnd.gyro_noise, 3)
-        obs[s["joint_pos"]] = q
-        obs[s["joint_vel"]] = qd
-        obs[s["gravity"]] = gravity
-        obs[s["gyro"]] = gyro
-        loads = sim.floor_loads()  # cached per state: shared with the reward and the runner's metrics
-        for side in SIDES:
-            fz, p = loads[side]
-            if fz > 1e-6:
-                site = self._sole_site[side]
-                cop = d.site_xmat[site].reshape(3, 3).T @ (p - d.site_xpos[site])
-                obs[s[f"{side}_foot"]] = (fz / self._mg, cop[0], cop[1])
-        obs[s["phase"].start + PHASES.index(self._phase_name())] = 1.0
-        obs[s["time"]] = sim.phase_tick * sim.dt
-        plan = sim.plan
-        obs[s["time_to_impact"]] = (plan.impact_index - sim.phase_tick) * sim.dt
-        obs[s["target_velocity"]] = plan.kick_velocity
-        ball_perceived = sim.to_kick(sim.ball_position()) - self._ball_offset
-        obs[s["ball"]] = ball_perceived - sim.to_kick(sim.sole_position(plan.kick_foot))
-        obs[s["baseline_command"]] = self._res_sign * (self._baseline[self._res_idx] - q[self._res_idx])
-        obs[s["kick_foot"].start + SIDES.index(plan.kick_foot)] = 1.0
-        k = sim.phase_tick
-        if 0 <= k < sim.plan_length:
-            foot = plan.kick_foot
-            e = obs[s["foot_error"]]  # a view: written in place
-            e[:3] = sim.to_kick(sim.sole_position(foot)) - plan.position[k]
-            e[3:] = sim._rot.T @ sim.sole_velocity(foot) - plan.velocity[k]
-        obs[s["previous_action"]] = self._prev_action
-        if "privileged" in s:
-            obs[s["privileged"]] = self._privileged
-        return obs.astype(np.float32)
+        return self._observer(
+            self.sim, baseline=self._baseline, residual_index=self._res_idx, residual_sign=self._res_sign,
+            previous_action=self._prev_action, noise=None if self.mismatch is None else self.mismatch.noise,
+            rng=self.np_random, privileged=self._privileged,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ render
     def render(self) -> np.ndarray | None:
@@ -594,5 +438,4 @@ class NaoKickEnv(gym.Env):
             self._viewer = None
 
 
-__all__ = ["NaoKickEnv", "PHASES", "REWARD_TERMS", "TIMING_METRICS", "RewardScales", "residual_joint_names",
-           "sample_request"]  # fmt: skip
+__all__ = ["KICK_LEG_JOINTS", "PHASES", "REWARD_TERMS", "TIMING_METRICS", "NaoKickEnv", "residual_joint_names"]

@@ -1,36 +1,33 @@
-"""The kick runner: planner + whole-body controller + MuJoCo, one kick, ticked at 10 ms.
+"""The kick in MuJoCo: the model-based kicking engine driving the simulated NAO, ticked at 10 ms.
 
-Stand, shift the weight, kick the ball, return, stand. Everything it reports is measured in MuJoCo:
-the ball's velocity just after it leaves the foot, the kick foot's tracking error against the plan, the
-support foot's slip and tilt, and the centre of pressure from MuJoCo's contact forces.
+Stand, shift the weight, kick the ball, return, stand. :class:`KickSimulation` owns the physics only: it
+steps MuJoCo, delays the servo targets by the actuation latency, applies pushes, subdivides the timesteps
+around the ball's impact, and feeds the measured state to the MuJoCo-free
+:class:`~nao_kick.kick.KickEngine`; :class:`~nao_kick_env.metrics.KickMetrics` measures the kick.
 
-:class:`KickSimulation` is stepwise (``reset`` / ``baseline`` / ``apply``) so that the Gymnasium
-environment can add residual corrections between the baseline and the servos; :func:`run_kick` runs a
-whole kick with the pure model-based controller.
+It is stepwise (``reset`` / ``baseline`` / ``apply``) so that the Gymnasium environment can add residual
+corrections between the engine's targets and the servos; :func:`run_kick` runs a whole kick with the pure
+model-based engine.
 """
 
 from __future__ import annotations
 
-import math
-import time
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from nao_kick.controller import ControllerError, TickReference, WholeBodyController
-from nao_kick.planner import KickPlan, KickRequest, plan_kick
+from nao_kick.kick import KickEngine, KickFrame
+from nao_kick.planner import KickPlan, KickRequest
 from nao_kick.robot import SCENE_PATH, SOLE_FRAMES, Robot, load_robot
 from nao_kick_env.config import RunnerConfig
-from nao_kick_env.measure import ContactReader, tilt_deg
+from nao_kick_env.measure import ContactReader
+from nao_kick_env.metrics import KickMetrics
 from nao_kick_env.sim import StateMap
 
 SIDES = ("left", "right")
-
-
-def _smoothstep(s: float) -> float:
-    s = min(max(s, 0.0), 1.0)
-    return s * s * s * (10 - 15 * s + 6 * s * s)
+#: Where the ball waits while the robot settles [m, world].
+_BALL_PARKED = np.array([5.0, 3.0, 0.05])
 
 
 class KickSimulation:
@@ -41,6 +38,16 @@ class KickSimulation:
         scene: Scene file (includes the one robot file).
         robot: Pinocchio robot (loaded from the robot file if not given).
 
+    Attributes:
+        engine: The model-based kicking engine.
+        metrics: The kick's measurements.
+        latency_substeps: Actuation latency [MuJoCo timesteps]: targets reach the servos this many timesteps
+            after they are sent (0 = none).
+        push: Push on the torso ``(start [s after kick start], duration [s], force (3,) [N, world])``, or ``None``.
+        ball_offset: Where the ball really is relative to where the engine plans it ``(3,)`` [m, kick frame].
+        fine_steps: MuJoCo steps taken at the subdivided timestep (impact resolution), for benchmarks.
+        recorder: A frame recorder for videos (``None``: off).
+
     """
 
     def __init__(self, config: RunnerConfig | None = None, scene: Path | str = SCENE_PATH, robot: Robot | None = None):
@@ -48,29 +55,30 @@ class KickSimulation:
         self.model = mujoco.MjModel.from_xml_path(str(scene))
         self.data = mujoco.MjData(self.model)
         self.robot = robot or load_robot()
-        self.controller = WholeBodyController(self.robot, self.config.controller)
+        cfg = self.config
+        self.engine = KickEngine(self.robot, cfg.controller, cfg.planner, cfg.max_consecutive_failures)
+        self.metrics = KickMetrics()
         self.smap = StateMap.build(self.model, self.robot)
         self.contacts = ContactReader(self.model)
-        self.dt = self.config.controller.dt
+        self.dt = cfg.controller.dt
         self.set_timestep(float(self.model.opt.timestep))
         names = list(self.robot.joint_names)
         self.actuator_joint_index = np.array([names.index(self.model.actuator(i).name) for i in range(self.model.nu)])
         self._ball_jnt = self.model.joint("ball")
         self._striker_geoms = self.contacts.striker_geoms
         self._striker_rbound = self.model.geom_rbound[self._striker_geoms] + self.model.geom_rbound[self.contacts.ball]
-        #: MuJoCo steps taken at the fine timestep (impact resolution), for benchmarks.
         self.fine_steps = 0
         self._torso = self.model.body("torso").id
         self._sole_site = {s: self.model.site(SOLE_FRAMES[s]).id for s in SIDES}
         self._key = self.model.key("stand").id
-        self.plan: KickPlan | None = None
         self.recorder = None
-        #: Actuation latency [substeps of the MuJoCo timestep]: new targets reach the servos this many
-        #: substeps after they are sent (model mismatch; 0 = none).
         self.latency_substeps = 0
-        #: Optional push on the torso: ``(start [s after kick start], duration [s], force (3,) [N, world])``.
         self.push: tuple[float, float, np.ndarray] | None = None
+        self.ball_offset = np.zeros(3)
+        self.phase_tick = 0
+        self.tick = 0
         self._pending: list[np.ndarray] = []
+        self._start_soles: dict[str, np.ndarray] = {}
         #: Counts state changes (reset, ball placement, ticks): the key of the per-state caches below.
         self._state_version = 0
         self._loads_cache: tuple[int, dict] | None = None
@@ -90,27 +98,35 @@ class KickSimulation:
         self.substeps = substeps
 
     # ------------------------------------------------------------------ state
+    @property
+    def plan(self) -> KickPlan | None:
+        """The engine's current plan (kick frame)."""
+        return self.engine.plan
+
+    @property
+    def frame(self) -> KickFrame:
+        """The kick frame of the current kick."""
+        return self.engine.frame
+
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Measured Pinocchio state ``(q (n_q,), v (n_v,))``."""
         return self.smap.to_pinocchio(self.data.qpos, self.data.qvel)
 
     def to_world(self, p_kick: np.ndarray) -> np.ndarray:
         """Kick-frame points ``(..., 3)`` to world coordinates."""
-        return np.asarray(p_kick) @ self._rot.T + self._origin
+        return self.frame.to_world(p_kick)
 
     def to_kick(self, p_world: np.ndarray) -> np.ndarray:
         """World points ``(..., 3)`` to kick-frame coordinates."""
-        return (np.asarray(p_world) - self._origin) @ self._rot
+        return self.frame.to_kick(p_world)
 
     # ------------------------------------------------------------------ reset
-    def reset(self, request: KickRequest, ball_actual: np.ndarray | None = None) -> KickPlan:
-        """Stand in ``stand``, settle under the controller, plan the kick from the measured state.
+    def reset(self, request: KickRequest) -> KickPlan:
+        """Stand in ``stand``, settle under the engine, plan the kick from the measured state.
 
         Args:
             request: The kick request in the kick frame; its start soles and CoM are replaced by the
-                measured ones.
-            ball_actual: Where the ball really is (kick frame) if not where the request says (a ball
-                position error of the robot's perception); default: ``request.ball``.
+                measured ones. The ball is put at the plan's ball plus :attr:`ball_offset`.
 
         Returns:
             The plan (kick frame).
@@ -124,48 +140,25 @@ class KickSimulation:
         mujoco.mj_forward(m, d)
         self._state_version += 1
         self._pending = []
-        self.controller.reset()
-        q, _ = self.state()
-        self._posture = q[[self.robot.idx_q(n) for n in self.robot.joint_names]]
-        soles = {s: d.site_xpos[self._sole_site[s]].copy() for s in SIDES}
-        origin = 0.5 * (soles["left"] + soles["right"])
-        origin[2] = 0.0
-        yaw = np.arctan2(*(d.site_xmat[self._sole_site["left"]].reshape(3, 3)[[1, 0], 0]))
-        c, s = np.cos(yaw), np.sin(yaw)
-        self._origin = origin
-        self._rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        # Park the ball away while settling.
-        self._set_ball(np.array([5.0, 3.0, 0.05]))
-        terms = self.controller.evaluate(*self.state())
-        self._com_stand = terms.com.copy()
+        frame = KickFrame.from_soles(
+            d.site_xpos[self._sole_site["left"]], d.site_xpos[self._sole_site["right"]],
+            d.site_xmat[self._sole_site["left"]],
+        )  # fmt: skip
+        self._set_ball(_BALL_PARKED)  # out of the way while settling
+        settle = int(round(self.config.settle_time / self.dt))
+        self.engine.stand(*self.state(), frame, settle)
         self.tick = 0
-        self.phase_tick = -int(round(self.config.settle_time / self.dt))
-        self._reset_metrics()
-        self.plan = None
-        for _ in range(-self.phase_tick):
+        self.phase_tick = -settle
+        self.metrics.reset()
+        for _ in range(settle):
             self.apply(self.baseline())
-        soles_now = {s: self.to_kick(d.site_xpos[self._sole_site[s]]) for s in SIDES}
-        com_now = self.to_kick(self.controller.evaluate(*self.state()).com)
-        for sd in SIDES:
-            soles_now[sd][2] = 0.0
-        kw = {
-            "velocity": request.velocity,
-            "ball": request.ball,
-            "foot_target": request.foot_target,
-            "foot": request.foot,
-            "left_sole": soles_now["left"],
-            "right_sole": soles_now["right"],
-            "com_start": com_now,
-            "hip_position": request.hip_position,
-        }
-        plan = plan_kick(KickRequest(**kw), self.config.planner)
-        self.plan = plan
+        plan = self.engine.start(request, *self.state(), self.sole_position("left"), self.sole_position("right"))
         self.request = request
         if plan.ball is not None:
-            self._set_ball(self.to_world(plan.ball if ball_actual is None else np.asarray(ball_actual, float)))
+            self._set_ball(self.to_world(np.asarray(plan.ball) + self.ball_offset))
         self.phase_tick = 0
-        self._reset_metrics()
-        self._start_soles = {sd: d.site_xpos[self._sole_site[sd]].copy() for sd in SIDES}
+        self.metrics.reset()
+        self._start_soles = {sd: self.sole_position(sd) for sd in SIDES}
         self._state_version += 1  # a new plan: new support states
         return plan
 
@@ -190,7 +183,7 @@ class KickSimulation:
     def floor_loads(self) -> dict[str, tuple[float, np.ndarray]]:
         """Per foot: floor normal force [N] and CoP ``(3,)`` [m, world] of the current state (cached per state).
 
-        See :meth:`ContactReader.floor_loads`; the runner's metrics and the environment share one evaluation.
+        See :meth:`ContactReader.floor_loads`; the metrics, the reward and the observation share one evaluation.
         """
         if self._loads_cache is None or self._loads_cache[0] != self._state_version:
             self._loads_cache = (self._state_version, self.contacts.floor_loads(self.data))
@@ -215,17 +208,25 @@ class KickSimulation:
         """Sole point ``(3,)`` [m], world."""
         return self.data.site_xpos[self._sole_site[side]].copy()
 
+    def sole_rotation(self, side: str) -> np.ndarray:
+        """Sole orientation ``(3, 3)`` (world from sole)."""
+        return self.data.site_xmat[self._sole_site[side]].reshape(3, 3)
+
     def sole_velocity(self, side: str) -> np.ndarray:
         """Linear velocity ``(3,)`` [m/s] of the sole point, world."""
         vel = np.zeros(6)
         mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_SITE, self._sole_site[side], vel, 0)
         return vel[3:].copy()
 
-    # ------------------------------------------------------------------ references
+    def torso_pose(self) -> tuple[float, np.ndarray]:
+        """Torso height [m] and orientation ``(3, 3)`` (world from torso)."""
+        return float(self.data.xpos[self._torso][2]), self.data.xmat[self._torso].reshape(3, 3)
+
+    # ------------------------------------------------------------------ plan
     @property
     def plan_length(self) -> int:
         """Number of plan samples (0 before a plan exists)."""
-        return 0 if self.plan is None else len(self.plan.t)
+        return self.engine.plan_length
 
     @property
     def episode_ticks(self) -> int:
@@ -234,81 +235,21 @@ class KickSimulation:
 
     def support_at(self, k: int) -> str:
         """Support state (``"double"``, ``"left"``, ``"right"``) at plan tick ``k``."""
-        if self.plan is None or k < 0 or k >= self.plan_length:
-            return "double"
-        return str(self.plan.support[k])
-
-    def reference(self, k: int) -> TickReference:
-        """The controller's task references at plan tick ``k`` (world frame)."""
-        eye = self._rot
-        zero = np.zeros(3)
-        mg = self.robot.total_mass * 9.81
-        plan = self.plan
-        if plan is None or k < 0 or k >= self.plan_length:
-            com = self._com_stand if plan is None else self.to_world(plan.com_position[-1])
-            return TickReference(
-                support=(SOLE_FRAMES["left"], SOLE_FRAMES["right"]), kick_frame=None,
-                kick_position=zero, kick_velocity=zero, kick_acceleration=zero, kick_rotation=eye,
-                com_position=com, com_velocity=zero, com_acceleration=zero,
-                torso_rotation=eye, posture=self._posture,
-            )  # fmt: skip
-        rot = self._rot
-        support = str(plan.support[k])
-        kick_frame = SOLE_FRAMES[plan.kick_foot]
-        # Unload the kick foot before lift-off and reload it after touch-down.
-        fz_max = {}
-        if support == "double":
-            unload = self.config.controller.unload_time
-            to_lift = (plan.lift_index - k) * self.dt
-            since_td = (k - plan.touchdown_index) * self.dt
-            ramp = 1.0
-            if 0 <= to_lift < unload:
-                ramp = to_lift / unload
-            elif 0 <= since_td < unload:
-                ramp = since_td / unload
-            if ramp < 1.0:
-                fz_max[kick_frame] = mg * ramp
-            frames = (SOLE_FRAMES["left"], SOLE_FRAMES["right"])
-            return TickReference(
-                support=frames, kick_frame=None,
-                kick_position=zero, kick_velocity=zero, kick_acceleration=zero, kick_rotation=eye,
-                com_position=self.to_world(plan.com_position[k]), com_velocity=rot @ plan.com_velocity[k],
-                com_acceleration=rot @ plan.com_acceleration[k], torso_rotation=eye, posture=self._posture,
-                normal_force_max=fz_max,
-            )  # fmt: skip
-        return TickReference(
-            support=(SOLE_FRAMES[support],), kick_frame=kick_frame,
-            kick_position=self.to_world(plan.position[k]), kick_velocity=rot @ plan.velocity[k],
-            kick_acceleration=rot @ plan.acceleration[k], kick_rotation=eye,
-            com_position=self.to_world(plan.com_position[k]), com_velocity=rot @ plan.com_velocity[k],
-            com_acceleration=rot @ plan.com_acceleration[k], torso_rotation=eye, posture=self._posture,
-        )  # fmt: skip
+        return self.engine.support_at(k)
 
     # ------------------------------------------------------------------ stepping
     def baseline(self) -> np.ndarray:
-        """The model-based controller's joint targets ``(24,)`` for the current tick.
+        """The model-based engine's joint targets ``(24,)`` for the current tick (see :meth:`KickEngine.step`).
 
-        On a QP failure the last good targets are held (the safe stance) and the failure is counted;
-        after ``max_consecutive_failures`` in a row the kick is aborted and the targets stay held.
+        Called once per tick, before :meth:`apply`: the engine advances its own tick with each call.
+
+        Raises:
+            RuntimeError: Called a second time for the same tick.
+
         """
-        if self.aborted:
-            return self._last_targets.copy()
-        q, v = self.state()
-        ref = self.reference(self.phase_tick)
-        try:
-            cmd = self.controller.step(q, v, ref)
-        except ControllerError as exc:
-            self.qp_failures += 1
-            self._consecutive_failures += 1
-            self.last_error = str(exc)
-            if self._consecutive_failures >= self.config.max_consecutive_failures:
-                self.aborted = True
-            return self._last_targets.copy()
-        self._consecutive_failures = 0
-        self.qp_times.append(cmd.solve_time_s)
-        self.last_command = cmd
-        self._last_targets = cmd.joint_targets.copy()
-        return cmd.joint_targets
+        if self.engine.tick != self.phase_tick:
+            raise RuntimeError(f"baseline: already called for tick {self.phase_tick} (engine at {self.engine.tick})")
+        return self.engine.step(*self.state())
 
     def apply(self, targets: np.ndarray) -> None:
         """Send joint targets ``(24,)`` [rad] (by joint name order) to the servos and advance one tick.
@@ -320,7 +261,7 @@ class KickSimulation:
         targets = np.asarray(targets, dtype=float)
         if targets.shape != (len(self.robot.joint_names),) or not np.isfinite(targets).all():
             raise ValueError(f"joint targets must be finite with shape (24,), got {targets.shape}")
-        self._measure_tick()
+        self.metrics.on_tick(self, self._start_soles)
         ctrl = targets[self.actuator_joint_index]
         torso_force = self.data.xfrc_applied[self._torso]
         for i in range(self.substeps):
@@ -363,147 +304,30 @@ class KickSimulation:
         k = self.config.impact_substeps
         if k == 1 or not self._ball_near_striker():
             mujoco.mj_step(self.model, self.data)
-            self._measure_substep()
+            self.metrics.on_timestep(self)
             return
         self.model.opt.timestep = self._timestep / k
         try:
             for _ in range(k):
                 mujoco.mj_step(self.model, self.data)
-                self._measure_substep()
+                self.metrics.on_timestep(self)
         finally:
             self.model.opt.timestep = self._timestep
         self.fine_steps += k
 
     @property
+    def fell(self) -> bool:
+        """Whether the robot fell during the kick."""
+        return self.metrics.fell
+
+    @property
     def done(self) -> bool:
         """Whether the kick is over (plan and hold time elapsed) or the robot fell."""
-        return self.fell or self.phase_tick >= self.episode_ticks
-
-    # ------------------------------------------------------------------ metrics
-    def _reset_metrics(self) -> None:
-        self.qp_times: list[float] = []
-        self.qp_failures = 0
-        self._consecutive_failures = 0
-        self.aborted = False
-        self.last_error: str | None = None
-        self.fell = False
-        self.track_err: list[float] = []
-        self.max_slip = 0.0
-        self.max_support_tilt = 0.0
-        self.min_cop_margin = np.inf
-        self.cop_trace: list[tuple[float, str, float, float, float]] = []
-        self.foot_trace: list[tuple[float, np.ndarray, np.ndarray]] = []
-        self.ball_touched = False
-        self._touching = False
-        self.ball_out_velocity: np.ndarray | None = None
-        self.impact_foot_velocity: np.ndarray | None = None
-        self.impact_time: float | None = None
-        self.wall_start = time.perf_counter()
-        if not hasattr(self, "_last_targets") or self.plan is None:
-            q, _ = self.state()
-            self._last_targets = q[[self.robot.idx_q(n) for n in self.robot.joint_names]]
-        self.last_command = None
-
-    def _measure_tick(self) -> None:
-        """Metrics at the start of a tick (state at ``t_k`` against plan sample ``k``)."""
-        if self.plan is None or self.phase_tick < 0:
-            return
-        d, k = self.data, self.phase_tick
-        support = self.support_at(k)
-        if k < self.plan_length:
-            kick = self.plan.kick_foot
-            p = self.sole_position(kick)
-            desired = self.to_world(self.plan.position[k])
-            self.foot_trace.append((k * self.dt, self.to_kick(p), self.plan.position[k].copy()))
-            if support != "double":
-                self.track_err.append(math.dist(p, desired))
-        side = self.plan.support_foot
-        slip = math.dist(self.sole_position(side)[:2], self._start_soles[side][:2])
-        self.max_slip = max(self.max_slip, float(slip))
-        rot = d.site_xmat[self._sole_site[side]].reshape(3, 3)
-        self.max_support_tilt = max(self.max_support_tilt, tilt_deg(rot))
-        fz, cop, margin = self.support_cop()
-        if cop is not None:
-            self.cop_trace.append((k * self.dt, support, float(cop[0]), float(cop[1]), margin))
-            self.min_cop_margin = min(self.min_cop_margin, margin)
-        else:
-            self.min_cop_margin = -np.inf  # the support is carrying nothing: the robot is airborne
-        torso_rot = d.xmat[self._torso].reshape(3, 3)
-        if (
-            d.xpos[self._torso][2] < self.config.fall_height
-            or tilt_deg(torso_rot) > self.config.fall_tilt_deg
-            or self.contacts.non_foot_floor_contact(d)
-        ):
-            self.fell = True
-
-    def _measure_substep(self) -> None:
-        if self.plan is None or self.phase_tick < 0 or self.plan.ball is None or self.ball_out_velocity is not None:
-            return
-        touching = self.contacts.robot_touches_ball(self.data)
-        if touching and not self._touching:
-            self.ball_touched = True
-            if self.impact_time is None:
-                self.impact_time = self.data.time
-                self.impact_foot_velocity = self.sole_velocity(self.plan.kick_foot)
-        if self._touching and not touching:
-            self.ball_out_velocity = self.ball_velocity()
-        self._touching = touching
+        return self.metrics.fell or self.phase_tick >= self.episode_ticks
 
     def result(self) -> dict:
         """The kick's measured figures (the fields of ``nao-kick kick --json``)."""
-        plan = self.plan
-        rot = self._rot
-        out: dict = {"fell": bool(self.fell), "ball_touched": bool(self.ball_touched)}
-        ball_v = self.ball_out_velocity
-        if ball_v is None and self.ball_touched:
-            ball_v = self.ball_velocity()
-        req_dir = None
-        if plan is not None and plan.kick_direction is not None:
-            req_dir = float(np.degrees(np.arctan2(plan.kick_direction[1], plan.kick_direction[0])))
-        elif plan is not None:
-            vt = plan.kick_velocity
-            req_dir = float(np.degrees(np.arctan2(vt[1], vt[0])))
-        if ball_v is not None:
-            bk = rot.T @ ball_v
-            out["ball_velocity"] = bk.tolist()
-            out["ball_speed_mps"] = float(np.linalg.norm(bk[:2]))
-            out["ball_direction_deg"] = float(np.degrees(np.arctan2(bk[1], bk[0])))
-        else:
-            out["ball_velocity"] = None
-            out["ball_speed_mps"] = 0.0
-            out["ball_direction_deg"] = None
-        out["requested_direction_deg"] = req_dir
-        out["requested_speed_mps"] = None if plan is None else float(np.linalg.norm(plan.kick_velocity))
-        if out["ball_direction_deg"] is not None and req_dir is not None:
-            err = (out["ball_direction_deg"] - req_dir + 180.0) % 360.0 - 180.0
-            out["direction_error_deg"] = float(abs(err))
-        else:
-            out["direction_error_deg"] = None
-        ifv = self.impact_foot_velocity
-        out["impact_velocity"] = None if ifv is None else (rot.T @ ifv).tolist()
-        out["planned_impact_velocity"] = None if plan is None else plan.impact_velocity.tolist()
-        err = np.array(self.track_err) if self.track_err else np.zeros(1)
-        out["foot_tracking_rmse_m"] = float(np.sqrt(np.mean(err**2)))
-        out["foot_tracking_max_m"] = float(err.max())
-        out["support_slip_m"] = float(self.max_slip)
-        out["support_tilt_deg"] = float(self.max_support_tilt)
-        out["min_cop_margin_m"] = float(self.min_cop_margin) if np.isfinite(self.min_cop_margin) else None
-        times = np.array(self.qp_times) * 1e3 if self.qp_times else np.zeros(1)
-        out["qp_time_ms"] = {
-            "median": float(np.median(times)),
-            "p99": float(np.percentile(times, 99)),
-            "max": float(times.max()),
-        }
-        out["qp_failures"] = int(self.qp_failures)
-        out["aborted"] = bool(self.aborted)
-        out["last_error"] = self.last_error
-        out["sim_time_s"] = float(self.phase_tick * self.dt)
-        out["wall_time_s"] = float(time.perf_counter() - self.wall_start)
-        out["kick_foot"] = None if plan is None else plan.kick_foot
-        out["plan_impact_time_s"] = None if plan is None else plan.impact_time_s
-        out["plan_duration_s"] = None if plan is None else plan.duration_s
-        out["plan_solve_time_ms"] = None if plan is None else plan.solve_time_ms
-        return out
+        return self.metrics.result(self)
 
 
 def run_kick(
@@ -513,7 +337,7 @@ def run_kick(
     video: Path | str | None = None,
     sim: KickSimulation | None = None,
 ) -> tuple[dict, KickSimulation]:
-    """Run one whole kick with the pure model-based controller.
+    """Run one whole kick with the pure model-based engine.
 
     Args:
         request: Kick request (kick frame).

@@ -14,10 +14,12 @@ import nao_kick_env  # noqa: F401  (registers the environments)
 from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig, plan_kick
 from nao_kick.robot import JOINT_NAMES
 from nao_kick_env.config import EnvConfig, PushConfig, RandomizationConfig, RewardScales, TaskConfig
-from nao_kick_env.env import REWARD_TERMS, TIMING_METRICS, NaoKickEnv, sample_request
+from nao_kick_env.env import REWARD_TERMS, TIMING_METRICS, NaoKickEnv
 from nao_kick_env.measure import polygon_margin
-from nao_kick_env.randomize import ModelRandomizer
+from nao_kick_env.mismatch import NominalModel
+from nao_kick_env.observation import phase_name
 from nao_kick_env.runner import KickSimulation, run_kick
+from nao_kick_env.tasks import sample_request
 
 
 def _metrics(m: dict) -> dict:
@@ -92,7 +94,7 @@ def test_observation_matches_the_simulator(env):
     np.testing.assert_allclose(obs[s["ball"]] + sole, env.request.ball, atol=1e-6)
     np.testing.assert_allclose(obs[s["target_velocity"]], env.request.velocity, atol=1e-6)
     # In the swing the kick foot carries nothing and the support foot everything.
-    while env._phase_name() != "swing":
+    while phase_name(env.sim) != "swing":
         obs, *_ = env.step(np.zeros(env.action_space.shape))
     kick, support = sim.plan.kick_foot, sim.plan.support_foot
     assert obs[s[f"{kick}_foot"]].tolist() == [0.0, 0.0, 0.0]
@@ -149,7 +151,7 @@ def test_random_actions_finite_and_reward_is_sum_of_terms(env):
 def test_randomized_env_draws_and_restores_the_model():
     env = gym.make("NaoKickRandomized-v0").unwrapped
     m = env.sim.model
-    nominal = {f: getattr(m, f).copy() for f in ModelRandomizer._FIELDS}
+    nominal = {f: getattr(m, f).copy() for f in NominalModel.FIELDS}
     _, info = env.reset(seed=4)
     r = info["randomization"]
     assert 0.0 <= r["latency_s"] <= 0.020 and max(abs(x) for x in r["ball_offset_m"]) <= 0.01
@@ -163,7 +165,7 @@ def test_randomized_env_draws_and_restores_the_model():
     np.testing.assert_allclose(ball[:2] - np.asarray(env.request.ball)[:2], r["ball_offset_m"][:2], atol=1e-9)
     steps, term, trunc = _episode(env, 4, lambda o: np.zeros(11))
     assert (term or trunc) and all(np.all(np.isfinite(o)) for o, _, _ in steps)
-    env.randomizer.restore()
+    env.nominal.restore(m)
     for f, v in nominal.items():
         assert np.array_equal(getattr(m, f), v), f
 
@@ -186,13 +188,13 @@ def test_controller_failure_aborts_the_episode(env, monkeypatch):
     def fail(*_a, **_k):
         raise QPFailure("daqp", "forced for the test")
 
-    monkeypatch.setattr(env.sim.controller, "solve", fail)
+    monkeypatch.setattr(env.sim.engine.controller, "solve", fail)
     for _ in range(3):
         _, _, term, _, info = env.step(np.zeros(11))
     assert info["aborted"] and info["qp_failures"] == 3 and not term
     # After the abort the episode runs on (a fall still counts) with the last good targets held: the
     # action is ignored, no QP is tried any more.
-    held = env.sim._last_targets.copy()
+    held = env.sim.engine.held_targets
     rng = np.random.default_rng(0)
     while not term:
         _, _, term, trunc, info = env.step(rng.uniform(-1, 1, 11))
@@ -438,8 +440,8 @@ def test_randomize_probability_mixes_nominal_and_mismatched_episodes():
         _, info = env.reset(seed=seed)
         drawn.append("randomization" in info)
         if not drawn[-1]:  # a nominal episode runs the nominal model: nothing of a draw is left behind
-            assert env.sim.latency_substeps == 0 and not env._noise
-            np.testing.assert_array_equal(env.sim.model.body_mass, env.randomizer._nominal["body_mass"])
+            assert env.sim.latency_substeps == 0 and env.mismatch is None
+            np.testing.assert_array_equal(env.sim.model.body_mass, env.nominal.values["body_mass"])
     assert 3 <= sum(drawn) <= 13
     with pytest.raises(ValueError, match="randomize_probability"):
         EnvConfig(randomize_probability=1.5)
@@ -451,14 +453,14 @@ def test_foot_error_is_the_sole_against_the_plan_and_its_rate_matches_finite_dif
     s, sim = env.observation_structure, env.sim
     foot = sim.plan.kick_foot
     pos, vel, touched, acc = [], [], [], []
-    while env._phase_name() not in ("return", "hold"):
+    while phase_name(env.sim) not in ("return", "hold"):
         k = sim.phase_tick
-        touched.append(sim.ball_touched)
+        touched.append(sim.metrics.ball_touched)
         acc.append(sim.plan.acceleration[k])
         e = obs[s["foot_error"]].astype(float)
         np.testing.assert_allclose(e[:3], sim.to_kick(sim.sole_position(foot)) - sim.plan.position[k], atol=1e-6)
         assert obs[s["time_to_impact"]][0] == pytest.approx((sim.plan.impact_index - k) * sim.dt, abs=1e-6)
-        if env._phase_name() == "impact":  # the plan's impact sample: 0 to go
+        if phase_name(env.sim) == "impact":  # the plan's impact sample: 0 to go
             assert abs(obs[s["time_to_impact"]][0]) < sim.dt
         pos.append(e[:3] + sim.plan.position[k])
         vel.append(e[3:] + sim.plan.velocity[k])
@@ -477,7 +479,7 @@ def test_foot_error_is_the_sole_against_the_plan_and_its_rate_matches_finite_dif
     print(f"max |FD - velocity| = {err:.4f} m/s over {smooth.sum()} stencils")
     assert err < 0.01  # 0.0034 measured (0.07 while the sole pose was read one MuJoCo step old)
     # After the plan there is nothing to compare with: zeros.
-    while env._phase_name() != "hold":
+    while phase_name(env.sim) != "hold":
         obs, *_ = env.step(np.zeros(env.action_space.shape))
     assert obs[s["foot_error"]].tolist() == [0.0] * 6
 
@@ -497,8 +499,8 @@ def test_privileged_block_reports_the_draw_and_is_nominal_without_one():
         r = info["randomization"]
         np.testing.assert_allclose(p[:5], [r["latency_s"], *r["ball_offset_m"][:2], *r["friction_scale"]],
                                    rtol=1e-6, atol=1e-7)  # fmt: skip
-        nominal = env.randomizer._nominal
-        robot = env.randomizer.robot_bodies
+        nominal = env.nominal.values
+        robot = env.nominal.robot_bodies
         assert p[5] == pytest.approx(m.body_mass[robot].sum() / nominal["body_mass"][robot].sum(), rel=1e-6)
         for i, joint in enumerate(env.residual_joints):  # read back from the MuJoCo model, by actuator name
             a = m.actuator(joint).id
@@ -585,7 +587,7 @@ def test_action_smoothing_is_the_filtered_action_applied():
     inside = 0
     for _ in range(400):
         a = rng.uniform(-1, 1, 5)
-        active = plain._residual_active()
+        active = plain.residual_active
         f = 0.5 * f + 0.5 * a if active else np.zeros(5)
         inside += active
         o1, r1, t1, tr1, i1 = smooth.step(a)

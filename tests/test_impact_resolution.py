@@ -21,8 +21,8 @@ SHIFTS = (0.0, 0.0005, 0.001, 0.0015)
 
 
 def _kick(sim: KickSimulation, shift: float) -> tuple[float, dict]:
-    ball = np.array(REQUEST.ball) + np.array([shift, 0.0, 0.0])
-    sim.reset(REQUEST, ball_actual=ball)
+    sim.ball_offset = np.array([shift, 0.0, 0.0])
+    sim.reset(REQUEST)
     while not sim.done:
         sim.apply(sim.baseline())
     res = sim.result()

@@ -84,18 +84,19 @@ def test_qp_failure_falls_back_to_holding_targets(sim, monkeypatch):
     sim.reset(KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.5, 0.0, 0.0)))
     sim.apply(sim.baseline())
     held = sim.baseline().copy()
+    sim.apply(held)
 
     def fail(*_a, **_k):
         raise QPFailure("daqp", "forced for the test")
 
-    monkeypatch.setattr(sim.controller, "solve", fail)
+    monkeypatch.setattr(sim.engine.controller, "solve", fail)
     for _ in range(5):
         targets = sim.baseline()
         assert np.all(np.isfinite(targets))
         assert np.array_equal(targets, held)
         sim.apply(targets)
     # After max_consecutive_failures the kick is aborted: no more QPs, the targets stay held.
-    assert sim.qp_failures == sim.config.max_consecutive_failures and sim.aborted
+    assert sim.engine.qp_failures == sim.config.max_consecutive_failures and sim.engine.aborted
     assert "forced" in sim.result()["last_error"]
 
 
@@ -103,7 +104,8 @@ def _contact_speed_ratio(sim: KickSimulation, speed: float, offset: float) -> tu
     """(foot speed at the first contact / planned impact speed, ball speed / requested) with the physical
     ball ``offset`` [m] farther along the kick than the planned one (0, 0 when the ball is missed)."""
     req = KickRequest(ball=(0.2, -0.055, 0.05), velocity=(speed, 0.0, 0.0), foot="right")
-    sim.reset(req, ball_actual=np.array(req.ball) + [offset, 0.0, 0.0])
+    sim.ball_offset = np.array([offset, 0.0, 0.0])
+    sim.reset(req)
     while not sim.done:
         sim.apply(sim.baseline())
     res = sim.result()

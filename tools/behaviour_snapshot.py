@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # the checkout this file sits in, whatever else is installed
 S = 0.5**0.5
 #: ``nao-kick kick`` arguments of the kick cases.
 KICK_CASES = [

@@ -124,7 +124,8 @@ from nao_kick.planner import (  # noqa: E402
     plan_kick,
     verify,
 )
-from nao_kick.planner.qp import PhaseSpec, solve_checked  # noqa: E402
+from nao_kick.planner.qp import PhaseSpec  # noqa: E402
+from nao_kick.planner.solve import solve_checked  # noqa: E402
 
 THESIS_CASES = [
     ("right", (0.08, -0.06, 0.04), (0.3, 0.0, 0.0)),
@@ -498,15 +499,16 @@ def test_strike_window_covers_the_configured_distance(speed):
 def test_strike_window_shrinks_where_the_full_one_is_infeasible():
     """An inward 45 deg kick at 1 m/s has no room for the full window: it is planned with a smaller one,
     and the feasible set is the one without a window."""
-    from nao_kick.planner.core import _prepare, _search_phases
+    from nao_kick.planner.kick import search_phases
+    from nao_kick.planner.phases import prepare
 
     ball, d = natural_ball("right", 45.0, lateral=0.035)
     req = KickRequest(ball=ball, velocity=1.0 * d, foot="right")
     cfg = PlannerConfig()
     with pytest.raises(InfeasibleRequest) as exc:
-        _search_phases(_prepare(req, cfg, 1.0), [0])
+        search_phases(prepare(req, cfg, 1.0), [0])
     assert exc.value.limit in ("strike_window", "min_time_search")
-    full = _prepare(req, cfg, 1.0).window
+    full = prepare(req, cfg, 1.0).window
     plan = plan_kick(req, cfg)
     check_plan_independently(plan)
     assert sum(plan.window_steps) < sum(full)

@@ -9,10 +9,14 @@ Example:
 """
 
 from .config import A_MAX_DEFAULT, V_MAX_DEFAULT, PlannerConfig
-from .core import check, phase_specs, plan_kick, verify
 from .errors import ConstraintViolation, InfeasibleRequest, InvalidRequest, PlannerError
-from .qp import PhaseSpec, build_problem, lower_bound_steps, search_min_steps, solve_checked, solve_phase
+from .kick import plan_kick
+from .phases import phase_specs
+from .qp import PhaseSpec, build_problem
+from .search import lower_bound_steps, search_min_steps
+from .solve import solve_checked, solve_phase
 from .types import KickPlan, KickRequest
+from .verify import check, verify
 
 __all__ = [
     "A_MAX_DEFAULT",

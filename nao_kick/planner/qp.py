@@ -1,34 +1,17 @@
-"""QP construction (inspectable :class:`qpsolvers.Problem`) and checked solving for one kick phase.
+"""The condensed QP of one kick phase (an inspectable :class:`qpsolvers.Problem`), built, not solved.
 
-One phase (lift-off -> impact, or impact -> touch-down) with ``N`` steps of the discretised double
-integrator (thesis eq. 3.1-3.6)::
-
-    x[k+1] = x[k] + v[k] dt + 0.5 a[k] dt^2,    v[k+1] = v[k] + a[k] dt
-
-is condensed: the decision vector is the per-step acceleration ``[a_x; a_y; a_z]`` (``3N``) minus the
-components fixed to zero in the vertical-only lift / touch-down window, and every sampled
-position / velocity is an affine function of it (``x = c + Mx a``, ``v = cv + Mv a``).  The cost is
-``sum |a|^2 + w_j sum |a[k+1] - a[k]|^2``; the constraints hold at every sample ``1 .. N-1``
-(sample 0 is the given state, sample ``N`` is pinned by the terminal equalities and checked by
-the caller).  The reach sphere is enforced with tangent-plane cuts that are learned by a
-cutting-plane loop (solve, check every sample, add cuts at the violating samples, re-solve).  The
-other per-sample families (max height, lateral clearance, velocity bounds, ball half-plane) are
-generated lazily the same way: the QP starts with the floor rows only, every sample of its solution
-is checked against every family, violated families are added for all samples and the QP re-solved.
-A relaxation that is infeasible proves the full problem infeasible, and an accepted solution
-satisfies all constraints, so the lazy scheme is exact; with the default limits most requests need
-one QP per phase (see ``benchmarks/bench_planner.py``).
-
-Minimum time: :func:`search_min_steps` starts at a closed-form lower bound (per-axis bang-bang time
-under ``a_max``), gallops upward until feasible and bisects the last gap.  A solver result is only
-accepted when ``found`` is true and the primal residuals are below tolerance (:func:`solve_checked`);
-a failure is reported as "not feasible for this N", never as a trajectory.
+One phase (lift-off -> impact, or impact -> touch-down) with ``N`` steps of the double integrator
+(:mod:`.integrator`) is condensed: the decision vector is the per-step acceleration ``[a_x; a_y; a_z]``
+(``3N``) minus the components fixed to zero in the vertical-only lift / touch-down window, and every
+sampled position / velocity is an affine function of it (``x = c + Mx a``, ``v = cv + Mv a``). The cost
+is ``sum |a|^2 + w_j sum |a[k+1] - a[k]|^2``; the constraints hold at every sample ``1 .. N-1`` (sample 0
+is the given state, sample ``N`` is pinned by the terminal equalities). The inequality rows come in
+families (:data:`FAMILIES`) so that :mod:`.solve` can add them lazily; the reach sphere enters as the
+tangent-plane cuts that :mod:`.solve` learns.
 """
 
 from __future__ import annotations
 
-import math
-import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -37,6 +20,7 @@ import qpsolvers
 
 from .config import PlannerConfig
 from .errors import PlannerError
+from .integrator import integrator_maps
 
 #: Constraint families of a phase QP (one row per sample each; "half" = ball half-plane).
 FAMILIES = ("zmax", "zmin", "sep", "vx", "vy", "vzl", "vzc", "half")
@@ -84,19 +68,6 @@ class PhaseSpec:
 
 
 @lru_cache(maxsize=512)
-def _integrator_maps(n: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Return ``Mx, Mv`` of shape ``(n+1, n)``: position/velocity at sample k from the accelerations."""
-    k = np.arange(n + 1)[:, None]
-    j = np.arange(n)[None, :]
-    mask = j < k
-    mx = np.where(mask, dt * dt * (k - j - 0.5), 0.0)
-    mv = np.where(mask, dt, 0.0)
-    mx.setflags(write=False)
-    mv.setflags(write=False)
-    return mx, mv
-
-
-@lru_cache(maxsize=512)
 def _cost(n: int, jerk_weight: float, k_lift: int, fixed_xy: str) -> tuple[np.ndarray, np.ndarray]:
     """Return ``(P, free)``: the reduced Hessian and the indices of the free accelerations."""
     d = np.diff(np.eye(n), axis=0)
@@ -139,7 +110,7 @@ def _static_rows(n: int, fixed_xy: str, sep_sign: float, cfg: PlannerConfig, fam
         free columns (samples ``1 .. n-1``) and the number of free columns per horizontal axis.
 
     """
-    mx, mv = _integrator_maps(n, cfg.dt)
+    mx, mv = integrator_maps(n, cfg.dt)
     _, free = _cost(n, cfg.jerk_weight, cfg.k_lift, fixed_xy)
     nf = free.size
     nxy = (nf - n) // 2
@@ -165,7 +136,7 @@ def _static_rows(n: int, fixed_xy: str, sep_sign: float, cfg: PlannerConfig, fam
 @lru_cache(maxsize=1024)
 def _terminal(n: int, fixed_xy: str, cfg: PlannerConfig) -> tuple:
     """Terminal-equality rows (unit-normalised), their scales and the acceleration box of a phase."""
-    mx, mv = _integrator_maps(n, cfg.dt)
+    mx, mv = integrator_maps(n, cfg.dt)
     _, free = _cost(n, cfg.jerk_weight, cfg.k_lift, fixed_xy)
     nf = free.size
     nxy = (nf - n) // 2
@@ -290,228 +261,8 @@ def build_problem(
     return problem, free
 
 
-def solve_checked(problem: qpsolvers.Problem, solver: str, tol: float = 1e-7) -> np.ndarray | None:
-    """Solve ``problem`` with ``solver`` and check the result.
-
-    Args:
-        problem: QP from :func:`build_problem`.
-        solver: qpsolvers backend name.
-        tol: Max accepted primal residual (rows are unit-normalised, so it is in SI units).
-
-    Returns:
-        The solution vector, or ``None`` when the solver reports ``found = False`` or the solution
-        does not satisfy the constraints to ``tol`` (never silently accepted).
-
-    """
-    kwargs = {}
-    if solver == "osqp":
-        import scipy.sparse as sp
-
-        kwargs = {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": True, "max_iter": 20000}
-        problem = qpsolvers.Problem(
-            P=sp.csc_matrix(problem.P),
-            q=problem.q,
-            G=sp.csc_matrix(problem.G),
-            h=problem.h,
-            A=sp.csc_matrix(problem.A),
-            b=problem.b,
-            lb=problem.lb,
-            ub=problem.ub,
-        )
-    elif solver == "proxqp":
-        kwargs = {"eps_abs": 1e-9}
-    with warnings.catch_warnings():
-        # OSQP warns on non-solved statuses; the status is checked below via found / residuals
-        warnings.simplefilter("ignore")
-        sol = qpsolvers.solve_problem(problem, solver=solver, **kwargs)
-    if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
-        return None
-    x = sol.x
-    if solver == "osqp":
-        problem = sol.problem if getattr(sol, "problem", None) is not None else problem
-    res = 0.0
-    if problem.G is not None and problem.G.shape[0]:
-        res = max(res, float(np.max(problem.G @ x - problem.h)))
-    if problem.A is not None:
-        res = max(res, float(np.max(np.abs(problem.A @ x - problem.b))))
-    res = max(res, float(np.max(x - problem.ub)), float(np.max(problem.lb - x)))
-    if res > tol:
-        return None
-    return x
-
-
 def expand(x: np.ndarray, free: np.ndarray, n: int) -> np.ndarray:
     """Return the full ``(n, 3)`` acceleration array from the reduced solution ``x``."""
     full = np.zeros(3 * n)
     full[free] = x
     return full.reshape(3, n).T.copy()
-
-
-def integrate(x0: np.ndarray, v0: np.ndarray, acc: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Integrate the discretised double integrator exactly.
-
-    Args:
-        x0: Start position, (3,).
-        v0: Start velocity, (3,).
-        acc: Accelerations, (n, 3).
-        dt: Step [s].
-
-    Returns:
-        ``(pos, vel)`` of shape ``(n+1, 3)``.
-
-    """
-    n = acc.shape[0]
-    vel = np.empty((n + 1, 3))
-    pos = np.empty((n + 1, 3))
-    vel[0], pos[0] = v0, x0
-    np.cumsum(acc * dt, axis=0, out=vel[1:])
-    vel[1:] += v0
-    np.cumsum(vel[:-1] * dt + 0.5 * dt * dt * acc, axis=0, out=pos[1:])
-    pos[1:] += x0
-    return pos, vel
-
-
-def violated_families(spec: PhaseSpec, n: int, cfg: PlannerConfig, pos: np.ndarray, vel: np.ndarray) -> set:
-    """Return the constraint families violated by the sampled phase ``pos, vel`` ((n+1, 3) each).
-
-    The check uses the exact (untightened) bounds at samples ``1 .. n-1``.
-    """
-    p, v = pos[1:n], vel[1:n]
-    z = p[:, 2]
-    kidx = np.arange(1, n)
-    zlow = np.where((kidx >= spec.clear_from) & (kidx <= n - spec.clear_to_end), cfg.min_clearance, 0.0)
-    bad = set()
-    if (z > cfg.max_height).any():
-        bad.add("zmax")
-    if (z < zlow).any():
-        bad.add("zmin")
-    if (spec.sep_sign * (p[:, 1] - spec.sep_bound) < 0).any():
-        bad.add("sep")
-    av = np.abs(v)
-    if (av[:, 0] > cfg.v_max[0]).any():
-        bad.add("vx")
-    if (av[:, 1] > cfg.v_max[1]).any():
-        bad.add("vy")
-    if (av[:, 2] > cfg.v_z0 + cfg.v_z_slope * z).any():
-        bad.add("vzl")
-    if (av[:, 2] > cfg.v_max[2]).any():
-        bad.add("vzc")
-    if spec.halfplane is not None and (p @ spec.halfplane > spec.halfplane @ spec.xf).any():
-        bad.add("half")
-    return bad
-
-
-def solve_phase(spec: PhaseSpec, n: int, cfg: PlannerConfig, counter: list[int]) -> np.ndarray | None:
-    """Solve one phase with ``n`` steps by lazy constraint generation.
-
-    Solve the QP with the families in ``spec.families`` and the learned reach cuts, check every
-    sample of the result against every constraint, add the violated families and tangent reach cuts
-    at the violating samples, and re-solve.  A relaxation that is infeasible proves the full problem
-    infeasible; an accepted solution satisfies every constraint at every sample, so the result is
-    exact (up to the reach cut margin).
-
-    Args:
-        spec: Phase spec; learned cuts / families are added to ``spec.cuts`` / ``spec.families``.
-        n: Number of steps.
-        cfg: Configuration.
-        counter: One-element list incremented per QP solve.
-
-    Returns:
-        The ``(n, 3)`` accelerations whose samples satisfy every constraint (reach exactly, up to
-        ``reach_max``), or ``None`` if infeasible / not converged within ``max_cut_rounds``.
-
-    """
-    off = np.array([0.0, 0.0, cfg.ankle_height])
-    accept = cfg.reach_max - 0.5 * cfg.reach_cut_margin
-    amax = np.asarray(cfg.a_max)
-    for _ in range(cfg.max_cut_rounds):
-        problem, free = build_problem(spec, n, cfg, frozenset(spec.families))
-        counter[0] += 1
-        x = solve_checked(problem, cfg.solver)
-        if x is None:
-            return None
-        acc = np.clip(expand(x, free, n), -amax, amax)
-        pos, vel = integrate(spec.x0, spec.v0, acc, cfg.dt)
-        bad_fam = violated_families(spec, n, cfg, pos, vel)
-        rel = pos[1:n] + off - spec.hip
-        dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
-        bad = np.flatnonzero(dist > accept)
-        if bad.size == 0 and not bad_fam:
-            return acc
-        spec.families |= bad_fam
-        if bad.size:
-            # cut at the worst sample of every run of consecutive violating samples
-            runs = np.split(bad, np.flatnonzero(np.diff(bad) > 1) + 1)
-            for run in runs:
-                kk = run[np.argmax(dist[run])]
-                spec.cuts.append(rel[kk] / dist[kk])
-    return None
-
-
-def min_time_1d(x0: float, v0: float, xf: float, vf: float, amax: float) -> float:
-    """Minimum time of a double integrator from ``(x0, v0)`` to ``(xf, vf)`` with ``|a| <= amax``.
-
-    Bang-bang (continuous time, no velocity bound) -- a lower bound on the discrete problem, since
-    piecewise-constant accelerations are a subset of the continuous controls.
-    """
-    dx = xf - x0
-    best = math.inf
-    for sgn in (1.0, -1.0):
-        vp2 = sgn * amax * dx + 0.5 * (v0 * v0 + vf * vf)
-        if vp2 < 0:
-            continue
-        vp = sgn * math.sqrt(vp2)
-        t1 = (vp - v0) / (sgn * amax)
-        t2 = (vp - vf) / (sgn * amax)
-        if t1 >= -1e-12 and t2 >= -1e-12:
-            best = min(best, max(t1, 0.0) + max(t2, 0.0))
-    return best if math.isfinite(best) else 0.0
-
-
-def lower_bound_steps(spec: PhaseSpec, cfg: PlannerConfig) -> int:
-    """Closed-form lower bound on the number of steps of a phase (per-axis bang-bang)."""
-    t = 0.0
-    for ax in range(3):
-        ta = min_time_1d(spec.x0[ax], spec.v0[ax], spec.xf[ax], spec.vf[ax], cfg.a_max[ax])
-        if ax < 2:
-            ta += cfg.k_lift * cfg.dt
-        t = max(t, ta)
-    return max(cfg.k_lift + 1, int(math.ceil(t / cfg.dt - 1e-9)))
-
-
-def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) -> tuple[int, np.ndarray] | None:
-    """Minimum-time search over the number of steps.
-
-    Starts at the closed-form lower bound, gallops (+1, +2, +4, ...) until a feasible ``n`` is
-    found, then bisects between the last infeasible and the first feasible ``n``.
-
-    Returns:
-        ``(n, acc)`` for the smallest feasible ``n`` found, or ``None`` if no ``n <= max_steps`` is
-        feasible.
-
-    """
-    lo = lower_bound_steps(spec, cfg) - 1  # known (assumed) infeasible
-    n = lo + 1
-    step = 1
-    best = None
-    while n <= cfg.max_steps:
-        acc = solve_phase(spec, n, cfg, counter)
-        if acc is not None:
-            best = (n, acc)
-            break
-        lo = n
-        n = n + step
-        step *= 2
-        if n > cfg.max_steps and lo < cfg.max_steps:
-            n = cfg.max_steps
-    if best is None:
-        return None
-    hi = best[0]
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        acc = solve_phase(spec, mid, cfg, counter)
-        if acc is not None:
-            hi, best = mid, (mid, acc)
-        else:
-            lo = mid
-    return best

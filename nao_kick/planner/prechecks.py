@@ -1,0 +1,176 @@
+"""Pre-checks of the states a kick must pass: each raises :class:`InfeasibleRequest` naming its limit.
+
+They run before any QP so that an impossible request fails with the limit that makes it impossible
+(``reach``, ``support_foot_clearance``, ``v_max_z``, ...) rather than with a failed minimum-time search.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import PlannerConfig
+from .errors import InfeasibleRequest
+from .geometry import outline_distance, vz_bound
+
+
+def check_start(
+    cfg: PlannerConfig, p0: np.ndarray, s0: np.ndarray, side: float, sep_bound: float, hip: np.ndarray, off: np.ndarray
+) -> None:
+    """Pre-check the kicking sole's start: support-foot clearance and reach."""
+    if side * (p0[1] - sep_bound) < -1e-12:
+        raise InfeasibleRequest(
+            "support_foot_clearance",
+            f"start sole y = {p0[1]:.4f} m is within {cfg.foot_separation:.3f} m (centre-to-centre) of the "
+            f"support foot at y = {s0[1]:.4f} m",
+            abs(float(p0[1] - s0[1])),
+            cfg.foot_separation,
+        )
+    dist = float(np.linalg.norm(p0 + off - hip))
+    if dist > cfg.reach_max:
+        raise InfeasibleRequest(
+            "reach",
+            f"start hip-to-ankle distance {dist:.4f} m exceeds the leg reach {cfg.reach_max:.4f} m",
+            dist,
+            cfg.reach_max,
+        )
+
+
+def check_point(
+    cfg: PlannerConfig,
+    what: str,
+    pt: np.ndarray,
+    vel: np.ndarray,
+    s0: np.ndarray,
+    side: float,
+    sep_bound: float,
+    hip: np.ndarray,
+    off: np.ndarray,
+    r_cut: float,
+    limit: str | None = None,
+) -> None:
+    """Pre-check a sole point the foot passes at velocity ``vel`` (the impact, the strike window's ends).
+
+    Height within [min_clearance, max_height], the vertical speed bound at that height, the support-foot
+    clearance and the reach (cut radius). Each raises :class:`InfeasibleRequest` naming its limit, or
+    ``limit`` for all of them (the strike window reports ``"strike_window"``: a smaller one may fit).
+    """
+
+    def fail(name: str, msg: str, value: float, bound: float) -> InfeasibleRequest:
+        return InfeasibleRequest(limit or name, f"{what} {msg}", value, bound)
+
+    z = float(pt[2])
+    if z < cfg.min_clearance - 1e-12:
+        raise fail(
+            "min_clearance",
+            f"sole height {z:.4f} m is below the floor clearance {cfg.min_clearance:.4f} m",
+            z,
+            cfg.min_clearance,
+        )
+    if z > cfg.max_height:
+        raise fail(
+            "max_height", f"sole height {z:.4f} m exceeds max foot height {cfg.max_height:.3f} m", z, cfg.max_height
+        )
+    vzb = vz_bound(cfg, z)
+    if abs(vel[2]) > vzb:
+        raise fail(
+            "v_max_z",
+            f"|v_z| = {abs(vel[2]):.3f} m/s exceeds the vertical velocity limit {vzb:.3f} m/s at height {z:.3f} m",
+            abs(vel[2]),
+            vzb,
+        )
+    if side * (pt[1] - sep_bound) < -1e-12:
+        raise fail(
+            "support_foot_clearance",
+            f"sole y = {pt[1]:.4f} m is within {cfg.foot_separation:.3f} m "
+            f"(centre-to-centre) of the support foot at y = {s0[1]:.4f} m",
+            abs(float(pt[1] - s0[1])),
+            cfg.foot_separation,
+        )
+    dist = float(np.linalg.norm(pt + off - hip))
+    if dist > r_cut:
+        raise fail("reach", f"hip-to-ankle distance {dist:.4f} m exceeds the leg reach {r_cut:.4f} m", dist, r_cut)
+
+
+def check_direction(cfg: PlannerConfig, d: np.ndarray, vel: np.ndarray, vxy: float) -> None:
+    """Pre-check a ball kick's direction: within ``max_kick_angle_deg`` of +x and not too steep.
+
+    Args:
+        cfg: Planner configuration.
+        d: Unit horizontal kick direction, (3,).
+        vel: Foot velocity at impact [m/s], (3,).
+        vxy: Its horizontal speed [m/s].
+
+    """
+    ang = math.degrees(math.atan2(d[1], d[0]))
+    if abs(ang) > cfg.max_kick_angle_deg:
+        raise InfeasibleRequest(
+            "max_kick_angle_deg",
+            f"kick direction {ang:.1f} deg is outside +-{cfg.max_kick_angle_deg:.1f} deg of +x",
+            abs(ang),
+            cfg.max_kick_angle_deg,
+        )
+    if abs(vel[2]) > cfg.max_vz_fraction * vxy:
+        raise InfeasibleRequest(
+            "max_vz_fraction",
+            f"|v_z| = {abs(vel[2]):.3f} m/s exceeds max_vz_fraction={cfg.max_vz_fraction} x "
+            f"|v_xy| = {cfg.max_vz_fraction * vxy:.3f} m/s",
+            abs(vel[2]),
+            cfg.max_vz_fraction * vxy,
+        )
+
+
+def check_ball(
+    cfg: PlannerConfig,
+    ball: np.ndarray,
+    d: np.ndarray,
+    target: np.ndarray,
+    p0: np.ndarray,
+    s0: np.ndarray,
+    side: float,
+) -> None:
+    """Pre-check a ball's place: not on the support foot, and ahead of the kicking toe along ``d``.
+
+    Args:
+        cfg: Planner configuration.
+        ball: Ball centre [m], (3,).
+        d: Unit horizontal kick direction, (3,).
+        target: Sole position at impact [m], (3,).
+        p0: Kicking sole start [m], (3,).
+        s0: Support sole [m], (3,).
+        side: ``+1`` for the left kicking foot, ``-1`` for the right.
+
+    """
+    if ball[2] - cfg.ball_radius < cfg.ankle_height:
+        gap_sup = outline_distance(ball[:2] - s0[:2], cfg, -side) - cfg.ball_radius
+        if gap_sup < 0:
+            raise InfeasibleRequest(
+                "ball_on_support_foot",
+                f"the ball overlaps the support foot's outline by {-gap_sup:.3f} m",
+                -gap_sup,
+                0.0,
+            )
+    gap = float(d @ (target - p0))
+    if gap < 0:
+        raise InfeasibleRequest(
+            "ball_behind_foot",
+            f"the ball is behind (or overlapping) the toe along the kick direction: the toe would "
+            f"have to move {gap:.3f} m backwards to reach the strike position",
+            gap,
+            0.0,
+        )
+
+
+def check_speed(cfg: PlannerConfig, vel: np.ndarray) -> None:
+    """Pre-check the horizontal impact velocity [m/s], (3,), against ``v_max``."""
+    names = ("x", "y")
+    for ax in (0, 1):
+        if abs(vel[ax]) > cfg.v_max[ax]:
+            raise InfeasibleRequest(
+                f"v_max_{names[ax]}",
+                f"|v_{names[ax]}| = {abs(vel[ax]):.3f} m/s exceeds the foot velocity limit "
+                f"v_max_{names[ax]} = {cfg.v_max[ax]:.3f} m/s",
+                abs(vel[ax]),
+                cfg.v_max[ax],
+            )

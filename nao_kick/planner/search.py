@@ -1,0 +1,85 @@
+"""Minimum-time search over the number of steps of one phase.
+
+:func:`search_min_steps` starts at a closed-form lower bound (per-axis bang-bang time under ``a_max``),
+gallops upward until a number of steps is feasible and bisects the last gap. Each trial is
+:func:`~.solve.solve_phase`, which reports "not feasible for this N" and never an unchecked trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import PlannerConfig
+from .qp import PhaseSpec
+from .solve import solve_phase
+
+
+def min_time_1d(x0: float, v0: float, xf: float, vf: float, amax: float) -> float:
+    """Minimum time of a double integrator from ``(x0, v0)`` to ``(xf, vf)`` with ``|a| <= amax``.
+
+    Bang-bang (continuous time, no velocity bound) -- a lower bound on the discrete problem, since
+    piecewise-constant accelerations are a subset of the continuous controls.
+    """
+    dx = xf - x0
+    best = math.inf
+    for sgn in (1.0, -1.0):
+        vp2 = sgn * amax * dx + 0.5 * (v0 * v0 + vf * vf)
+        if vp2 < 0:
+            continue
+        vp = sgn * math.sqrt(vp2)
+        t1 = (vp - v0) / (sgn * amax)
+        t2 = (vp - vf) / (sgn * amax)
+        if t1 >= -1e-12 and t2 >= -1e-12:
+            best = min(best, max(t1, 0.0) + max(t2, 0.0))
+    return best if math.isfinite(best) else 0.0
+
+
+def lower_bound_steps(spec: PhaseSpec, cfg: PlannerConfig) -> int:
+    """Closed-form lower bound on the number of steps of a phase (per-axis bang-bang)."""
+    t = 0.0
+    for ax in range(3):
+        ta = min_time_1d(spec.x0[ax], spec.v0[ax], spec.xf[ax], spec.vf[ax], cfg.a_max[ax])
+        if ax < 2:
+            ta += cfg.k_lift * cfg.dt
+        t = max(t, ta)
+    return max(cfg.k_lift + 1, int(math.ceil(t / cfg.dt - 1e-9)))
+
+
+def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) -> tuple[int, np.ndarray] | None:
+    """Minimum-time search over the number of steps.
+
+    Starts at the closed-form lower bound, gallops (+1, +2, +4, ...) until a feasible ``n`` is
+    found, then bisects between the last infeasible and the first feasible ``n``.
+
+    Returns:
+        ``(n, acc)`` for the smallest feasible ``n`` found, or ``None`` if no ``n <= max_steps`` is
+        feasible.
+
+    """
+    lo = lower_bound_steps(spec, cfg) - 1  # known (assumed) infeasible
+    n = lo + 1
+    step = 1
+    best = None
+    while n <= cfg.max_steps:
+        acc = solve_phase(spec, n, cfg, counter)
+        if acc is not None:
+            best = (n, acc)
+            break
+        lo = n
+        n = n + step
+        step *= 2
+        if n > cfg.max_steps and lo < cfg.max_steps:
+            n = cfg.max_steps
+    if best is None:
+        return None
+    hi = best[0]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        acc = solve_phase(spec, mid, cfg, counter)
+        if acc is not None:
+            hi, best = mid, (mid, acc)
+        else:
+            lo = mid
+    return best

@@ -1,0 +1,147 @@
+"""Checked solving of a phase QP, and the lazy constraint generation around it.
+
+:func:`solve_checked` accepts a solver result only when ``found`` is true and the primal residuals are
+below tolerance. :func:`solve_phase` starts from the families in the spec (the floor rows), checks every
+sample of each solution against every family and the reach sphere, adds the violated families and
+tangent-plane reach cuts at the violating samples, and solves again. A relaxation that is infeasible
+proves the full problem infeasible and an accepted solution satisfies every constraint, so the lazy
+scheme is exact.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import qpsolvers
+
+from .config import PlannerConfig
+from .integrator import integrate
+from .qp import PhaseSpec, build_problem, expand
+
+
+def solve_checked(problem: qpsolvers.Problem, solver: str, tol: float = 1e-7) -> np.ndarray | None:
+    """Solve ``problem`` with ``solver`` and check the result.
+
+    Args:
+        problem: QP from :func:`build_problem`.
+        solver: qpsolvers backend name.
+        tol: Max accepted primal residual (rows are unit-normalised, so it is in SI units).
+
+    Returns:
+        The solution vector, or ``None`` when the solver reports ``found = False`` or the solution
+        does not satisfy the constraints to ``tol`` (never silently accepted).
+
+    """
+    kwargs = {}
+    if solver == "osqp":
+        import scipy.sparse as sp
+
+        kwargs = {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": True, "max_iter": 20000}
+        problem = qpsolvers.Problem(
+            P=sp.csc_matrix(problem.P),
+            q=problem.q,
+            G=sp.csc_matrix(problem.G),
+            h=problem.h,
+            A=sp.csc_matrix(problem.A),
+            b=problem.b,
+            lb=problem.lb,
+            ub=problem.ub,
+        )
+    elif solver == "proxqp":
+        kwargs = {"eps_abs": 1e-9}
+    with warnings.catch_warnings():
+        # OSQP warns on non-solved statuses; the status is checked below via found / residuals
+        warnings.simplefilter("ignore")
+        sol = qpsolvers.solve_problem(problem, solver=solver, **kwargs)
+    if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
+        return None
+    x = sol.x
+    if solver == "osqp":
+        problem = sol.problem if getattr(sol, "problem", None) is not None else problem
+    res = 0.0
+    if problem.G is not None and problem.G.shape[0]:
+        res = max(res, float(np.max(problem.G @ x - problem.h)))
+    if problem.A is not None:
+        res = max(res, float(np.max(np.abs(problem.A @ x - problem.b))))
+    res = max(res, float(np.max(x - problem.ub)), float(np.max(problem.lb - x)))
+    if res > tol:
+        return None
+    return x
+
+
+def violated_families(spec: PhaseSpec, n: int, cfg: PlannerConfig, pos: np.ndarray, vel: np.ndarray) -> set:
+    """Return the constraint families violated by the sampled phase ``pos, vel`` ((n+1, 3) each).
+
+    The check uses the exact (untightened) bounds at samples ``1 .. n-1``.
+    """
+    p, v = pos[1:n], vel[1:n]
+    z = p[:, 2]
+    kidx = np.arange(1, n)
+    zlow = np.where((kidx >= spec.clear_from) & (kidx <= n - spec.clear_to_end), cfg.min_clearance, 0.0)
+    bad = set()
+    if (z > cfg.max_height).any():
+        bad.add("zmax")
+    if (z < zlow).any():
+        bad.add("zmin")
+    if (spec.sep_sign * (p[:, 1] - spec.sep_bound) < 0).any():
+        bad.add("sep")
+    av = np.abs(v)
+    if (av[:, 0] > cfg.v_max[0]).any():
+        bad.add("vx")
+    if (av[:, 1] > cfg.v_max[1]).any():
+        bad.add("vy")
+    if (av[:, 2] > cfg.v_z0 + cfg.v_z_slope * z).any():
+        bad.add("vzl")
+    if (av[:, 2] > cfg.v_max[2]).any():
+        bad.add("vzc")
+    if spec.halfplane is not None and (p @ spec.halfplane > spec.halfplane @ spec.xf).any():
+        bad.add("half")
+    return bad
+
+
+def solve_phase(spec: PhaseSpec, n: int, cfg: PlannerConfig, counter: list[int]) -> np.ndarray | None:
+    """Solve one phase with ``n`` steps by lazy constraint generation.
+
+    Solve the QP with the families in ``spec.families`` and the learned reach cuts, check every
+    sample of the result against every constraint, add the violated families and tangent reach cuts
+    at the violating samples, and re-solve.  A relaxation that is infeasible proves the full problem
+    infeasible; an accepted solution satisfies every constraint at every sample, so the result is
+    exact (up to the reach cut margin).
+
+    Args:
+        spec: Phase spec; learned cuts / families are added to ``spec.cuts`` / ``spec.families``.
+        n: Number of steps.
+        cfg: Configuration.
+        counter: One-element list incremented per QP solve.
+
+    Returns:
+        The ``(n, 3)`` accelerations whose samples satisfy every constraint (reach exactly, up to
+        ``reach_max``), or ``None`` if infeasible / not converged within ``max_cut_rounds``.
+
+    """
+    off = np.array([0.0, 0.0, cfg.ankle_height])
+    accept = cfg.reach_max - 0.5 * cfg.reach_cut_margin
+    amax = np.asarray(cfg.a_max)
+    for _ in range(cfg.max_cut_rounds):
+        problem, free = build_problem(spec, n, cfg, frozenset(spec.families))
+        counter[0] += 1
+        x = solve_checked(problem, cfg.solver)
+        if x is None:
+            return None
+        acc = np.clip(expand(x, free, n), -amax, amax)
+        pos, vel = integrate(spec.x0, spec.v0, acc, cfg.dt)
+        bad_fam = violated_families(spec, n, cfg, pos, vel)
+        rel = pos[1:n] + off - spec.hip
+        dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+        bad = np.flatnonzero(dist > accept)
+        if bad.size == 0 and not bad_fam:
+            return acc
+        spec.families |= bad_fam
+        if bad.size:
+            # cut at the worst sample of every run of consecutive violating samples
+            runs = np.split(bad, np.flatnonzero(np.diff(bad) > 1) + 1)
+            for run in runs:
+                kk = run[np.argmax(dist[run])]
+                spec.cuts.append(rel[kk] / dist[kk])
+    return None

@@ -3,7 +3,8 @@
 The robot file ``nao_kick/assets/nao_v5.xml`` (MJCF) is the only description of the robot. MuJoCo
 simulates it and Pinocchio loads it here with :func:`pinocchio.buildModelFromMJCF`; joints are always
 addressed by name. Things Pinocchio's MJCF parser does not keep (actuator torque limits and servo gains,
-the hip yaw-pitch coupling) are read from the same file with :mod:`xml.etree`.
+joint velocity limits) are read from the same file with :mod:`xml.etree`, the hip yaw-pitch coupling by
+:mod:`nao_kick.constants`.
 
 This module depends on numpy and pinocchio only (no mujoco, no gymnasium).
 
@@ -21,10 +22,21 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-#: The robot file (MJCF), the single description of the robot.
-MODEL_PATH = Path(__file__).resolve().parent / "assets" / "nao_v5.xml"
-#: The scene file (floor, ball, ``stand`` keyframe) that includes :data:`MODEL_PATH`.
-SCENE_PATH = MODEL_PATH.with_name("scene.xml")
+from nao_kick.constants import COUPLED_JOINTS, MODEL_PATH, SCENE_PATH
+
+__all__ = [
+    "COUPLED_JOINTS",
+    "JOINT_NAMES",
+    "LEG_JOINTS",
+    "MODEL_PATH",
+    "SCENE_PATH",
+    "SOLE_FRAMES",
+    "Robot",
+    "ServoSpec",
+    "keyframe_configuration",
+    "load_robot",
+    "read_keyframe",
+]
 
 #: The 24 body joints in the fact sheet's order.
 JOINT_NAMES: tuple[str, ...] = (
@@ -41,8 +53,6 @@ LEG_JOINTS = {
 }
 #: Sole frames (45.19 mm below each ankle).
 SOLE_FRAMES = {"left": "l_sole", "right": "r_sole"}
-#: The coupled joint pair: ``RHipYawPitch`` follows ``LHipYawPitch`` (one motor drives both).
-COUPLED_JOINTS = ("LHipYawPitch", "RHipYawPitch")
 
 
 @dataclass(frozen=True)
@@ -171,22 +181,6 @@ class Robot:
             src = COUPLED_JOINTS[0] if n == COUPLED_JOINTS[1] else n
             lim.append(self.servos[src].torque_limit)
         return np.array(lim)
-
-    def joint_vector(self, q_or_v: np.ndarray, names: tuple[str, ...] | None = None, *, velocity: bool) -> np.ndarray:
-        """Pick joint entries from a full ``q`` (``velocity=False``) or ``v`` by name.
-
-        Args:
-            q_or_v: Full configuration ``(n_q,)`` or velocity ``(n_v,)``.
-            names: Joint names; default all 24 in :attr:`joint_names` order.
-            velocity: Whether ``q_or_v`` is a velocity vector.
-
-        Returns:
-            The selected entries, shape ``(len(names),)``.
-
-        """
-        names = self.joint_names if names is None else names
-        idx = [self.idx_v(n) if velocity else self.idx_q(n) for n in names]
-        return np.asarray(q_or_v)[idx]
 
 
 def load_robot(path: Path | str = MODEL_PATH) -> Robot:

@@ -9,11 +9,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from nao_kick.constants import GRAVITY
 from nao_kick.controller import ControllerConfig, QPFailure, TickReference, WholeBodyController
 from nao_kick.controller.errors import InvalidState
+from nao_kick.controller.qp import HIP_COUPLING_KD, HIP_COUPLING_KP
 from nao_kick.robot import SOLE_FRAMES, keyframe_configuration, load_robot
-
-G = 9.81
 
 
 @pytest.fixture(scope="module")
@@ -62,10 +62,10 @@ def test_standing_contact_forces_carry_m_g(robot, controller):
     terms = controller.evaluate(q, v)
     cmd = controller.step(q, v, _stand_reference(robot, terms))
     fz = sum(w[2] for w in cmd.wrenches.values())
-    mg = robot.total_mass * G
+    mg = robot.total_mass * GRAVITY
     # Vertical force balance: sum f_z = m (g + a_com_z); a zero-motion reference gives a_com_z ~ 0.
     a_com_z = (terms.com_jacobian @ cmd.accelerations + terms.com_drift)[2]
-    assert fz == pytest.approx(robot.total_mass * (G + a_com_z), rel=1e-6)
+    assert fz == pytest.approx(robot.total_mass * (GRAVITY + a_com_z), rel=1e-6)
     assert fz == pytest.approx(mg, rel=1e-3)
     # Symmetric stance: each foot carries half the weight, CoP inside the sole.
     for frame in SOLE_FRAMES.values():
@@ -119,7 +119,8 @@ def test_solution_satisfies_equations_of_motion_and_limits(robot, controller):
     # Coupled hip yaw-pitch joints accelerate together (up to the coupling feedback).
     il, ir = robot.idx_v("LHipYawPitch"), robot.idx_v("RHipYawPitch")
     e = q[robot.idx_q("RHipYawPitch")] - q[robot.idx_q("LHipYawPitch")]
-    assert cmd.accelerations[ir] - cmd.accelerations[il] == pytest.approx(-400 * e - 40 * (v[ir] - v[il]), abs=1e-6)
+    kp, kd = HIP_COUPLING_KP, HIP_COUPLING_KD
+    assert cmd.accelerations[ir] - cmd.accelerations[il] == pytest.approx(-kp * e - kd * (v[ir] - v[il]), abs=1e-6)
 
 
 def test_wrench_cone_holds_in_the_solution(robot, controller):

@@ -12,6 +12,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from nao_kick import constants
 from nao_kick.robot import (
     COUPLED_JOINTS,
     JOINT_NAMES,
@@ -84,6 +85,38 @@ def test_sole_sites_are_4519_mm_below_the_ankles(mj_robot):
         s = model.site(site)
         assert model.body(s.bodyid[0]).name == body
         assert np.allclose(model.site_pos[s.id], [0, 0, -0.04519], atol=1e-12)
+
+
+def test_constants_are_the_robot_and_scene_geometry(mj_robot):
+    """nao_kick.constants agrees with the foot geoms, sole site, ball and gravity MuJoCo builds from the files."""
+    model, _ = mj_robot
+    scene, _ = load_scene()
+    # The 162 x 86 mm sole rectangle (fact sheet, full_sole_rectangle_left_recommended) with a rounded toe.
+    assert constants.SOLE_OUTLINE["left"] == ((-0.048, 0.114), (-0.038, 0.048))
+    assert constants.SOLE_OUTLINE["right"] == ((-0.048, 0.114), (-0.048, 0.038))
+    assert constants.FOOT_X_TIP - constants.FOOT_X_BACK == pytest.approx(0.162, abs=1e-12)
+    assert constants.FOOT_Y_INNER + constants.FOOT_Y_OUTER == pytest.approx(0.086, abs=1e-12)
+    assert constants.SOLE_BELOW_ANKLE == 0.04519
+    for side, prefix in ((1.0, "l"), (-1.0, "r")):
+        box, toe = model.geom(f"{prefix}_foot").id, model.geom(f"{prefix}_toe").id
+        sole = model.site(f"{prefix}_sole").id  # geoms and site share the ankle body's frame
+        rel_box = model.geom_pos[box] - model.site_pos[sole]
+        rel_toe = model.geom_pos[toe] - model.site_pos[sole]
+        half = model.geom_size[box]
+        assert rel_box[0] - half[0] == pytest.approx(constants.FOOT_X_BACK, abs=1e-12)
+        assert rel_box[0] + half[0] == pytest.approx(constants.FOOT_X_TOE, abs=1e-12)
+        assert side * rel_box[1] - half[1] == pytest.approx(-constants.FOOT_Y_INNER, abs=1e-12)
+        assert side * rel_box[1] + half[1] == pytest.approx(constants.FOOT_Y_OUTER, abs=1e-12)
+        assert rel_box[2] - half[2] == pytest.approx(0.0, abs=1e-12)
+        assert 2 * half[2] == pytest.approx(constants.FOOT_HEIGHT, abs=1e-12)
+        assert rel_toe[:2] == pytest.approx([constants.FOOT_X_TOE, side * constants.TOE_Y_OFFSET], abs=1e-12)
+        assert model.geom_size[toe][:2] == pytest.approx([constants.TOE_RADIUS, constants.FOOT_HEIGHT / 2], abs=1e-12)
+        assert rel_toe[0] + model.geom_size[toe][0] == pytest.approx(constants.FOOT_X_TIP, abs=1e-12)
+    assert scene.geom_size[scene.geom("ball").id][0] == constants.BALL_RADIUS
+    assert tuple(scene.opt.gravity) == (0.0, 0.0, -constants.GRAVITY)
+    eq = model.eq("hip_yaw_pitch_coupling").id
+    follower, leader = (model.joint(model.eq_obj1id[eq]).name, model.joint(model.eq_obj2id[eq]).name)
+    assert (leader, follower) == constants.COUPLED_JOINTS == COUPLED_JOINTS
 
 
 @pytest.mark.skipif(not PARAMS.exists(), reason="fact sheet ../shared/nao_v5/parameters.json not present")

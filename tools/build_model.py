@@ -3,7 +3,7 @@
 The fact sheet is ``../shared/nao_v5/parameters.json`` (masses, centres of mass, inertia tensors about the
 CoM, joint origins/axes/limits, motor data, sole geometry). This script is the only producer of the robot
 file; the file is committed so that nothing at run time needs the fact sheet.
-``tests/test_model_file.py`` regenerates it (when the fact sheet is present) and checks that the committed
+``tests/test_model.py`` regenerates it (when the fact sheet is present) and checks that the committed
 file is up to date.
 
 Usage::
@@ -56,10 +56,12 @@ SATURATION_ERROR_RAD = 0.05
 #: Target damping ratio of each servo.
 SERVO_DAMPING_RATIO = 0.7
 
-#: Foot collision outline relative to the sole point (ankle frame, z up), [m]:
-#: a box x in [-0.048, 0.071] and a vertical toe cylinder (radius 0.043) centred at x = 0.071,
-#: so that the plan-view outline spans x in [-0.048, 0.114], y in [-0.038, 0.048] (left foot),
-#: matching the team-measured 162 x 86 mm sole rectangle with a rounded toe.
+#: Foot collision outline relative to the sole point (ankle frame, z up), [m]: a box over ``FOOT_X`` and a
+#: vertical toe cylinder of radius ``FOOT_HALF_WIDTH`` on the box's front edge, both ``2 FOOT_HALF_WIDTH``
+#: wide and centred ``FOOT_Y_CENTRE`` towards the outer side, so that the plan-view outline matches the
+#: team-measured 162 x 86 mm sole rectangle of the fact sheet (``full_sole_rectangle_left_recommended``)
+#: with a rounded toe. The file also states these dimensions as ``foot:*`` numerics (:func:`foot_numerics`),
+#: which ``nao_kick/constants.py`` reads.
 FOOT_X = (-0.048, 0.071)
 FOOT_HALF_WIDTH = 0.043
 FOOT_Y_CENTRE = 0.005  # towards the outer side
@@ -114,6 +116,26 @@ def _subtree_inertia_about_axis(params: dict, joint: dict) -> float:
         for c in children.get(link, []):
             stack.append((c["child"], origin + np.asarray(c["origin_xyz"])))
     return float(total)
+
+
+def foot_numerics() -> dict[str, float]:
+    """The foot's dimensions [m] of the left foot, sole frame (x forward, y left; the right foot mirrors y).
+
+    ``x_back`` / ``x_tip``: rear edge / toe tip of the plan-view outline; ``x_toe``: the toe cylinder's
+    axis, the front end of the flat sole; ``y_inner`` / ``y_outer``: distance of the inner / outer edge
+    from the sole point; ``toe_y``: outward offset of the toe axis; ``toe_radius``; ``height``: of the
+    collision box and cylinder above the sole.
+    """
+    return {
+        "x_back": FOOT_X[0],
+        "x_toe": FOOT_X[1],
+        "x_tip": FOOT_X[1] + FOOT_HALF_WIDTH,
+        "y_inner": FOOT_HALF_WIDTH - FOOT_Y_CENTRE,
+        "y_outer": FOOT_HALF_WIDTH + FOOT_Y_CENTRE,
+        "toe_y": FOOT_Y_CENTRE,
+        "toe_radius": FOOT_HALF_WIDTH,
+        "height": FOOT_HEIGHT,
+    }
 
 
 def build(params: dict) -> str:
@@ -230,6 +252,10 @@ def build(params: dict) -> str:
     w("         MuJoCo has no joint velocity limit, the controller reads these. -->")
     for j in params["joints"]:
         w(f'    <numeric name="velocity_limit:{j["name"]}" data="{j["velocity"]:.10g}"/>')
+    w("    <!-- Foot dimensions [m] (the left foot's sole frame; the right foot mirrors y), as the foot geoms")
+    w("         are built from them, for code that needs the outline without MuJoCo. -->")
+    for name, value in foot_numerics().items():
+        w(f'    <numeric name="foot:{name}" data="{_fmt([value])}"/>')
     w("  </custom>")
     w("  <actuator>")
     for j in params["joints"]:

@@ -183,6 +183,16 @@
     <numeric name="velocity_limit:RKneePitch" data="6.40239"/>
     <numeric name="velocity_limit:RAnklePitch" data="6.40239"/>
     <numeric name="velocity_limit:RAnkleRoll" data="4.16174"/>
+    <!-- Foot dimensions [m] (the left foot's sole frame; the right foot mirrors y), as the foot geoms
+         are built from them, for code that needs the outline without MuJoCo. -->
+    <numeric name="foot:x_back" data="-0.048"/>
+    <numeric name="foot:x_toe" data="0.071"/>
+    <numeric name="foot:x_tip" data="0.114"/>
+    <numeric name="foot:y_inner" data="0.038"/>
+    <numeric name="foot:y_outer" data="0.048"/>
+    <numeric name="foot:toe_y" data="0.005"/>
+    <numeric name="foot:toe_radius" data="0.043"/>
+    <numeric name="foot:height" data="0.04"/>
   </custom>
   <actuator>
     <position name="HeadYaw" joint="HeadYaw" kp="21.4886" kv="0.265107" ctrlrange="-2.0857 2.0857" forcerange="-1.0744305 1.0744305"/>

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+from nao_kick.constants import FOOT_X_BACK, FOOT_X_TOE, FOOT_Y_INNER, FOOT_Y_OUTER
+
 BALANCE_MODES = ("cone", "strict", "fixed")
 SOLVERS = ("daqp", "proxqp", "osqp", "quadprog", "clarabel")
 
@@ -78,9 +80,9 @@ class ControllerConfig:
 
     dt: float = 0.01
     balance: str = "cone"
-    sole_x: tuple[float, float] = (-0.048, 0.071)
-    sole_y_inner: float = 0.038
-    sole_y_outer: float = 0.048
+    sole_x: tuple[float, float] = (FOOT_X_BACK, FOOT_X_TOE)
+    sole_y_inner: float = FOOT_Y_INNER
+    sole_y_outer: float = FOOT_Y_OUTER
     cop_margin: float = 0.015
     friction: float = 0.5
     yaw_friction: float = 0.01

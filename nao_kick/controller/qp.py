@@ -31,6 +31,10 @@ from nao_kick.controller.dynamics import DynamicsTerms
 from nao_kick.robot import COUPLED_JOINTS, Robot
 
 INF = 1e9  # bound used for "unbounded" (finite for every backend)
+#: Feedback on the hip yaw-pitch coupling error ``e = q_R - q_L``: ``e_dd = -HIP_COUPLING_KP e - HIP_COUPLING_KD
+#: e_dot`` ([1/s^2], [1/s]), critically damped at 20 rad/s, so that a residual error decays within a few ticks.
+HIP_COUPLING_KP = 400.0
+HIP_COUPLING_KD = 40.0
 
 
 @dataclass(frozen=True)
@@ -255,7 +259,7 @@ class QPBuilder:
         e = q[self._iq_coupled[0]] - q[self._iq_coupled[1]]
         ed = self._coupling @ v
         a_eq.append(row)
-        b_eq.append(np.array([-400.0 * e - 40.0 * ed]))
+        b_eq.append(np.array([-HIP_COUPLING_KP * e - HIP_COUPLING_KD * ed]))
 
         g_in, h_in = [], []
         # Motor torque limits.

@@ -59,6 +59,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from nao_kick.constants import (
+    BALL_RADIUS,
+    FOOT_HEIGHT,
+    FOOT_X_BACK,
+    FOOT_X_TOE,
+    FOOT_Y_INNER,
+    SOLE_BELOW_ANKLE,
+    TOE_RADIUS,
+    TOE_Y_OFFSET,
+)
+
 from .errors import InvalidRequest
 
 #: Default derived bounds (see module docstring).
@@ -142,14 +153,14 @@ class PlannerConfig:
     dt: float = 0.01
     left_sole: tuple[float, float, float] = (0.0, 0.050, 0.0)
     right_sole: tuple[float, float, float] = (0.0, -0.050, 0.0)
-    ankle_height: float = 0.04519
-    foot_x_back: float = -0.048
-    foot_x_toe: float = 0.071
-    toe_y_offset: float = 0.005
-    toe_radius: float = 0.043
-    toe_height: float = 0.040
-    foot_inner_half_width: float = 0.038
-    ball_radius: float = 0.05
+    ankle_height: float = SOLE_BELOW_ANKLE
+    foot_x_back: float = FOOT_X_BACK
+    foot_x_toe: float = FOOT_X_TOE
+    toe_y_offset: float = TOE_Y_OFFSET
+    toe_radius: float = TOE_RADIUS
+    toe_height: float = FOOT_HEIGHT
+    foot_inner_half_width: float = FOOT_Y_INNER
+    ball_radius: float = BALL_RADIUS
     strike_height: float = 0.030
     max_kick_angle_deg: float = 60.0
     max_vz_fraction: float = 0.25

@@ -1,0 +1,93 @@
+"""Geometric and physical constants of the robot and the scene, read from their files at import.
+
+The robot file ``nao_kick/assets/nao_v5.xml`` (written by ``tools/build_model.py`` from the fact sheet) and
+the scene file ``scene.xml`` that includes it are the only description of the robot and its surroundings;
+the constants that several modules need (planner, controller, simulation measurements) are read from them
+here with :mod:`xml.etree`, so this module imports neither MuJoCo nor Pinocchio.
+
+Foot frame: the sole frame of the left foot (``l_sole``, on the sole below the ankle; x forward, y left,
+z up); the right foot mirrors y. All lengths in metres.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+#: The robot file (MJCF), the single description of the robot.
+MODEL_PATH = Path(__file__).resolve().parent / "assets" / "nao_v5.xml"
+#: The scene file (floor, ball, ``stand`` keyframe) that includes :data:`MODEL_PATH`.
+SCENE_PATH = MODEL_PATH.with_name("scene.xml")
+
+#: MuJoCo's gravity where a file sets none [m/s^2].
+_MUJOCO_DEFAULT_GRAVITY = "0 0 -9.81"
+
+_ROBOT = ET.parse(MODEL_PATH).getroot()
+_SCENE = ET.parse(SCENE_PATH).getroot()
+
+
+def _element(root: ET.Element, tag: str, name: str) -> ET.Element:
+    for el in root.iter(tag):
+        if el.attrib.get("name") == name:
+            return el
+    raise ValueError(f"no <{tag} name={name!r}> in {root.attrib.get('model', 'the model file')}")
+
+
+def _numbers(text: str) -> tuple[float, ...]:
+    return tuple(float(x) for x in text.split())
+
+
+def _foot(name: str) -> float:
+    (value,) = _numbers(_element(_ROBOT, "numeric", f"foot:{name}").attrib["data"])
+    return value
+
+
+def _gravity() -> float:
+    """Magnitude of the scene's gravity (the scene's ``<option>``, else the robot file's, else MuJoCo's)."""
+    text = _MUJOCO_DEFAULT_GRAVITY
+    for root in (_ROBOT, _SCENE):  # the scene's option overrides the included robot file's
+        for option in root.iter("option"):
+            text = option.attrib.get("gravity", text)
+    gx, gy, gz = _numbers(text)
+    if gx or gy or gz >= 0:
+        raise ValueError(f"gravity {text!r} does not point down along -z")
+    return -gz
+
+
+def _coupled_joints() -> tuple[str, str]:
+    """``(leader, follower)`` of the hip yaw-pitch equality ``q_follower = q_leader``."""
+    eq = _element(_ROBOT, "joint", "hip_yaw_pitch_coupling")
+    if _numbers(eq.attrib.get("polycoef", "0 1 0 0 0")) != (0.0, 1.0, 0.0, 0.0, 0.0):
+        raise ValueError(f"hip_yaw_pitch_coupling: polycoef {eq.attrib['polycoef']!r} is not q1 = q2")
+    return eq.attrib["joint2"], eq.attrib["joint1"]
+
+
+#: Sole point below the ankle (AnkleRoll axis) [m]: the ``l_sole`` site's depth (fact sheet: 45.19 mm).
+SOLE_BELOW_ANKLE: float = -_numbers(_element(_ROBOT, "site", "l_sole").attrib["pos"])[2]
+#: Rear edge of the foot outline [m] (negative: behind the sole point).
+FOOT_X_BACK: float = _foot("x_back")
+#: Toe cylinder axis [m]: the front end of the flat part of the sole; the toe is rounded beyond it.
+FOOT_X_TOE: float = _foot("x_toe")
+#: Toe tip, the front end of the outline [m] (``FOOT_X_TOE + TOE_RADIUS``).
+FOOT_X_TIP: float = _foot("x_tip")
+#: Sole point to the inner edge of the foot (towards the other foot) [m], a positive distance.
+FOOT_Y_INNER: float = _foot("y_inner")
+#: Sole point to the outer edge of the foot [m].
+FOOT_Y_OUTER: float = _foot("y_outer")
+#: Outward offset of the toe cylinder's axis from the sole point [m].
+TOE_Y_OFFSET: float = _foot("toe_y")
+#: Radius of the toe cylinder (half the foot's width) [m].
+TOE_RADIUS: float = _foot("toe_radius")
+#: Height of the foot's collision box and toe cylinder above the sole [m].
+FOOT_HEIGHT: float = _foot("height")
+#: Plan-view sole outline per foot, ``((x_min, x_max), (y_min, y_max))`` [m] in that foot's sole frame.
+SOLE_OUTLINE: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {
+    "left": ((FOOT_X_BACK, FOOT_X_TIP), (-FOOT_Y_INNER, FOOT_Y_OUTER)),
+    "right": ((FOOT_X_BACK, FOOT_X_TIP), (-FOOT_Y_OUTER, FOOT_Y_INNER)),
+}
+#: The coupled joint pair ``(leader, follower)``: one motor drives both, the follower repeats the leader.
+COUPLED_JOINTS: tuple[str, str] = _coupled_joints()
+#: Ball radius [m] (the scene's ``ball`` geom).
+BALL_RADIUS: float = _numbers(_element(_SCENE, "geom", "ball").attrib["size"])[0]
+#: Gravitational acceleration [m/s^2] (magnitude, along -z).
+GRAVITY: float = _gravity()

@@ -219,14 +219,24 @@ def test_bad_state_and_infeasible_qp_raise_typed_errors(robot, controller):
 
 
 def test_config_rejects_bad_values():
-    with pytest.raises(ValueError, match="balance"):
+    with pytest.raises(ValueError, match="ControllerConfig.balance:"):
         ControllerConfig(balance="wobbly")
-    with pytest.raises(ValueError, match="cop_margin"):
+    with pytest.raises(ValueError, match="ControllerConfig.cop_margin:"):
         ControllerConfig(cop_margin=0.2)
-    with pytest.raises(ValueError, match="solver"):
+    with pytest.raises(ValueError, match="ControllerConfig.solver:"):
         ControllerConfig(solver="nope")
-    with pytest.raises(ValueError, match="kick_kp"):
+    with pytest.raises(ValueError, match="ControllerConfig.solver:"):
+        ControllerConfig(solver="quadprog")  # not an installed dependency
+    with pytest.raises(ValueError, match="ControllerConfig.kick_kp:"):
         ControllerConfig(kick_kp=-1.0)
+    with pytest.raises(ValueError, match="ControllerConfig.sole_x:"):
+        ControllerConfig(sole_x=(0.01, 0.07))
+    with pytest.raises(ValueError, match="ControllerConfig.w_com:"):
+        ControllerConfig(w_com=float("nan"))
+    with pytest.raises(TypeError, match="ControllerConfig.torque_feedforward:"):
+        ControllerConfig(torque_feedforward=1)
+    with pytest.raises(TypeError, match="ControllerConfig.kick_kd:"):
+        ControllerConfig(kick_kd="60")
 
 
 @pytest.mark.parametrize(("c", "lead"), [(0.0, 1.0), (0.75, 1.0), (1.0, 1.0), (0.75, 0.5), (0.75, 0.0)])
@@ -243,9 +253,9 @@ def test_joint_targets_cancel_the_configured_share_of_servo_damping(robot, c, le
         expected = q[i] + lead * v[i] * dt / 2 + qdd[i] * dt**2 / 6
         expected += (tau[i] + c * s.kv * (v[i] + qdd[i] * dt / 2)) / s.kp
         assert targets[i] == pytest.approx(expected, abs=1e-12)
-    with pytest.raises(ValueError, match="damping_compensation"):
+    with pytest.raises(ValueError, match="ControllerConfig.damping_compensation:"):
         ControllerConfig(damping_compensation=1.5)
-    with pytest.raises(ValueError, match="velocity_lead"):
+    with pytest.raises(ValueError, match="ControllerConfig.velocity_lead:"):
         ControllerConfig(velocity_lead=-0.1)
 
 
@@ -300,5 +310,5 @@ def test_servo_reference_blends_the_measurement_with_the_commanded_motion(robot,
     fourth = ctrl.step(q2, v2, ref)
     assert np.allclose(fourth.joint_targets, third.joint_targets, atol=1e-12)
     for name in ("measured_blend", "measured_blend_support"):
-        with pytest.raises(ValueError, match=name):
+        with pytest.raises(ValueError, match=f"ControllerConfig.{name}:"):
             ControllerConfig(**{name: 0.0})

@@ -344,7 +344,13 @@ def test_unreachable_in_time_raises_min_time_search():
     ],
 )
 def test_config_validation_names_field(kw, field):
-    with pytest.raises(InvalidRequest, match=field):
+    with pytest.raises(InvalidRequest, match=f"PlannerConfig.{field}:"):
+        PlannerConfig(**kw)
+
+
+@pytest.mark.parametrize(("kw", "field"), [(dict(max_steps=1.5), "max_steps"), (dict(dt="0.01"), "dt")])
+def test_config_type_errors_name_field(kw, field):
+    with pytest.raises(TypeError, match=f"PlannerConfig.{field}:"):
         PlannerConfig(**kw)
 
 
@@ -521,5 +527,5 @@ def test_strike_window_shrinks_where_the_full_one_is_infeasible():
     [("strike_window", -0.01), ("follow_through", float("nan")), ("ball_speed_gain", 0.0), ("ball_speed_gain", -1.0)],
 )
 def test_window_and_impact_model_config_is_validated(field, value):
-    with pytest.raises(InvalidRequest, match=field):
+    with pytest.raises(InvalidRequest, match=f"PlannerConfig.{field}:"):
         PlannerConfig(**{field: value})

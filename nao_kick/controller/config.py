@@ -4,10 +4,21 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+from nao_kick import validate as check
 from nao_kick.constants import FOOT_X_BACK, FOOT_X_TOE, FOOT_Y_INNER, FOOT_Y_OUTER
 
+#: Balance constraint variants (see :attr:`ControllerConfig.balance`).
 BALANCE_MODES = ("cone", "strict", "fixed")
-SOLVERS = ("daqp", "proxqp", "osqp", "quadprog", "clarabel")
+#: qpsolvers backends the controller accepts (the installed dependencies).
+SOLVERS = ("daqp", "proxqp", "osqp")
+
+_OWNER = "ControllerConfig"
+#: Fields that must be > 0.
+_POSITIVE = ("dt", "limit_horizon")
+#: Fractions in (0, 1].
+_FRACTIONS = ("torque_margin", "velocity_limit_scale", "measured_blend", "measured_blend_support")
+#: Shares in [0, 1].
+_SHARES = ("damping_compensation", "velocity_lead")
 
 
 @dataclass(frozen=True)
@@ -117,29 +128,29 @@ class ControllerConfig:
     solver: str = "daqp"
 
     def __post_init__(self) -> None:
-        if self.balance not in BALANCE_MODES:
-            raise ValueError(f"balance: {self.balance!r} is not one of {BALANCE_MODES}")
-        if self.solver not in SOLVERS:
-            raise ValueError(f"solver: {self.solver!r} is not one of {SOLVERS}")
-        lo, hi = self.sole_x
-        if not lo < 0 < hi:
-            raise ValueError(f"sole_x: {self.sole_x} must bracket the sole point (lo < 0 < hi)")
-        if self.cop_margin < 0 or 2 * self.cop_margin >= min(hi - lo, self.sole_y_inner + self.sole_y_outer):
-            raise ValueError(f"cop_margin: {self.cop_margin} must be >= 0 and leave a non-empty sole")
-        if not 0 < self.torque_margin <= 1:
-            raise ValueError(f"torque_margin: {self.torque_margin} must be in (0, 1]")
-        if not 0 <= self.damping_compensation <= 1:
-            raise ValueError(f"damping_compensation: {self.damping_compensation} must be in [0, 1]")
-        if not 0 <= self.velocity_lead <= 1:
-            raise ValueError(f"velocity_lead: {self.velocity_lead} must be in [0, 1]")
-        for name in ("measured_blend", "measured_blend_support"):
-            if not 0 < getattr(self, name) <= 1:
-                raise ValueError(f"{name}: {getattr(self, name)} must be in (0, 1]")
-        if not 0 < self.velocity_limit_scale <= 1:
-            raise ValueError(f"velocity_limit_scale: {self.velocity_limit_scale} must be in (0, 1]")
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, float) and f.name not in ("min_normal_force",) and not value >= 0:
-                raise ValueError(f"{f.name}: {value} must be a non-negative number")
-        if self.dt <= 0 or self.limit_horizon <= 0:
-            raise ValueError("dt and limit_horizon must be positive")
+            name, value = f.name, getattr(self, f.name)
+            if name == "balance":
+                value = check.choice(_OWNER, name, value, BALANCE_MODES)
+            elif name == "solver":
+                value = check.choice(_OWNER, name, value, SOLVERS)
+            elif name == "torque_feedforward":
+                value = check.flag(_OWNER, name, value)
+            elif name == "sole_x":
+                value = check.interval(_OWNER, name, value)
+                if not value[0] < 0 < value[1]:
+                    raise ValueError(f"{_OWNER}.sole_x: {value} must bracket the sole point (lo < 0 < hi)")
+            elif name in _POSITIVE:
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True)
+            elif name in _FRACTIONS:
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=1.0)
+            elif name in _SHARES:
+                value = check.number(_OWNER, name, value, lo=0.0, hi=1.0)
+            elif name == "min_normal_force":
+                value = check.number(_OWNER, name, value)
+            else:
+                value = check.number(_OWNER, name, value, lo=0.0)
+            object.__setattr__(self, name, value)
+        lo, hi = self.sole_x
+        if 2 * self.cop_margin >= min(hi - lo, self.sole_y_inner + self.sole_y_outer):
+            raise ValueError(f"{_OWNER}.cop_margin: {self.cop_margin} must leave a non-empty sole")

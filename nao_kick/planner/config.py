@@ -56,9 +56,9 @@ of magnitude lower.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
+from nao_kick import validate as check
 from nao_kick.constants import (
     BALL_RADIUS,
     FOOT_HEIGHT,
@@ -75,21 +75,51 @@ from .errors import InvalidRequest
 #: Default derived bounds (see module docstring).
 V_MAX_DEFAULT = (1.20, 0.78, 0.60)
 A_MAX_DEFAULT = (12.0, 6.0, 8.0)
+#: qpsolvers backends the planner accepts (the installed dependencies).
+SOLVERS = ("daqp", "proxqp", "osqp")
 
-
-def _vec(name: str, value, n: int = 3, positive: bool = False) -> tuple[float, ...]:
-    try:
-        out = tuple(float(v) for v in value)
-    except TypeError as exc:
-        msg = f"PlannerConfig.{name} must be a sequence of {n} numbers, got {value!r}"
-        raise InvalidRequest(msg) from exc
-    if len(out) != n:
-        raise InvalidRequest(f"PlannerConfig.{name} must have {n} elements, got {len(out)}")
-    if not all(math.isfinite(v) for v in out):
-        raise InvalidRequest(f"PlannerConfig.{name} must be finite, got {out}")
-    if positive and not all(v > 0 for v in out):
-        raise InvalidRequest(f"PlannerConfig.{name} must be > 0, got {out}")
-    return out
+_OWNER = "PlannerConfig"
+#: Vector fields: (length, whether every entry must be > 0).
+_VECTORS = {
+    "left_sole": (3, False),
+    "right_sole": (3, False),
+    "hip_left": (3, False),
+    "hip_right": (3, False),
+    "v_max": (3, True),
+    "a_max": (3, True),
+    "com_offset_left": (2, False),
+    "com_offset_right": (2, False),
+}
+_POSITIVE = (
+    "dt",
+    "ankle_height",
+    "foot_x_toe",
+    "toe_radius",
+    "toe_height",
+    "foot_inner_half_width",
+    "ball_radius",
+    "reach_max",
+    "max_height",
+    "com_height",
+    "v_z0",
+    "shift_time",
+    "shift_back_time",
+    "lift_time",
+    "ball_speed_gain",
+)
+_NON_NEGATIVE = (
+    "foot_margin",
+    "reach_cut_margin",
+    "min_clearance",
+    "jerk_weight",
+    "v_z_slope",
+    "qp_margin",
+    "verify_tol",
+    "strike_height",
+    "max_vz_fraction",
+    "strike_window",
+    "follow_through",
+)
 
 
 @dataclass(frozen=True)
@@ -193,76 +223,35 @@ class PlannerConfig:
     ball_speed_gain: float = 1.26
 
     def __post_init__(self) -> None:
+        err = InvalidRequest
         for f in fields(self):
-            v = getattr(self, f.name)
-            if f.name in ("left_sole", "right_sole", "hip_left", "hip_right"):
-                object.__setattr__(self, f.name, _vec(f.name, v))
-            elif f.name in ("v_max", "a_max"):
-                object.__setattr__(self, f.name, _vec(f.name, v, positive=True))
-            elif f.name in ("com_offset_left", "com_offset_right"):
-                object.__setattr__(self, f.name, _vec(f.name, v, n=2))
-            elif f.name in ("max_steps", "max_cut_rounds"):
-                if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                    raise InvalidRequest(f"PlannerConfig.{f.name} must be a positive int, got {v!r}")
-            elif f.name == "solver":
-                if v not in ("daqp", "proxqp", "osqp"):
-                    raise InvalidRequest(f"PlannerConfig.solver must be 'daqp', 'proxqp' or 'osqp', got {v!r}")
+            name, value = f.name, getattr(self, f.name)
+            if name in _VECTORS:
+                n, positive = _VECTORS[name]
+                value = check.vector(_OWNER, name, value, n, positive=positive, error=err)
+            elif name in ("max_steps", "max_cut_rounds"):
+                value = check.integer(_OWNER, name, value, lo=1, error=err)
+            elif name == "solver":
+                value = check.choice(_OWNER, name, value, SOLVERS, error=err)
+            elif name in _POSITIVE:
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, error=err)
+            elif name in _NON_NEGATIVE:
+                value = check.number(_OWNER, name, value, lo=0.0, error=err)
+            elif name == "foot_x_back":
+                value = check.number(_OWNER, name, value, hi=0.0, hi_open=True, error=err)
+            elif name == "max_kick_angle_deg":
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=90.0, error=err)
             else:
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise InvalidRequest(f"PlannerConfig.{f.name} must be a finite number, got {v!r}")
-                object.__setattr__(self, f.name, float(v))
-        positive = (
-            "dt",
-            "ankle_height",
-            "foot_x_toe",
-            "toe_radius",
-            "toe_height",
-            "foot_inner_half_width",
-            "ball_radius",
-            "reach_max",
-            "max_height",
-            "com_height",
-            "v_z0",
-            "shift_time",
-            "shift_back_time",
-            "lift_time",
-            "ball_speed_gain",
-        )
-        for name in positive:
-            if getattr(self, name) <= 0:
-                raise InvalidRequest(f"PlannerConfig.{name} must be > 0, got {getattr(self, name)}")
-        nonneg = (
-            "foot_margin",
-            "reach_cut_margin",
-            "min_clearance",
-            "jerk_weight",
-            "v_z_slope",
-            "qp_margin",
-            "verify_tol",
-            "strike_height",
-            "max_vz_fraction",
-            "strike_window",
-            "follow_through",
-        )
-        for name in nonneg:
-            if getattr(self, name) < 0:
-                raise InvalidRequest(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)}")
-        if self.foot_x_back >= 0:
-            raise InvalidRequest(f"PlannerConfig.foot_x_back must be < 0, got {self.foot_x_back}")
-        if not 0 < self.max_kick_angle_deg <= 90:
-            raise InvalidRequest(f"PlannerConfig.max_kick_angle_deg must be in (0, 90], got {self.max_kick_angle_deg}")
+                value = check.number(_OWNER, name, value, error=err)
+            object.__setattr__(self, name, value)
         if not self.min_clearance < self.max_height:
-            raise InvalidRequest(
-                f"PlannerConfig.max_height ({self.max_height}) must exceed min_clearance ({self.min_clearance})"
-            )
+            raise err(f"{_OWNER}.max_height: {self.max_height} must exceed min_clearance {self.min_clearance}")
         if self.strike_height > self.toe_height:
-            raise InvalidRequest(
-                f"PlannerConfig.strike_height ({self.strike_height}) must be within the toe height ({self.toe_height})"
-            )
+            raise err(f"{_OWNER}.strike_height: {self.strike_height} must be within the toe height {self.toe_height}")
         if self.reach_cut_margin >= self.reach_max:
-            raise InvalidRequest("PlannerConfig.reach_cut_margin must be < reach_max")
+            raise err(f"{_OWNER}.reach_cut_margin: {self.reach_cut_margin} must be < reach_max {self.reach_max}")
         if self.k_lift < 1:
-            raise InvalidRequest(f"PlannerConfig.lift_time ({self.lift_time}) must be at least one dt")
+            raise err(f"{_OWNER}.lift_time: {self.lift_time} must be at least one dt ({self.dt})")
 
     @property
     def k_lift(self) -> int:

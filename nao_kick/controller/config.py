@@ -32,8 +32,8 @@ class ControllerConfig:
             ``"strict"``: the thesis's balance variant, zero horizontal force and moment at the support
             sole point (CoP exactly at the sole point); ``"fixed"``: the thesis's fixed-base form, the
             support foot is welded to the floor and its wrench is unconstrained.
-        sole_x: Sole rectangle along the foot's x axis relative to the sole point [m]: the flat part of
-            the sole (the toe is rounded beyond 0.071 m).
+        sole_x: Sole rectangle along the foot's x axis relative to the sole point [m], ``(lo, hi)``: the
+            flat part of the sole (the toe is rounded beyond :data:`nao_kick.constants.FOOT_X_TOE`).
         sole_y_inner: Inner edge of the sole (towards the other foot) [m] (positive distance).
         sole_y_outer: Outer edge of the sole [m].
         cop_margin: Margin of the centre of pressure from the sole edges [m].
@@ -76,16 +76,14 @@ class ControllerConfig:
         measured_blend: Weight ``beta`` in (0, 1] of the measured joint state in the state the servo
             targets of the limbs in the air (arms, head, the swinging leg) are built on; the rest is the
             controller's own reference, the last tick's advanced by its QP accelerations (1: the measured
-            state alone, as before session 7). With 1 the servo stiffness closes a loop on the measured angle
-            that an actuation latency of whole ticks makes neutral, and the light links ring (QP failures in
-            every episode at 10 and 20 ms of latency); with 0.3 and ``measured_blend_support`` 0.6 no
-            validation episode failed at 0, 10 or 20 ms and the median ball speed stayed within 3 % of the
-            same (``benchmarks/latency_sweep.py``); below about 0.2 the reference drifts from the robot.
+            state alone). On the measured state alone the servo stiffness closes a loop on the measured
+            angle that an actuation latency of whole ticks makes neutral, and the light links ring; too
+            small a weight lets the reference drift from the robot. The latency sweep that chose the default
+            is ``benchmarks/latency_sweep.py``.
         measured_blend_support: The same for the legs on the floor (and the shared hip yaw-pitch motor).
             There the servo's pull towards the reference adds torques that the QP's balance constraints do
-            not see: 0.3 there took the CoP to the sole's edge and the lateral thesis kick fell; 1 there left
-            QP failures in the double support after touch-down at 20 ms (2 of 10 validation episodes).
-        solver: qpsolvers backend.
+            not see, so these legs keep more of the measurement than the limbs in the air.
+        solver: qpsolvers backend, one of :data:`SOLVERS`.
 
     """
 

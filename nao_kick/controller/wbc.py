@@ -157,8 +157,7 @@ class WholeBodyController:
         and any positive velocity feedback tips it into ringing with a period of ``d + 1`` ticks. The light
         foot, forearm and hand settle within a tick and ring first. On the legs on the floor the servo's
         pull to a reference adds torques the QP's balance constraints never saw, so they keep more of the
-        measurement (on the measurement alone, QP failures after touch-down remained at 20 ms). Before
-        the first tick and after a failed one the reference is the measurement.
+        measurement. Before the first tick and after a failed one the reference is the measurement.
 
         Args:
             q: Measured configuration ``(n_q,)``.

@@ -1,5 +1,8 @@
 """Planner configuration: robot geometry and the derived foot velocity / acceleration bounds.
 
+The foot geometry, the sole depth below the ankle and the ball radius default to
+:mod:`nao_kick.constants` (read from the robot and scene files).
+
 Derivation of the dynamic bounds (NAO V5 leg, numbers from ``shared/nao_v5/parameters.json``,
 copied here once; the file is NOT read at run time)
 ----------------------------------------------------------------------------------------------
@@ -47,11 +50,10 @@ about the support sole is ``~0.185 a`` N m, which moves the support CoP by ``0.1
 0.0036 a`` m (m g = 52 N).  The controller keeps the CoP 15 mm inside the sole's flat part, leaving
 ~0.020 m laterally (86 mm wide sole) and ~0.036 m forward/back of the CoM target, so
 ``a_y <= 0.020 / 0.0036 = 5.6`` and ``a_x <= 0.036 / 0.0036 = 10`` m/s^2 from the leg alone; the arms
-and torso absorb part of the moment.  Defaults: ``a_max = (12, 6, 8) m/s^2``.  Measured in MuJoCo
-(tests/test_kick.py): with (15, 15, 10) the thesis's lateral cases put the support CoP on the sole's
-edge and tracked to 10-11 mm; with (12, 6, 8) every thesis case tracks within 4 mm with the CoP
-inside the sole, and forward kicks stay feasible up to 1.2 m/s.  The thesis's 1 m/s^2 is an order
-of magnitude lower.
+and torso absorb part of the moment.  Defaults: ``a_max = (12, 6, 8) m/s^2``: forward and lateral at
+these balance bounds (the forward one raised by the share the arms and torso absorb), vertical below the
+joint-level 10 m/s^2, so that the support CoP stays inside the sole (``tests/test_kick.py`` checks the
+tracking and the CoP in MuJoCo).
 """
 
 from __future__ import annotations
@@ -157,9 +159,9 @@ class PlannerConfig:
         jerk_weight: Weight of the squared acceleration differences in the QP cost (acc. weight is 1).
         max_steps: Max number of steps per phase explored by the minimum-time search.
         max_cut_rounds: Max lazy-constraint / reach cutting-plane rounds per number of steps.
-        solver: qpsolvers backend name (``daqp``, ``proxqp`` or ``osqp``).  Measured on 300 random
-            kicks (benchmarks/bench_planner.py): daqp ~1.9 ms median per plan, proxqp ~2.5x
-            slower, osqp >10x slower and less accurate -> daqp is the default.
+        solver: qpsolvers backend name, one of :data:`SOLVERS`. The default ``daqp`` is a dual
+            active-set solver for small dense QPs like these (``benchmarks/bench_planner.py`` compares
+            the backends).
         com_height: Default CoM height [m] (held constant).
         com_offset_left: CoM target relative to the left (support) sole point [m], (2,); default the
             centre of the FSR support rectangle.

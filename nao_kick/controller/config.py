@@ -4,8 +4,21 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
+from nao_kick import validate as check
+from nao_kick.constants import FOOT_X_BACK, FOOT_X_TOE, FOOT_Y_INNER, FOOT_Y_OUTER
+
+#: Balance constraint variants (see :attr:`ControllerConfig.balance`).
 BALANCE_MODES = ("cone", "strict", "fixed")
-SOLVERS = ("daqp", "proxqp", "osqp", "quadprog", "clarabel")
+#: qpsolvers backends the controller accepts (the installed dependencies).
+SOLVERS = ("daqp", "proxqp", "osqp")
+
+_OWNER = "ControllerConfig"
+#: Fields that must be > 0.
+_POSITIVE = ("dt", "limit_horizon")
+#: Fractions in (0, 1].
+_FRACTIONS = ("torque_margin", "velocity_limit_scale", "measured_blend", "measured_blend_support")
+#: Shares in [0, 1].
+_SHARES = ("damping_compensation", "velocity_lead")
 
 
 @dataclass(frozen=True)
@@ -19,8 +32,8 @@ class ControllerConfig:
             ``"strict"``: the thesis's balance variant, zero horizontal force and moment at the support
             sole point (CoP exactly at the sole point); ``"fixed"``: the thesis's fixed-base form, the
             support foot is welded to the floor and its wrench is unconstrained.
-        sole_x: Sole rectangle along the foot's x axis relative to the sole point [m]: the flat part of
-            the sole (the toe is rounded beyond 0.071 m).
+        sole_x: Sole rectangle along the foot's x axis relative to the sole point [m], ``(lo, hi)``: the
+            flat part of the sole (the toe is rounded beyond :data:`nao_kick.constants.FOOT_X_TOE`).
         sole_y_inner: Inner edge of the sole (towards the other foot) [m] (positive distance).
         sole_y_outer: Outer edge of the sole [m].
         cop_margin: Margin of the centre of pressure from the sole edges [m].
@@ -63,24 +76,22 @@ class ControllerConfig:
         measured_blend: Weight ``beta`` in (0, 1] of the measured joint state in the state the servo
             targets of the limbs in the air (arms, head, the swinging leg) are built on; the rest is the
             controller's own reference, the last tick's advanced by its QP accelerations (1: the measured
-            state alone, as before session 7). With 1 the servo stiffness closes a loop on the measured angle
-            that an actuation latency of whole ticks makes neutral, and the light links ring (QP failures in
-            every episode at 10 and 20 ms of latency); with 0.3 and ``measured_blend_support`` 0.6 no
-            validation episode failed at 0, 10 or 20 ms and the median ball speed stayed within 3 % of the
-            same (``benchmarks/latency_sweep.py``); below about 0.2 the reference drifts from the robot.
+            state alone). On the measured state alone the servo stiffness closes a loop on the measured
+            angle that an actuation latency of whole ticks makes neutral, and the light links ring; too
+            small a weight lets the reference drift from the robot. The latency sweep that chose the default
+            is ``benchmarks/latency_sweep.py``.
         measured_blend_support: The same for the legs on the floor (and the shared hip yaw-pitch motor).
             There the servo's pull towards the reference adds torques that the QP's balance constraints do
-            not see: 0.3 there took the CoP to the sole's edge and the lateral thesis kick fell; 1 there left
-            QP failures in the double support after touch-down at 20 ms (2 of 10 validation episodes).
-        solver: qpsolvers backend.
+            not see, so these legs keep more of the measurement than the limbs in the air.
+        solver: qpsolvers backend, one of :data:`SOLVERS`.
 
     """
 
     dt: float = 0.01
     balance: str = "cone"
-    sole_x: tuple[float, float] = (-0.048, 0.071)
-    sole_y_inner: float = 0.038
-    sole_y_outer: float = 0.048
+    sole_x: tuple[float, float] = (FOOT_X_BACK, FOOT_X_TOE)
+    sole_y_inner: float = FOOT_Y_INNER
+    sole_y_outer: float = FOOT_Y_OUTER
     cop_margin: float = 0.015
     friction: float = 0.5
     yaw_friction: float = 0.01
@@ -115,29 +126,29 @@ class ControllerConfig:
     solver: str = "daqp"
 
     def __post_init__(self) -> None:
-        if self.balance not in BALANCE_MODES:
-            raise ValueError(f"balance: {self.balance!r} is not one of {BALANCE_MODES}")
-        if self.solver not in SOLVERS:
-            raise ValueError(f"solver: {self.solver!r} is not one of {SOLVERS}")
-        lo, hi = self.sole_x
-        if not lo < 0 < hi:
-            raise ValueError(f"sole_x: {self.sole_x} must bracket the sole point (lo < 0 < hi)")
-        if self.cop_margin < 0 or 2 * self.cop_margin >= min(hi - lo, self.sole_y_inner + self.sole_y_outer):
-            raise ValueError(f"cop_margin: {self.cop_margin} must be >= 0 and leave a non-empty sole")
-        if not 0 < self.torque_margin <= 1:
-            raise ValueError(f"torque_margin: {self.torque_margin} must be in (0, 1]")
-        if not 0 <= self.damping_compensation <= 1:
-            raise ValueError(f"damping_compensation: {self.damping_compensation} must be in [0, 1]")
-        if not 0 <= self.velocity_lead <= 1:
-            raise ValueError(f"velocity_lead: {self.velocity_lead} must be in [0, 1]")
-        for name in ("measured_blend", "measured_blend_support"):
-            if not 0 < getattr(self, name) <= 1:
-                raise ValueError(f"{name}: {getattr(self, name)} must be in (0, 1]")
-        if not 0 < self.velocity_limit_scale <= 1:
-            raise ValueError(f"velocity_limit_scale: {self.velocity_limit_scale} must be in (0, 1]")
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, float) and f.name not in ("min_normal_force",) and not value >= 0:
-                raise ValueError(f"{f.name}: {value} must be a non-negative number")
-        if self.dt <= 0 or self.limit_horizon <= 0:
-            raise ValueError("dt and limit_horizon must be positive")
+            name, value = f.name, getattr(self, f.name)
+            if name == "balance":
+                value = check.choice(_OWNER, name, value, BALANCE_MODES)
+            elif name == "solver":
+                value = check.choice(_OWNER, name, value, SOLVERS)
+            elif name == "torque_feedforward":
+                value = check.flag(_OWNER, name, value)
+            elif name == "sole_x":
+                value = check.interval(_OWNER, name, value)
+                if not value[0] < 0 < value[1]:
+                    raise ValueError(f"{_OWNER}.sole_x: {value} must bracket the sole point (lo < 0 < hi)")
+            elif name in _POSITIVE:
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True)
+            elif name in _FRACTIONS:
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=1.0)
+            elif name in _SHARES:
+                value = check.number(_OWNER, name, value, lo=0.0, hi=1.0)
+            elif name == "min_normal_force":
+                value = check.number(_OWNER, name, value)
+            else:
+                value = check.number(_OWNER, name, value, lo=0.0)
+            object.__setattr__(self, name, value)
+        lo, hi = self.sole_x
+        if 2 * self.cop_margin >= min(hi - lo, self.sole_y_inner + self.sole_y_outer):
+            raise ValueError(f"{_OWNER}.cop_margin: {self.cop_margin} must leave a non-empty sole")

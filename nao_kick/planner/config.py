@@ -1,5 +1,8 @@
 """Planner configuration: robot geometry and the derived foot velocity / acceleration bounds.
 
+The foot geometry, the sole depth below the ankle and the ball radius default to
+:mod:`nao_kick.constants` (read from the robot and scene files).
+
 Derivation of the dynamic bounds (NAO V5 leg, numbers from ``shared/nao_v5/parameters.json``,
 copied here once; the file is NOT read at run time)
 ----------------------------------------------------------------------------------------------
@@ -47,38 +50,78 @@ about the support sole is ``~0.185 a`` N m, which moves the support CoP by ``0.1
 0.0036 a`` m (m g = 52 N).  The controller keeps the CoP 15 mm inside the sole's flat part, leaving
 ~0.020 m laterally (86 mm wide sole) and ~0.036 m forward/back of the CoM target, so
 ``a_y <= 0.020 / 0.0036 = 5.6`` and ``a_x <= 0.036 / 0.0036 = 10`` m/s^2 from the leg alone; the arms
-and torso absorb part of the moment.  Defaults: ``a_max = (12, 6, 8) m/s^2``.  Measured in MuJoCo
-(tests/test_kick.py): with (15, 15, 10) the thesis's lateral cases put the support CoP on the sole's
-edge and tracked to 10-11 mm; with (12, 6, 8) every thesis case tracks within 4 mm with the CoP
-inside the sole, and forward kicks stay feasible up to 1.2 m/s.  The thesis's 1 m/s^2 is an order
-of magnitude lower.
+and torso absorb part of the moment.  Defaults: ``a_max = (12, 6, 8) m/s^2``: forward and lateral at
+these balance bounds (the forward one raised by the share the arms and torso absorb), vertical below the
+joint-level 10 m/s^2, so that the support CoP stays inside the sole (``tests/test_kick.py`` checks the
+tracking and the CoP in MuJoCo).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
+
+from nao_kick import validate as check
+from nao_kick.constants import (
+    BALL_RADIUS,
+    FOOT_HEIGHT,
+    FOOT_X_BACK,
+    FOOT_X_TOE,
+    FOOT_Y_INNER,
+    SOLE_BELOW_ANKLE,
+    TOE_RADIUS,
+    TOE_Y_OFFSET,
+)
 
 from .errors import InvalidRequest
 
 #: Default derived bounds (see module docstring).
 V_MAX_DEFAULT = (1.20, 0.78, 0.60)
 A_MAX_DEFAULT = (12.0, 6.0, 8.0)
+#: qpsolvers backends the planner accepts (the installed dependencies).
+SOLVERS = ("daqp", "proxqp", "osqp")
 
-
-def _vec(name: str, value, n: int = 3, positive: bool = False) -> tuple[float, ...]:
-    try:
-        out = tuple(float(v) for v in value)
-    except TypeError as exc:
-        msg = f"PlannerConfig.{name} must be a sequence of {n} numbers, got {value!r}"
-        raise InvalidRequest(msg) from exc
-    if len(out) != n:
-        raise InvalidRequest(f"PlannerConfig.{name} must have {n} elements, got {len(out)}")
-    if not all(math.isfinite(v) for v in out):
-        raise InvalidRequest(f"PlannerConfig.{name} must be finite, got {out}")
-    if positive and not all(v > 0 for v in out):
-        raise InvalidRequest(f"PlannerConfig.{name} must be > 0, got {out}")
-    return out
+_OWNER = "PlannerConfig"
+#: Vector fields: (length, whether every entry must be > 0).
+_VECTORS = {
+    "left_sole": (3, False),
+    "right_sole": (3, False),
+    "hip_left": (3, False),
+    "hip_right": (3, False),
+    "v_max": (3, True),
+    "a_max": (3, True),
+    "com_offset_left": (2, False),
+    "com_offset_right": (2, False),
+}
+_POSITIVE = (
+    "dt",
+    "ankle_height",
+    "foot_x_toe",
+    "toe_radius",
+    "toe_height",
+    "foot_inner_half_width",
+    "ball_radius",
+    "reach_max",
+    "max_height",
+    "com_height",
+    "v_z0",
+    "shift_time",
+    "shift_back_time",
+    "lift_time",
+    "ball_speed_gain",
+)
+_NON_NEGATIVE = (
+    "foot_margin",
+    "reach_cut_margin",
+    "min_clearance",
+    "jerk_weight",
+    "v_z_slope",
+    "qp_margin",
+    "verify_tol",
+    "strike_height",
+    "max_vz_fraction",
+    "strike_window",
+    "follow_through",
+)
 
 
 @dataclass(frozen=True)
@@ -116,9 +159,9 @@ class PlannerConfig:
         jerk_weight: Weight of the squared acceleration differences in the QP cost (acc. weight is 1).
         max_steps: Max number of steps per phase explored by the minimum-time search.
         max_cut_rounds: Max lazy-constraint / reach cutting-plane rounds per number of steps.
-        solver: qpsolvers backend name (``daqp``, ``proxqp`` or ``osqp``).  Measured on 300 random
-            kicks (benchmarks/bench_planner.py): daqp ~1.9 ms median per plan, proxqp ~2.5x
-            slower, osqp >10x slower and less accurate -> daqp is the default.
+        solver: qpsolvers backend name, one of :data:`SOLVERS`. The default ``daqp`` is a dual
+            active-set solver for small dense QPs like these (``benchmarks/bench_planner.py`` compares
+            the backends).
         com_height: Default CoM height [m] (held constant).
         com_offset_left: CoM target relative to the left (support) sole point [m], (2,); default the
             centre of the FSR support rectangle.
@@ -142,14 +185,14 @@ class PlannerConfig:
     dt: float = 0.01
     left_sole: tuple[float, float, float] = (0.0, 0.050, 0.0)
     right_sole: tuple[float, float, float] = (0.0, -0.050, 0.0)
-    ankle_height: float = 0.04519
-    foot_x_back: float = -0.048
-    foot_x_toe: float = 0.071
-    toe_y_offset: float = 0.005
-    toe_radius: float = 0.043
-    toe_height: float = 0.040
-    foot_inner_half_width: float = 0.038
-    ball_radius: float = 0.05
+    ankle_height: float = SOLE_BELOW_ANKLE
+    foot_x_back: float = FOOT_X_BACK
+    foot_x_toe: float = FOOT_X_TOE
+    toe_y_offset: float = TOE_Y_OFFSET
+    toe_radius: float = TOE_RADIUS
+    toe_height: float = FOOT_HEIGHT
+    foot_inner_half_width: float = FOOT_Y_INNER
+    ball_radius: float = BALL_RADIUS
     strike_height: float = 0.030
     max_kick_angle_deg: float = 60.0
     max_vz_fraction: float = 0.25
@@ -182,76 +225,35 @@ class PlannerConfig:
     ball_speed_gain: float = 1.26
 
     def __post_init__(self) -> None:
+        err = InvalidRequest
         for f in fields(self):
-            v = getattr(self, f.name)
-            if f.name in ("left_sole", "right_sole", "hip_left", "hip_right"):
-                object.__setattr__(self, f.name, _vec(f.name, v))
-            elif f.name in ("v_max", "a_max"):
-                object.__setattr__(self, f.name, _vec(f.name, v, positive=True))
-            elif f.name in ("com_offset_left", "com_offset_right"):
-                object.__setattr__(self, f.name, _vec(f.name, v, n=2))
-            elif f.name in ("max_steps", "max_cut_rounds"):
-                if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-                    raise InvalidRequest(f"PlannerConfig.{f.name} must be a positive int, got {v!r}")
-            elif f.name == "solver":
-                if v not in ("daqp", "proxqp", "osqp"):
-                    raise InvalidRequest(f"PlannerConfig.solver must be 'daqp', 'proxqp' or 'osqp', got {v!r}")
+            name, value = f.name, getattr(self, f.name)
+            if name in _VECTORS:
+                n, positive = _VECTORS[name]
+                value = check.vector(_OWNER, name, value, n, positive=positive, error=err)
+            elif name in ("max_steps", "max_cut_rounds"):
+                value = check.integer(_OWNER, name, value, lo=1, error=err)
+            elif name == "solver":
+                value = check.choice(_OWNER, name, value, SOLVERS, error=err)
+            elif name in _POSITIVE:
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, error=err)
+            elif name in _NON_NEGATIVE:
+                value = check.number(_OWNER, name, value, lo=0.0, error=err)
+            elif name == "foot_x_back":
+                value = check.number(_OWNER, name, value, hi=0.0, hi_open=True, error=err)
+            elif name == "max_kick_angle_deg":
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=90.0, error=err)
             else:
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise InvalidRequest(f"PlannerConfig.{f.name} must be a finite number, got {v!r}")
-                object.__setattr__(self, f.name, float(v))
-        positive = (
-            "dt",
-            "ankle_height",
-            "foot_x_toe",
-            "toe_radius",
-            "toe_height",
-            "foot_inner_half_width",
-            "ball_radius",
-            "reach_max",
-            "max_height",
-            "com_height",
-            "v_z0",
-            "shift_time",
-            "shift_back_time",
-            "lift_time",
-            "ball_speed_gain",
-        )
-        for name in positive:
-            if getattr(self, name) <= 0:
-                raise InvalidRequest(f"PlannerConfig.{name} must be > 0, got {getattr(self, name)}")
-        nonneg = (
-            "foot_margin",
-            "reach_cut_margin",
-            "min_clearance",
-            "jerk_weight",
-            "v_z_slope",
-            "qp_margin",
-            "verify_tol",
-            "strike_height",
-            "max_vz_fraction",
-            "strike_window",
-            "follow_through",
-        )
-        for name in nonneg:
-            if getattr(self, name) < 0:
-                raise InvalidRequest(f"PlannerConfig.{name} must be >= 0, got {getattr(self, name)}")
-        if self.foot_x_back >= 0:
-            raise InvalidRequest(f"PlannerConfig.foot_x_back must be < 0, got {self.foot_x_back}")
-        if not 0 < self.max_kick_angle_deg <= 90:
-            raise InvalidRequest(f"PlannerConfig.max_kick_angle_deg must be in (0, 90], got {self.max_kick_angle_deg}")
+                value = check.number(_OWNER, name, value, error=err)
+            object.__setattr__(self, name, value)
         if not self.min_clearance < self.max_height:
-            raise InvalidRequest(
-                f"PlannerConfig.max_height ({self.max_height}) must exceed min_clearance ({self.min_clearance})"
-            )
+            raise err(f"{_OWNER}.max_height: {self.max_height} must exceed min_clearance {self.min_clearance}")
         if self.strike_height > self.toe_height:
-            raise InvalidRequest(
-                f"PlannerConfig.strike_height ({self.strike_height}) must be within the toe height ({self.toe_height})"
-            )
+            raise err(f"{_OWNER}.strike_height: {self.strike_height} must be within the toe height {self.toe_height}")
         if self.reach_cut_margin >= self.reach_max:
-            raise InvalidRequest("PlannerConfig.reach_cut_margin must be < reach_max")
+            raise err(f"{_OWNER}.reach_cut_margin: {self.reach_cut_margin} must be < reach_max {self.reach_max}")
         if self.k_lift < 1:
-            raise InvalidRequest(f"PlannerConfig.lift_time ({self.lift_time}) must be at least one dt")
+            raise err(f"{_OWNER}.lift_time: {self.lift_time} must be at least one dt ({self.dt})")
 
     @property
     def k_lift(self) -> int:

@@ -9,7 +9,7 @@ def test_shipped_policy_runs_in_the_environment_its_config_builds():
     """The README's demo: the shipped run loads, its env config rebuilds, and it kicks without NaN."""
     from pathlib import Path
 
-    from eval.benchmark import env_config, run_episode
+    from eval.episodes import env_config, run_episode
     from nao_kick_env.env import NaoKickEnv
     from policies.residual import load_policy
 

@@ -90,7 +90,7 @@ def _with_random_head(run):
     """
     import torch
 
-    from eval.benchmark import env_config
+    from eval.episodes import env_config
     from nao_kick_env.env import NaoKickEnv
     from policies.residual import load_policy
 
@@ -174,7 +174,7 @@ def test_training_on_decisions_only(tmp_path):
 
 
 def test_benchmark_evaluates_with_the_default_mismatch_whatever_the_run_trained_on(run_dir):
-    from eval.benchmark import env_config
+    from eval.episodes import env_config
     from nao_kick_env.config import RandomizationConfig
 
     trained = json.loads((run_dir / "config.json").read_text())["env"]

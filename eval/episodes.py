@@ -1,0 +1,156 @@
+"""The benchmark's episodes: its conditions' environments, its held-out reset seeds and one episode's figures.
+
+Both controllers kick the same episodes: episode ``i`` of a condition is ``env.reset(seed=episode_seed(S, i))``
+with ``episode_seed(S, i) = 1_000_000 + 10_000 * S + i``, so the kick target, the ball and (``randomized``)
+the model mismatch and the sensor-noise stream are the same for both. Training never resets with these seeds
+(its environments are seeded with small integers once and then run on), so the targets are held out.
+
+An episode is a success when the robot stands, the ball was kicked, and its direction is within
+``DIRECTION_TOL_DEG`` and its speed within ``SPEED_TOL`` (relative) of the request.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import torch  # noqa: F401
+import torch._dynamo  # noqa: F401  (imports triton before any MuJoCo GL context: it crashes after one)
+
+CONDITIONS = ("nominal", "randomized")
+CONTROLLERS = ("model_based", "residual")
+DIRECTION_TOL_DEG = 10.0
+SPEED_TOL = 0.20
+
+
+def episode_seed(seed: int, i: int) -> int:
+    """Reset seed of held-out episode ``i`` of benchmark seed ``seed``."""
+    return 1_000_000 + 10_000 * seed + i
+
+
+def env_config(condition: str, policy_dir: str | None):
+    """The environment configuration of a benchmark condition.
+
+    The policy run's own env config (its residual bound, corrected joints, rewards: a run directory alone
+    evaluates it) with the model set by the condition (nominal, or a mismatch in every episode); the
+    defaults without a policy.
+    """
+    from dataclasses import replace
+
+    from nao_kick_env.config import EnvConfig, RandomizationConfig
+
+    base = EnvConfig()
+    if policy_dir is not None and (Path(policy_dir) / "config.json").exists():
+        from policies.residual import load_run_config
+
+        env_dict = load_run_config(policy_dir).get("env")
+        if env_dict is not None:
+            base = EnvConfig.from_dict(env_dict)
+    # The condition decides the model: every randomized episode gets the default mismatch, whatever the run
+    # trained on (its fraction of mismatched episodes, its own ranges).
+    return replace(base, randomize=condition == "randomized", randomize_probability=1.0,
+                   randomization=RandomizationConfig())  # fmt: skip
+
+
+def make_env(condition: str, policy_dir: str | None = None):
+    """The environment of a benchmark condition (``env_config``)."""
+    from nao_kick_env.env import NaoKickEnv
+
+    return NaoKickEnv(env_config(condition, policy_dir))
+
+
+def make_policy(controller: str, policy_dir: str | None, n_actions: int):
+    """The policy of a controller: zero residual (``model_based``) or the run's policy (``residual``)."""
+    from policies.residual import ZeroPolicy, load_policy
+
+    if controller == "model_based":
+        return ZeroPolicy(n_actions)
+    if policy_dir is None:
+        raise ValueError("the residual controller needs --policy")
+    return load_policy(policy_dir)
+
+
+def run_episode(env, policy, seed: int) -> dict:
+    """Run one episode; return its figures (and the foot trace for plots)."""
+    obs, info = env.reset(seed=seed)
+    done = False
+    ret = 0.0
+    residual = []
+    while not done:
+        action = policy(obs)
+        residual.append(float(np.mean(np.square(action))))
+        obs, reward, terminated, truncated, info = env.step(action)
+        ret += float(reward)
+        done = terminated or truncated
+    m = info.get("metrics", {})
+    sim = env.unwrapped.sim
+    req_speed = m.get("requested_speed_mps") or float("nan")
+    speed_err = abs(m["ball_speed_mps"] - req_speed) / req_speed * 100 if m.get("ball_touched") else float("nan")
+    dir_err = m["direction_error_deg"] if m.get("direction_error_deg") is not None else float("nan")
+    fell = bool(m.get("fell", False))
+    success = (
+        (not fell) and bool(m.get("ball_touched")) and dir_err <= DIRECTION_TOL_DEG and speed_err <= 100 * SPEED_TOL
+    )
+    return {
+        "seed": seed,
+        "return": ret,
+        "fell": fell,
+        "ball_touched": bool(m.get("ball_touched", False)),
+        "success": bool(success),
+        "direction_error_deg": dir_err,
+        "speed_error_pct": speed_err,
+        "requested_direction_deg": m.get("requested_direction_deg"),
+        "requested_speed_mps": req_speed,
+        "ball_direction_deg": m.get("ball_direction_deg"),
+        "ball_speed_mps": m.get("ball_speed_mps"),
+        "foot_tracking_rmse_m": m.get("foot_tracking_rmse_m", float("nan")),
+        "controller_failure": bool(m.get("qp_failures", 0) > 0 or m.get("aborted", False)),
+        "kick_foot": m.get("kick_foot"),
+        "mean_sq_action": float(np.mean(residual)) if residual else 0.0,
+        "steps": len(residual),
+        "trace": [(t, p.tolist(), pd.tolist()) for t, p, pd in sim.foot_trace],
+    }
+
+
+def worker(job: tuple[str, str, str | None, list[int]]) -> list[dict]:
+    """Run one process's share of the benchmark: ``(condition, controller, policy_dir, seeds)``.
+
+    Returns:
+        The episodes' figures (``run_episode``), each tagged with its condition and controller.
+
+    """
+    condition, controller, policy_dir, seeds = job
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import torch
+
+    torch.set_num_threads(1)
+    env = make_env(condition, policy_dir)
+    policy = make_policy(controller, policy_dir, env.action_space.shape[0])
+    out = []
+    for s in seeds:
+        r = run_episode(env, policy, s)
+        r.update(condition=condition, controller=controller)
+        out.append(r)
+    env.close()
+    return out
+
+
+def render_video(path: Path, policy_dir: str | None, seed: int) -> None:
+    """Render one held-out kick (residual policy if given, else model-based) to an animated GIF."""
+    from nao_kick_env.render import FrameRecorder
+
+    env = make_env("nominal", policy_dir)
+    controller = "residual" if policy_dir else "model_based"
+    policy = make_policy(controller, policy_dir, env.action_space.shape[0])
+    sim = env.unwrapped.sim
+    obs, _ = env.reset(seed=seed)
+    sim.recorder = FrameRecorder(sim.model)
+    done = False
+    while not done:
+        obs, _, term, trunc, _ = env.step(policy(obs))
+        done = term or trunc
+    sim.recorder.save(path)
+    sim.recorder.close()
+    sim.recorder = None
+    env.close()

@@ -4,22 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_planner import THESIS_CASES  # the thesis's six cases: (foot, foot_target, velocity)
 
+from eval.cases import BALL_CASES, THESIS_CASES
 from nao_kick.planner import KickRequest
 from nao_kick_env.runner import KickSimulation, run_kick
-
-S = 0.5**0.5
-
-# Far beyond the thesis: 1 m/s forward kicks and +-45 deg kicks from natural ball positions.
-BALL_CASES = [
-    ("right", (0.20, -0.055, 0.05), (1.0, 0.0, 0.0)),
-    ("left", (0.20, 0.055, 0.05), (1.0, 0.0, 0.0)),
-    ("right", (0.20, -0.02, 0.05), (S, S, 0.0)),  # +45 deg, inward, 1 m/s
-    ("left", (0.20, 0.02, 0.05), (S, -S, 0.0)),  # -45 deg, inward, 1 m/s
-    ("right", (0.20, -0.12, 0.05), (0.5 * S, -0.5 * S, 0.0)),  # -45 deg, outward, 0.5 m/s
-    ("left", (0.20, 0.12, 0.05), (0.5 * S, 0.5 * S, 0.0)),  # +45 deg, outward, 0.5 m/s
-]
 
 
 @pytest.fixture(scope="module")

@@ -112,6 +112,7 @@ import sys  # noqa: E402
 
 import pytest  # noqa: E402
 
+from eval.cases import THESIS_CASES  # noqa: E402
 from nao_kick.planner import (  # noqa: E402
     ConstraintViolation,
     InfeasibleRequest,
@@ -125,15 +126,6 @@ from nao_kick.planner import (  # noqa: E402
     verify,
 )
 from nao_kick.planner.qp import PhaseSpec, solve_checked  # noqa: E402
-
-THESIS_CASES = [
-    ("right", (0.08, -0.06, 0.04), (0.3, 0.0, 0.0)),
-    ("right", (0.0, -0.06, 0.04), (0.3, 0.0, 0.0)),
-    ("right", (0.0, -0.06, 0.04), (0.0, 0.3, 0.0)),
-    ("right", (0.03, 0.0, 0.0), (0.2, 0.0, 0.0)),
-    ("left", (0.0, 0.03, 0.0), (0.0, 0.2, 0.0)),
-    ("left", (0.02, 0.02, 0.0), (0.1, 0.1, 0.0)),
-]
 
 
 @pytest.mark.parametrize("foot,target,vel", THESIS_CASES)

@@ -3,8 +3,8 @@
 Usage: python benchmarks/bench_controller.py [--kicks N] [--solvers daqp proxqp osqp]
 
 Prints, per solver, the median / p99 / max of the controller's per-tick time over every tick of N kicks
-(thesis cases + 1 m/s and 45 deg kicks), the split between building and solving, the maximum impact
-speed reached without falling in a forward-kick sweep, and the kicks' outcomes.
+(thesis cases + 1 m/s and 45 deg kicks), the split between building and solving, and the kicks' outcomes.
+The fastest forward kick without a fall is a study: ``python -m studies.max_forward_kick``.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import warnings
 import numpy as np
 
 from nao_kick.controller import ControllerConfig
-from nao_kick.planner import KickRequest, PlannerError
+from nao_kick.planner import KickRequest
 from nao_kick_env.config import RunnerConfig
 from nao_kick_env.runner import KickSimulation, run_kick
 
@@ -71,33 +71,11 @@ def time_solver(solver: str, kicks: int) -> dict:
     }
 
 
-def max_speed_sweep() -> float:
-    """Largest forward impact speed (0.1 m/s steps) kicked without a fall."""
-    best = 0.0
-    sim = KickSimulation()
-    for speed in np.arange(0.5, 2.01, 0.1):
-        try:
-            res, _ = run_kick(KickRequest(ball=(0.2, -0.055, 0.05), velocity=(float(speed), 0, 0)), sim=sim)
-        except PlannerError as exc:
-            print(f"  {speed:.1f} m/s: planner refuses ({exc.__class__.__name__})")
-            break
-        ok = not res["fell"] and res["qp_failures"] == 0
-        print(
-            f"  {speed:.1f} m/s: fell={res['fell']} ball {res['ball_speed_mps']:.2f} m/s "
-            f"dir err {res['direction_error_deg']:.1f} deg"
-        )
-        if not ok:
-            break
-        best = float(speed)
-    return best
-
-
 def main() -> None:
     warnings.filterwarnings("ignore", module="qpsolvers")  # osqp's dense-to-sparse conversion notice
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kicks", type=int, default=7)
     ap.add_argument("--solvers", nargs="+", default=["daqp", "proxqp", "osqp"])
-    ap.add_argument("--no-sweep", action="store_true")
     args = ap.parse_args()
     for solver in args.solvers:
         r = time_solver(solver, args.kicks)
@@ -106,9 +84,6 @@ def main() -> None:
             f"p99 {r['p99_ms']:.3f} ms, max {r['max_ms']:.3f} ms (build {r['build_median_ms']:.3f} ms, "
             f"solve {r['solve_median_ms']:.3f} ms); falls {r['falls']}, QP failures {r['qp_failures']}"
         )
-    if not args.no_sweep:
-        print("forward-kick speed sweep (ball in front of the right foot):")
-        print(f"max impact speed without falling: {max_speed_sweep():.1f} m/s")
 
 
 if __name__ == "__main__":

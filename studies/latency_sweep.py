@@ -2,19 +2,18 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/latency_sweep.py --latencies 0,10,16,18,20,22,24 --episodes 20 [--seed 99]
-    .venv/bin/python benchmarks/latency_sweep.py --policy policies/trained/residual_ppo --latencies 16,18,20
-    .venv/bin/python benchmarks/latency_sweep.py --velocity-lead 0.5 --latencies 20
-    .venv/bin/python benchmarks/latency_sweep.py --measured-blend 1 --latencies 20
+    python -m studies.latency_sweep --latencies 0,10,16,18,20,22,24 --episodes 20 [--seed 99]
+    python -m studies.latency_sweep --policy policies/trained/residual_ppo --latencies 16,18,20
+    python -m studies.latency_sweep --velocity-lead 0.5 --latencies 20
+    python -m studies.latency_sweep --measured-blend 1 --latencies 20
 
 Every episode has only the latency of the default mismatch switched on, at the given value [ms] instead of
-a draw from its range (``benchmarks/mismatch_sources.py``'s ``latency`` source otherwise); the episodes
-are the reset seeds of ``eval.benchmark``'s ``--seed`` (99: validation). Prints per latency: the
-model-based kick's success, speed error [%], median ball/requested speed, direction error [deg], falls and
-the episodes with a failed QP; with ``--policy`` the same for the residual policy on the same episodes and
-the paired speed-error difference residual - model-based with its 95 % bootstrap interval.
-``--velocity-lead`` and ``--measured-blend`` set those ``ControllerConfig`` fields for both (default: the
-configuration's own).
+a draw from its range (``studies.mismatch_sources``'s ``latency`` source otherwise); the episodes are the
+reset seeds of the benchmark's ``--seed`` (99: validation). Prints per latency: the model-based kick's
+success, speed error [%], median ball/requested speed, direction error [deg], falls and the episodes with a
+failed QP; with ``--policy`` the same for the residual policy on the same episodes and the paired
+speed-error difference residual - model-based with its 95 % bootstrap interval. ``--velocity-lead`` and
+``--measured-blend`` set those ``ControllerConfig`` fields for both (default: the configuration's own).
 """
 
 from __future__ import annotations
@@ -23,11 +22,12 @@ import argparse
 from dataclasses import replace
 
 import numpy as np
-from mismatch_sources import evaluate, source_config  # a script beside this one
 
-from eval.benchmark import env_config, episode_seed, paired, run_episode
+from eval.episodes import env_config, episode_seed, run_episode
+from eval.stats import paired
 from nao_kick_env.env import NaoKickEnv
 from policies.residual import ZeroPolicy, load_policy
+from studies.mismatch_sources import evaluate, source_config
 
 
 def run(latency_ms: float, episodes: int, seed: int, policy_dir: str | None, controller: dict) -> list[dict]:

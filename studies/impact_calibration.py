@@ -2,18 +2,14 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/calibrate_impact.py [--gain G] [--episodes 120] [--seed 99]
+    python -m studies.impact_calibration [--gain G] [--episodes 120] [--seed 99]
 
 Kicks the environment's task distribution on the nominal model with ``ball_speed_gain = G`` (default: the
 configured one) and prints, per speed bin and overall, the median ratios of the foot's measured speed at the
 first contact to the planned one (requested / G), of the ball's speed to the foot's, and of the ball's
 speed to the requested one. The gain is a fixed point: ``G * median(ball / requested)`` is the next
-estimate. 1.14 was found with the servo targets built on the measured state alone (``measured_blend`` 1),
-where the foot met the ball at 0.934 x its planned speed (median 1.008, 10-90 %: 0.922-1.038). With the
-servo reference state (session 7) the foot arrives at 0.985 x the plan; the configured 1.26 gives a median
-of 1.009 (10-90 %: 0.949-1.075; ball / foot 1.283; 1.043 for the slowest third of the requests, 0.973
-for the fastest) and a next estimate of 1.271. Episodes are the validation resets
-(``eval.benchmark`` seed 99 by default), never the benchmark's held-out seed 0.
+estimate. Episodes are the validation resets (the benchmark's seed 99 by default,
+``eval.episodes.episode_seed``), never the benchmark's held-out seed 0.
 """
 
 from __future__ import annotations
@@ -23,7 +19,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from eval.benchmark import episode_seed
+from eval.episodes import episode_seed
 from nao_kick_env.config import EnvConfig
 from nao_kick_env.env import NaoKickEnv
 
@@ -38,7 +34,7 @@ def kicks(
     """The kick metrics (``sim.result()``) of each nominal validation episode that touched the ball.
 
     Args:
-        episodes: Episodes (reset seeds of ``eval.benchmark``'s ``seed``).
+        episodes: Episodes (the benchmark's reset seeds of ``seed``).
         seed: Benchmark seed.
         gain: ``ball_speed_gain`` to kick with (default: the configured one).
         impact_substeps: ``RunnerConfig.impact_substeps`` (default: the configured one).
@@ -77,6 +73,7 @@ def measure(episodes: int, seed: int, gain: float | None = None) -> list[tuple[f
 
 
 def main() -> None:
+    """Print the table and the next estimate of the gain."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=120)
     ap.add_argument("--seed", type=int, default=99)

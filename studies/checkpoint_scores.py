@@ -2,13 +2,13 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/score_checkpoint.py RUN_DIR STEPS --condition randomized --episodes 60 [--seed 99]
+    python -m studies.checkpoint_scores RUN_DIR STEPS --condition randomized --episodes 60 [--seed 99]
 
 ``STEPS`` names ``RUN_DIR/checkpoints/ckpt_<STEPS>_steps.zip`` (and its ``ckpt_vecnormalize_...pkl``), or
-``final`` for ``model.zip``. Both controllers kick the same episodes (reset seeds of ``eval.benchmark``'s
+``final`` for ``model.zip``. Both controllers kick the same episodes (reset seeds of the benchmark's
 ``--seed``; 99 = the validation episodes used to compare runs, never the test seed 0) in the environment
 the run's config builds. Prints the means of both and the paired differences residual - model-based with
-the benchmark's 95 % bootstrap intervals (``eval.benchmark.paired``).
+the benchmark's 95 % bootstrap intervals (``eval.stats.paired``).
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.benchmark import env_config, episode_seed, paired, run_episode
+from eval.episodes import env_config, episode_seed, run_episode
+from eval.stats import paired
 from nao_kick_env.env import NaoKickEnv
 from policies.residual import ZeroPolicy, load_policy
 

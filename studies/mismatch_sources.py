@@ -2,18 +2,18 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/mismatch_sources.py --episodes 80 --seed 99 [--sources none,all,ball]
-    .venv/bin/python benchmarks/mismatch_sources.py --policy policies/trained/residual_ppo --sources all,all_but_ball
+    python -m studies.mismatch_sources --episodes 80 --seed 99 [--sources none,all,ball]
+    python -m studies.mismatch_sources --policy policies/trained/residual_ppo --sources all,all_but_ball
+
+Runs the pure model-based kick (zero residual) on the same episodes (reset seeds of the benchmark's
+``--seed``, ``eval.episodes.episode_seed``) with only one source of ``RandomizationConfig`` switched on, and
+prints per source: success rate, falls, speed error [%], direction error [deg], the ball/requested speed
+ratio (mean and spread) and the episodes with a controller failure. ``noise`` (sensor noise) reaches only the
+policy's observation, so it leaves the model-based kick unchanged.
 
 With ``--policy`` the residual policy kicks the same episodes too (in the environment its run config builds,
 with the source's mismatch) and the paired differences residual - model-based are printed with 95 %
-bootstrap intervals.
-
-Runs the pure model-based kick (zero residual) on the same episodes (reset seeds of ``eval.benchmark``'s
-``--seed``) with only one source of ``RandomizationConfig`` switched on, and prints per source: success
-rate, falls, speed error [%], direction error [deg], the ball/requested speed ratio (mean and spread) and the
-episodes with a controller failure. ``noise`` (sensor noise) reaches only the policy's observation, so it
-leaves the model-based kick unchanged.
+bootstrap intervals (``eval.stats.paired``).
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ import dataclasses
 
 import numpy as np
 
-from eval.benchmark import episode_seed, paired, run_episode
+from eval.episodes import env_config, episode_seed, run_episode
+from eval.stats import paired
 from nao_kick_env.config import EnvConfig, RandomizationConfig
 from nao_kick_env.env import NaoKickEnv
 from policies.residual import ZeroPolicy
@@ -49,8 +50,6 @@ def source_config(name: str) -> RandomizationConfig:
 def run_source(name: str, episodes: int, seed: int, policy_dir: str | None = None) -> list[dict]:
     """Episodes with one mismatch source on: the model-based kick, or the residual policy of ``policy_dir``."""
     from dataclasses import replace
-
-    from eval.benchmark import env_config
 
     if policy_dir is None:
         env = NaoKickEnv(EnvConfig(randomize=True, randomization=source_config(name)))

@@ -1,22 +1,23 @@
-"""Print the measured outcome of the thesis's six cases and of the fast / angled kicks (README table).
+"""The measured outcome of the thesis's six cases and of the fast and angled ball kicks (``eval.cases``).
 
-Usage: python benchmarks/kick_cases.py
+Usage::
+
+    python -m studies.kick_cases
+
+Kicks every case once with the model-based kick (nominal model) and prints per case: fall, foot tracking
+error (max and rmse) [mm], support foot slip [mm], the smallest CoP margin [mm], and for the ball kicks the
+ball's speed [m/s] and direction error [deg].
 """
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-
-from test_kick import BALL_CASES, THESIS_CASES  # noqa: E402
-
-from nao_kick.planner import KickRequest  # noqa: E402
-from nao_kick_env.runner import KickSimulation, run_kick  # noqa: E402
+from eval.cases import BALL_CASES, THESIS_CASES
+from nao_kick.planner import KickRequest
+from nao_kick_env.runner import KickSimulation, run_kick
 
 
 def main() -> None:
+    """Print the table."""
     sim = KickSimulation()
     print(
         "| case | fell | foot tracking max [mm] | rmse [mm] | support slip [mm] | min CoP margin [mm] | "

@@ -2,9 +2,9 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/impact_resolution.py --episodes 50 --seed 99
+    python -m studies.impact_resolution --episodes 50 --seed 99
 
-Runs the pure model-based kick (nominal model) on the benchmark's held-out episodes of ``--seed`` with the
+Runs the pure model-based kick (nominal model) on the benchmark's episodes of ``--seed`` (99: validation) with the
 scene's 2 ms timestep and the impact subdivided into 1 (off), 4 and 8 substeps (``RunnerConfig.impact_substeps``),
 and with the whole simulation at 0.5 ms and at 0.25 ms (the reference: the subdivided step). Prints per
 variant: the ball / foot speed ratio at the first contact (mean, sd), the ball / requested speed (median,
@@ -18,7 +18,8 @@ import argparse
 import time
 
 import numpy as np
-from calibrate_impact import kicks  # the same nominal validation kicks (a script beside this one)
+
+from studies.impact_calibration import kicks  # the same nominal validation kicks
 
 
 def run_variant(substeps: int, timestep: float, episodes: int, seed: int) -> dict:
@@ -41,6 +42,7 @@ def run_variant(substeps: int, timestep: float, episodes: int, seed: int) -> dic
 
 
 def main() -> None:
+    """Print the table."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=50)
     ap.add_argument("--seed", type=int, default=99, help="benchmark seed (99: the validation episodes)")

@@ -2,7 +2,7 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/subgroups.py eval/results [--condition randomized]
+    python -m studies.qp_failure_subgroups eval/results [--condition randomized]
 
 Reads ``DIR/episodes.json`` (written by ``eval.benchmark``) and prints, for the episodes in which the
 model-based kick had a controller failure and for the rest: the number of episodes, success and falls of
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.benchmark import paired
+from eval.stats import paired
 
 
 def main() -> None:

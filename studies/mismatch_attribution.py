@@ -2,7 +2,7 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/mismatch_attribution.py [--results eval/results] [--seed 0]
+    python -m studies.mismatch_attribution [--results eval/results] [--seed 0]
 
 Reads ``DIR/episodes.json`` of an ``eval.benchmark`` run (``--seed`` must be that run's seed), resets the
 randomized environment with every episode's seed to recover its draw (no episode is re-run: the draw is made
@@ -26,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.benchmark import env_config, episode_seed, paired
+from eval.episodes import env_config, episode_seed
+from eval.stats import paired
 from nao_kick_env.env import NaoKickEnv
 
 BANDS_MS = ((0, 4), (6, 10), (12, 16), (18, 20))
@@ -56,6 +57,7 @@ def draws(episodes: list[dict]) -> dict[int, dict]:
 
 
 def main() -> None:
+    """Print the tables."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="eval/results", help="an eval.benchmark output directory")
     ap.add_argument("--seed", type=int, default=0, help="that benchmark run's --seed (its reset seeds are checked)")

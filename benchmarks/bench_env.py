@@ -55,10 +55,11 @@ def run(episodes: int, randomize: bool, profile: bool) -> None:
     if profile:
         sim = env.sim
         sim.baseline = timer.wrap("controller (baseline: dynamics + QP)", sim.baseline)
-        sim._measure_tick = timer.wrap("runner metrics per tick (contacts, CoP hull)", sim._measure_tick)
-        sim._measure_substep = timer.wrap("runner ball-contact check per substep", sim._measure_substep)
+        m = sim.metrics
+        m.on_tick = timer.wrap("runner metrics per tick (contacts, CoP hull)", m.on_tick)
+        m.on_timestep = timer.wrap("runner ball-contact check per substep", m.on_timestep)
         env._observation = timer.wrap("env observation", env._observation)
-        env._reward_terms = timer.wrap("env reward terms (incl. the shared floor loads + CoP)", env._reward_terms)
+        env._tick_terms = timer.wrap("env reward terms (incl. the shared floor loads + CoP)", env._tick_terms)
         runner_mod.mujoco = _MujocoProxy(timer.wrap("MuJoCo mj_step (5 substeps)", mujoco.mj_step))
     steps, step_time, reset_time = 0, 0.0, 0.0
     for ep in range(episodes):

@@ -194,7 +194,7 @@ def _plot_kick(sim, path: str) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from nao_kick_env.measure import SOLE_OUTLINE
+    from nao_kick.constants import SOLE_OUTLINE
 
     t = np.array([e[0] for e in sim.metrics.foot_trace])
     got = np.array([e[1] for e in sim.metrics.foot_trace])

@@ -15,41 +15,23 @@ if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
     os.environ.setdefault("MUJOCO_GL", "egl")  # headless offscreen rendering (before mujoco is imported)
 
 import gymnasium as gym  # noqa: E402
-import mujoco  # noqa: E402
 import numpy as np
 from gymnasium import spaces
 
 from nao_kick.outcome import KickOutcome, requested_direction_deg
 from nao_kick.planner import InfeasibleRequest
-from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS
+from nao_kick.robot import COUPLED_JOINTS
 from nao_kick_env import mismatch as mm
+from nao_kick_env.action import KICK_LEG_JOINTS, corrected_targets, mirror_signs, residual_joint_names
 from nao_kick_env.config import EnvConfig
 from nao_kick_env.observation import PHASES, Observer, phase_name, privileged_block
+from nao_kick_env.render import SceneView
 from nao_kick_env.rewards import REWARD_TERMS, ball_terms, scale, tick_terms
-from nao_kick_env.runner import SIDES, KickSimulation
+from nao_kick_env.runner import KickSimulation
 from nao_kick_env.tasks import sample_request
 
 #: Kick metrics that are wall-clock timings (not reproducible between runs).
 TIMING_METRICS = ("qp_time_ms", "wall_time_s", "plan_solve_time_ms")
-#: Joints of the kicking leg corrected with ``kick_leg_only`` (prefixed ``L``/``R``), and the mirror sign of
-#: each for the right leg: roll joints flip, so that +1 means the same motion (outward roll) for either foot.
-KICK_LEG_JOINTS = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
-_KICK_LEG_MIRROR = (-1.0, 1.0, 1.0, 1.0, -1.0)
-
-
-def residual_joint_names(kick_foot: str | None = None) -> tuple[str, ...]:
-    """The joints the action corrects: the servo-driven leg joints, or the kicking leg's.
-
-    ``RHipYawPitch`` has no servo of its own (it is coupled to ``LHipYawPitch``), so it is not part of the
-    action; its target always takes the ``LHipYawPitch`` value.
-
-    Args:
-        kick_foot: ``"left"``/``"right"``: only the kicking leg's :data:`KICK_LEG_JOINTS` (``None``: both legs).
-
-    """
-    if kick_foot is not None:
-        return tuple(f"{kick_foot[0].upper()}{j}" for j in KICK_LEG_JOINTS)
-    return tuple(n for side in SIDES for n in LEG_JOINTS[side] if n != COUPLED_JOINTS[1])
 
 
 class NaoKickEnv(gym.Env):
@@ -186,16 +168,15 @@ class NaoKickEnv(gym.Env):
         self._names = list(sim.robot.joint_names)
         self._act_names = [sim.model.actuator(i).name for i in range(sim.model.nu)]
         self._select_residual_joints("left" if config.kick_leg_only else None)
-        self._il, self._ir = self._names.index(COUPLED_JOINTS[0]), self._names.index(COUPLED_JOINTS[1])
-        self._q_lo, self._q_hi = sim.robot.q_lower.copy(), sim.robot.q_upper.copy()
+        self._coupled = (self._names.index(COUPLED_JOINTS[0]), self._names.index(COUPLED_JOINTS[1]))
+        self._q_limits = (sim.robot.q_lower.copy(), sim.robot.q_upper.copy())
         self.nominal = mm.NominalModel(sim.model)
         n = len(self.residual_joints)
         self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
         self._observer = Observer(sim, n, config.privileged_observation)
         self.observation_structure: dict[str, slice] = self._observer.structure
         self.observation_space = spaces.Box(-np.inf, np.inf, (self._observer.size,), np.float32)
-        self._renderer: mujoco.Renderer | None = None
-        self._viewer = None
+        self._view = SceneView(sim.model, sim.data, camera)
         self._baseline = np.zeros(len(self._names))
         self._prev_action = np.zeros(n)
         self.mismatch: mm.Mismatch | None = None
@@ -310,12 +291,8 @@ class NaoKickEnv(gym.Env):
             a = np.zeros_like(a)
         elif self.config.action_smoothing:
             a = self.config.action_smoothing * self._prev_action + (1.0 - self.config.action_smoothing) * a
-        base = self._baseline
-        targets = base.copy()
-        targets[self._res_idx] += self.config.residual_bound * self._res_sign * a
-        targets[self._ir] = targets[self._il]
-        targets = np.minimum(np.maximum(targets, np.minimum(self._q_lo, base)), np.maximum(self._q_hi, base))
-        sim.apply(targets)
+        correction = self.config.residual_bound * self._res_sign * a
+        sim.apply(corrected_targets(self._baseline, self._res_idx, correction, self._coupled, self._q_limits))
         self._steps += 1
         self._prev_action = a
 
@@ -388,8 +365,7 @@ class NaoKickEnv(gym.Env):
         self.residual_joints = residual_joint_names(kick_foot)
         self._res_idx = np.array([self._names.index(n) for n in self.residual_joints])
         self._res_act = np.array([self._act_names.index(n) for n in self.residual_joints])  # by name
-        sign = _KICK_LEG_MIRROR if kick_foot == "right" else (1.0,) * len(self.residual_joints)
-        self._res_sign = np.array(sign)
+        self._res_sign = mirror_signs(kick_foot, len(self.residual_joints))
 
     # ------------------------------------------------------------------ observation
     def _observation(self) -> np.ndarray:
@@ -411,31 +387,14 @@ class NaoKickEnv(gym.Env):
 
         """
         if self.render_mode == "rgb_array":
-            if self._renderer is None:
-                self._renderer = mujoco.Renderer(self.sim.model, 480, 640)
-            self._renderer.update_scene(self.sim.data, camera=self.camera)
-            return self._renderer.render().copy()
+            return self._view.rgb()
         if self.render_mode == "human":
-            if self._viewer is None:
-                if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-                    raise RuntimeError(
-                        "render_mode 'human' needs a display (DISPLAY or WAYLAND_DISPLAY is unset); "
-                        "use render_mode='rgb_array' on headless machines"
-                    )
-                from mujoco import viewer
-
-                self._viewer = viewer.launch_passive(self.sim.model, self.sim.data)
-            self._viewer.sync()
+            self._view.show()
         return None
 
     def close(self) -> None:
         """Free the renderer and the viewer."""
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-        if self._viewer is not None:
-            self._viewer.close()
-            self._viewer = None
+        self._view.close()
 
 
 __all__ = ["KICK_LEG_JOINTS", "PHASES", "REWARD_TERMS", "TIMING_METRICS", "NaoKickEnv", "residual_joint_names"]

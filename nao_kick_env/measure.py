@@ -7,12 +7,12 @@ import math
 import mujoco
 import numpy as np
 
+from nao_kick.constants import SOLE_OUTLINE
+
 #: Collision geoms of each foot.
 FOOT_GEOMS = {"left": ("l_foot", "l_toe"), "right": ("r_foot", "r_toe")}
 #: Bodies whose geoms can strike the ball (feet and shins): where the runner resolves the impact.
 STRIKER_BODIES = ("l_ankle", "r_ankle", "LTibia", "RTibia")
-#: Full sole outline relative to the sole point, foot axes [m]: x range, y range per side.
-SOLE_OUTLINE = {"left": ((-0.048, 0.114), (-0.038, 0.048)), "right": ((-0.048, 0.114), (-0.048, 0.038))}
 
 
 class ContactReader:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from nao_kick.constants import GRAVITY
 from nao_kick_env.config import RandomizationConfig
 from nao_kick_env.mismatch import Mismatch
 from nao_kick_env.runner import SIDES, KickSimulation
@@ -78,7 +79,7 @@ class Observer:
         self._quat_adr = m.sensor_adr[m.sensor("imu_quat").id]
         self._gyro_adr = m.sensor_adr[m.sensor("imu_gyro").id]
         self._sole_site = sim.contacts.sole_site
-        self._weight = sim.robot.total_mass * 9.81
+        self._weight = sim.robot.total_mass * GRAVITY
 
     def __call__(
         self,

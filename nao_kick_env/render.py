@@ -52,3 +52,58 @@ class FrameRecorder:
     def close(self) -> None:
         """Free the renderer."""
         self._renderer.close()
+
+
+def has_display() -> bool:
+    """Whether a display is available (``DISPLAY`` or ``WAYLAND_DISPLAY`` set)."""
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+class SceneView:
+    """The environment's view of a scene: offscreen RGB frames, or MuJoCo's passive viewer on a display.
+
+    Args:
+        model: MuJoCo model.
+        data: Its data (what is drawn).
+        camera: Camera name in the scene (offscreen frames).
+
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, camera: str = "side") -> None:
+        self._model, self._data, self._camera = model, data, camera
+        self._renderer: mujoco.Renderer | None = None
+        self._viewer = None
+
+    def rgb(self) -> np.ndarray:
+        """One offscreen frame ``(480, 640, 3)`` uint8."""
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self._model, 480, 640)
+        self._renderer.update_scene(self._data, camera=self._camera)
+        return self._renderer.render().copy()
+
+    def show(self) -> None:
+        """Draw the current state in MuJoCo's passive viewer (opened on first use).
+
+        Raises:
+            RuntimeError: No display (``DISPLAY``/``WAYLAND_DISPLAY`` unset).
+
+        """
+        if self._viewer is None:
+            if not has_display():
+                raise RuntimeError(
+                    "render_mode 'human' needs a display (DISPLAY or WAYLAND_DISPLAY is unset); "
+                    "use render_mode='rgb_array' on headless machines"
+                )
+            from mujoco import viewer
+
+            self._viewer = viewer.launch_passive(self._model, self._data)
+        self._viewer.sync()
+
+    def close(self) -> None:
+        """Free the renderer and the viewer."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None

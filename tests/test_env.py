@@ -402,7 +402,7 @@ def test_reward_prefers_outcome():
 
 def test_sole_outline_corners_follow_the_sole_pose(env):
     """Outline corners (plain-float fast path) vs the sole site's full 3-D pose, on a tilted swing foot."""
-    from nao_kick_env.measure import SOLE_OUTLINE
+    from nao_kick.constants import SOLE_OUTLINE
 
     env.reset(seed=3)
     sim = env.sim

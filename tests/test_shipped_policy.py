@@ -29,12 +29,12 @@ def test_shipped_policy_was_trained_with_the_recipe_its_command_names():
     import shlex
     from pathlib import Path
 
-    from train.residual_ppo import TrainConfig
+    from train.config import TrainConfig
 
     root = Path(__file__).resolve().parents[1]
     shipped = root / "policies" / "trained" / "residual_ppo"
     argv = shlex.split((shipped / "command.txt").read_text())
     recipe = TrainConfig.from_file(root / argv[argv.index("--config") + 1])
-    saved = json.loads((shipped / "config.json").read_text())["train"]
+    saved = json.loads((shipped / "config.json").read_text())
     rebuilt = json.loads(json.dumps(dataclasses.asdict(recipe), default=str))
     assert rebuilt == saved

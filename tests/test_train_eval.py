@@ -7,17 +7,26 @@ import json
 import numpy as np
 import pytest
 
-from train.residual_ppo import TrainConfig, train
+from train.config import TrainConfig
+from train.residual_ppo import train
 
-SMALL = dict(total_timesteps=256, n_envs=1, n_steps=128, batch_size=64, n_epochs=1, eval_freq=10**9,
-             eval_episodes=1, checkpoint_freq=128, privileged_critic=True, kick_leg_only=True,
-             randomization={"ball_position": 0.0})  # fmt: skip
+
+def small(env: dict | None = None, ppo: dict | None = None, **top) -> TrainConfig:
+    """A tiny run's config; ``env``, ``ppo`` and top-level entries override the defaults here."""
+    data = {
+        "env": {"randomize": True, "kick_leg_only": True, "randomization": {"ball_position": 0.0},
+                "privileged_observation": True, **(env or {})},
+        "ppo": {"n_steps": 128, "batch_size": 64, "n_epochs": 1, **(ppo or {})},
+        "total_timesteps": 256, "n_envs": 1, "eval_freq": 10**9, "eval_episodes": 1, "checkpoint_freq": 128,
+        "privileged_critic": True, **top,
+    }  # fmt: skip
+    return TrainConfig.from_dict(data)
 
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("run")
-    train(TrainConfig(**SMALL), out, progress=False, command="pytest smoke")
+    train(small(), out, progress=False, command="pytest smoke")
     return out
 
 
@@ -28,7 +37,7 @@ def test_training_writes_artifacts_that_load(run_dir):
     for name in ("model.zip", "vecnormalize.pkl", "config.json", "command.txt", "train_time.json"):
         assert (run_dir / name).exists(), name
     cfg = json.loads((run_dir / "config.json").read_text())
-    assert cfg["train"]["total_timesteps"] == 256 and cfg["env"]["randomize"] is True
+    assert cfg["total_timesteps"] == 256 and cfg["env"]["randomize"] is True
     assert _latest_checkpoint(run_dir / "checkpoints") is not None
     policy = load_policy(run_dir)
     obs_dim = policy.obs_mean.shape[0]
@@ -39,7 +48,7 @@ def test_training_writes_artifacts_that_load(run_dir):
 
 
 def test_resume_continues_from_the_checkpoint(run_dir):
-    train(TrainConfig(**{**SMALL, "total_timesteps": 384}), run_dir, resume=True, progress=False)
+    train(small(total_timesteps=384), run_dir, resume=True, progress=False)
     timing = json.loads((run_dir / "train_time.json").read_text())
     assert len(timing["segments"]) == 2
     assert timing["segments"][1]["resumed_from"] >= 256
@@ -50,7 +59,7 @@ def test_init_from_fine_tunes_another_run_and_records_its_lineage(run_dir, tmp_p
     from stable_baselines3 import PPO
 
     out = tmp_path / "ft"
-    cfg = TrainConfig(**{**SMALL, "total_timesteps": 128, "learning_rate": 5e-5, "randomize_probability": 0.5})
+    cfg = small({"randomize_probability": 0.5}, {"learning_rate": 5e-5}, total_timesteps=128)
     train(cfg, out, progress=False, command="pytest fine-tune", init_from=run_dir)
     assert (out / "parent" / "config.json").read_text() == (run_dir / "config.json").read_text()
     assert (out / "parent" / "source.txt").read_text().strip() == str(run_dir)
@@ -136,7 +145,7 @@ def test_privileged_actor_oracle_reads_the_mismatch(tmp_path):
     from policies.residual import PrivilegedCriticPolicy
 
     out = tmp_path / "oracle"
-    train(TrainConfig(**{**SMALL, "total_timesteps": 128, "privileged_actor": True}), out, progress=False)
+    train(small(total_timesteps=128, privileged_actor=True), out, progress=False)
     policy, net, env, block = _with_random_head(out)
     assert isinstance(net, ActorCriticPolicy) and not isinstance(net, PrivilegedCriticPolicy)
     assert block.stop == env.observation_space.shape[0] == net.observation_space.shape[0]
@@ -154,15 +163,11 @@ def test_training_on_decisions_only(tmp_path):
     from policies.residual import load_policy
 
     out = tmp_path / "decisions"
-    cfg = TrainConfig(
-        **{
-            **SMALL,
-            "total_timesteps": 128,
-            "n_steps": 64,
-            "skip_inactive_ticks": True,
-            "residual_from_lift_off": True,
-            "residual_stop_after_impact_s": 0.05,
-        }
+    cfg = small(
+        {"residual_from_lift_off": True, "residual_stop_after_impact_s": 0.05},
+        {"n_steps": 64},
+        total_timesteps=128,
+        skip_inactive_ticks=True,
     )
     train(cfg, out, progress=False)
     with (out / "monitor_0.monitor.csv").open() as fh:
@@ -187,11 +192,13 @@ def test_benchmark_evaluates_with_the_default_mismatch_whatever_the_run_trained_
 
 def test_train_config_rejects_bad_values(tmp_path):
     with pytest.raises(ValueError, match="batch_size"):
-        TrainConfig(n_steps=100, n_envs=1, batch_size=64)
-    with pytest.raises(ValueError, match="randomization"):
-        TrainConfig(randomization={"ball_postion": 0.0})
-    with pytest.raises(ValueError, match="env_id"):
-        TrainConfig(env_id="CartPole-v1")
+        small(ppo={"n_steps": 100, "batch_size": 64})
+    with pytest.raises(ValueError, match="ball_postion"):
+        small({"randomization": {"ball_postion": 0.0}})
+    with pytest.raises(ValueError, match="privileged_observation"):
+        small({"privileged_observation": False})
+    with pytest.raises(TypeError, match="TrainConfig.n_envs"):
+        small(n_envs=1.5)
     bad = tmp_path / "c.json"
     bad.write_text(json.dumps({"learning_rat": 1e-3}))
     with pytest.raises(ValueError, match="learning_rat"):

@@ -13,13 +13,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from nao_kick.constants import GRAVITY
 from nao_kick.controller import Command, ControllerConfig, ControllerError, TickReference, WholeBodyController
 from nao_kick.kick.frame import KickFrame
 from nao_kick.kick.references import plan_reference, standing_reference, support_at
 from nao_kick.planner import KickPlan, KickRequest, PlannerConfig, plan_kick
 from nao_kick.robot import Robot
-
-GRAVITY = 9.81
 
 
 class KickEngine:

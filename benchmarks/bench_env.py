@@ -84,7 +84,7 @@ def run(episodes: int, randomize: bool, profile: bool) -> None:
     print(f"  reset: {1e3 * reset_time / episodes:.1f} ms/episode (settle 0.2 s under the controller + plan)")
     print(f"  with resets: {steps / (step_time + reset_time):.0f} steps/s (what training sees)")
     if profile:
-        ep_steps = env._steps
+        ep_steps = env.unwrapped.sim.phase_tick  # the last episode's ticks
         total = sum(split.values())
         print(f"  split over the last episode ({ep_steps} steps), ms/step:")
         for name, t in sorted(split.items(), key=lambda kv: -kv[1]):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from nao_kick_env.cli import main
 
 FIELDS = (
@@ -13,6 +15,7 @@ FIELDS = (
 )  # fmt: skip
 
 
+@pytest.mark.slow
 def test_kick_json_plot_video(tmp_path, capsys):
     plot, video = tmp_path / "kick.png", tmp_path / "kick.gif"
     rc = main(["kick", "--ball", "0.2", "-0.055", "0.05", "--velocity", "0.6", "0", "0", "--json",

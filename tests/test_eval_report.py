@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from eval.report import headline_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,6 +86,7 @@ def _numbers(cell: str) -> list[float]:
     return [float(x) for x in re.findall(r"[-+]?\d+\.?\d*", cell)]
 
 
+@pytest.mark.slow
 def test_report_cli_prints_the_shipped_results():
     out = subprocess.run([sys.executable, "-m", "eval.report", "eval/results"], cwd=ROOT, capture_output=True,
                          text=True, check=True).stdout  # fmt: skip

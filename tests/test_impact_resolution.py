@@ -14,6 +14,8 @@ from nao_kick.planner import KickRequest
 from nao_kick_env.config import RunnerConfig
 from nao_kick_env.runner import KickSimulation
 
+pytestmark = pytest.mark.slow  # trains, or simulates at fine timesteps
+
 REQUEST = KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.6, 0.0, 0.0), foot="right")
 #: Ball shifts along the kick [m]: the foot (0.53 m/s) covers 1 mm in 1.9 ms, about one 2 ms timestep, so
 #: these put the first contact at different points within a timestep.

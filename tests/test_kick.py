@@ -103,6 +103,7 @@ def _contact_speed_ratio(sim: KickSimulation, speed: float, offset: float) -> tu
     return float(foot), res["ball_speed_mps"] / speed
 
 
+@pytest.mark.slow
 def test_strike_window_makes_the_kick_robust_to_the_ball_position(sim):
     """A ball 1 cm closer or farther than perceived is still met at the planned foot speed (MuJoCo's
     measured sole velocity at the first contact), and leaves within the benchmark's 20 %. Without the

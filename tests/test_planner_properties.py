@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from test_planner import check_plan_independently, natural_ball
@@ -95,6 +96,7 @@ def _max_speed(foot, angle, forward):
     return lo, hi, ball, d
 
 
+@pytest.mark.slow
 @settings(max_examples=8, deadline=None, derandomize=True)
 @given(foot=feet, angle=st.floats(-45.0, 45.0), forward=st.floats(0.03, 0.06))
 def test_near_boundary_speed_is_feasible(foot, angle, forward):
@@ -105,6 +107,7 @@ def test_near_boundary_speed_is_feasible(foot, angle, forward):
     _assert_meets_request(plan, plan.target_position, (lo - 1e-4) * d)
 
 
+@pytest.mark.slow
 @settings(max_examples=8, deadline=None, derandomize=True)
 @given(foot=feet, angle=st.floats(-30.0, 30.0), speed=st.floats(0.3, 1.0))
 def test_near_boundary_distance_is_feasible(foot, angle, speed):

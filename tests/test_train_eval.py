@@ -10,6 +10,8 @@ import pytest
 from train.config import TrainConfig
 from train.residual_ppo import train
 
+pytestmark = pytest.mark.slow  # trains, or simulates at fine timesteps
+
 
 def small(env: dict | None = None, ppo: dict | None = None, **top) -> TrainConfig:
     """A tiny run's config; ``env``, ``ppo`` and top-level entries override the defaults here."""
@@ -32,13 +34,13 @@ def run_dir(tmp_path_factory):
 
 def test_training_writes_artifacts_that_load(run_dir):
     from policies.residual import load_policy
-    from train.residual_ppo import _latest_checkpoint
+    from train.residual_ppo import latest_checkpoint
 
     for name in ("model.zip", "vecnormalize.pkl", "config.json", "command.txt", "train_time.json"):
         assert (run_dir / name).exists(), name
     cfg = json.loads((run_dir / "config.json").read_text())
     assert cfg["total_timesteps"] == 256 and cfg["env"]["randomize"] is True
-    assert _latest_checkpoint(run_dir / "checkpoints") is not None
+    assert latest_checkpoint(run_dir / "checkpoints") is not None
     policy = load_policy(run_dir)
     obs_dim = policy.obs_mean.shape[0]
     a = policy(np.zeros(obs_dim, dtype=np.float32))

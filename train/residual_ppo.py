@@ -48,7 +48,8 @@ def _make_env(cfg: TrainConfig, rank: int, log_dir: Path | None):
     return thunk
 
 
-def _latest_checkpoint(ckpt_dir: Path) -> tuple[Path, Path, int] | None:
+def latest_checkpoint(ckpt_dir: Path) -> tuple[Path, Path, int] | None:
+    """The newest checkpoint in ``ckpt_dir`` that has its statistics: ``(model, statistics, steps)``, or ``None``."""
     best = None
     for path in ckpt_dir.glob("ckpt_*_steps.zip"):
         m = re.match(r"ckpt_(\d+)_steps\.zip", path.name)
@@ -115,7 +116,7 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
     eval_env = DummyVecEnv([_make_env(cfg, 10_000, None)])
     eval_env.seed(cfg.seed + 10_000)
 
-    latest = _latest_checkpoint(ckpt_dir) if resume else None
+    latest = latest_checkpoint(ckpt_dir) if resume else None
     ppo = cfg.ppo
     ppo_kwargs = dict(
         n_steps=ppo.n_steps, batch_size=ppo.batch_size, n_epochs=ppo.n_epochs, learning_rate=ppo.learning_rate,

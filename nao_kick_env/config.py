@@ -71,11 +71,9 @@ class RewardScales:
     """Scales of the named reward terms (reward = sum of term x scale; each term is in ``info``).
 
     The defaults weigh the kick's outcome (ball speed and direction) above following the plan: the planner's
-    impact model (one calibrated ``ball_speed_gain``) is right on average only, the ball leaves at about
-    0.9-1.2 x the requested speed (10-90 %, nominal), and a mismatched robot lags the plan, so closing the
-    speed gap *requires* leaving the plan near impact. With the first defaults (speed 1, direction 1, tracking
-    0.1) a residual that cut a 0.4 m/s kick's speed error from 33 % to 8 % lost return (tracking -0.8 vs speed
-    +0.25); with these it gains (``tests/test_env.py::test_reward_prefers_outcome``).
+    impact model (one calibrated ``ball_speed_gain``) is right on average only, and a mismatched robot lags
+    the plan, so closing the speed gap *requires* leaving the plan near impact; a residual that does so must
+    gain return, not lose it to the tracking term (``tests/test_env.py::test_reward_prefers_outcome``).
 
     Attributes:
         direction: Once, when the ball leaves the foot: ``-direction * min(err_deg, 90) / 10`` (a ball never
@@ -181,11 +179,8 @@ class RunnerConfig:
         impact_substeps: MuJoCo steps per timestep while the ball is near the robot's feet or shins
             (1 = off). The ball's contact (``solref`` time constant 5 ms) lasts about three 2 ms timesteps,
             so at the scene's timestep the ball's exit speed depends on where in a timestep the contact
-            begins: the ball / foot speed ratio scatters by 0.14 (1 sd) over the validation kicks, by 0.27
-            (range) over one kick with the ball shifted by fractions of a millimetre. Eight substeps (0.25 ms)
-            resolve it: 0.034 sd over the kicks (what is left is the kicks' own variety; a 0.5 ms simulation
-            throughout gives 0.038), 0.004 range over the shifts (four substeps: 0.033 and 0.067), at a cost
-            only while the ball is close (``benchmarks/impact_resolution.py``).
+            begins. Subdividing the timesteps around the contact removes that dependence at a cost only
+            while the ball is close (``python -m studies.impact_resolution``; figures in docs/results.md).
         impact_margin: Distance between the ball and the nearest foot or shin geom below which a timestep is
             subdivided [m]. Geom positions lag one timestep behind the state, so it must cover two
             timesteps of the fastest approach (2.5 m/s x 4 ms = 1 cm).
@@ -231,11 +226,10 @@ class EnvConfig:
             weight shift in double support the kick leg still carries load that the balance QP distributes,
             and a correction there moves the support forces, not the kick.
         action_smoothing: Low-pass filter of the residual: the correction applied at a tick is
-            ``s * previous + (1 - s) * action`` (0: none). With the servo targets on the measured state
-            alone (``ControllerConfig.measured_blend`` 1) the kick leg rang under actuation latency (period
-            3 ticks at 20 ms), and a policy that reacted tick by tick fed the ringing; with ``s = 0.5`` a
-            3-tick period passes at 0.38 of its amplitude. Outside the residual window the filter is reset
-            (the correction is exactly 0).
+            ``s * previous + (1 - s) * action`` (0: none). Under actuation latency a policy that reacts tick
+            by tick can feed a servo oscillation of a few ticks' period; with ``s = 0.5`` a 3-tick period
+            passes at 0.38 of its amplitude. Outside the residual window the filter is reset (the correction
+            is exactly 0).
         max_steps: Truncation limit [control ticks of 10 ms].
         randomize: Draw a model mismatch per episode (see ``randomization``).
         randomize_probability: With ``randomize``, the probability that an episode gets a mismatch (the rest

@@ -21,13 +21,12 @@ def test_thesis_cases_execute_balanced(sim, foot, target, velocity):
     print(foot, target, velocity, {k: res[k] for k in ("foot_tracking_max_m", "support_slip_m", "min_cop_margin_m")})
     assert not res["fell"]
     assert res["qp_failures"] == 0
-    # 2.6-11.3 mm measured (the lateral swings the most: the swinging hip's roll servo follows the
-    # commanded motion, not the measured angle, and lags the plan sideways; 3.4-6.9 mm before session 7).
+    # The lateral swing lags the most: the swinging hip's roll servo follows the commanded motion, not
+    # the measured angle, and lags the plan sideways.
     assert res["foot_tracking_max_m"] < 0.013
     assert res["support_slip_m"] < 0.002
     # CoP inside the support polygon at every tick, to within 0.1 mm: the lateral swing (0.3 m/s towards
-    # the support foot) takes it to the support sole's inner edge (-0.025 mm measured; +0.07 mm before
-    # session 7), 15 mm outside the margin the QP keeps.
+    # the support foot) takes it to the support sole's inner edge, outside the margin the QP keeps.
     assert res["min_cop_margin_m"] > -1e-4
 
 
@@ -51,7 +50,7 @@ def test_forward_and_inward_kicks_hit_the_requested_ball_velocity(sim, foot, bal
 def test_outward_corner_kicks_hit_the_requested_ball_velocity(sim, foot, ball, velocity):
     """The outward corner of the task range (ball 12 cm outside the sole, 45 deg outward, no room for the
     strike window): with the servos of the swinging leg on the commanded motion the foot meets the ball
-    at the planned speed (0.49-0.52 m/s of 0.5 measured; before session 7 0.08-0.09 m/s, 11-13 deg off)."""
+    at the planned speed."""
     res, _ = run_kick(KickRequest(ball=ball, velocity=velocity, foot=foot), sim=sim)
     assert res["direction_error_deg"] < 10.0
     assert res["ball_speed_mps"] == pytest.approx(np.linalg.norm(velocity), rel=0.2)
@@ -126,7 +125,7 @@ def test_strike_window_makes_the_kick_robust_to_the_ball_position(sim):
 def test_no_ringing_at_two_ticks_of_latency(blend, rings):
     """At 20 ms of actuation latency (two whole ticks) the kick runs without a QP failure.
 
-    With the servo targets built on the measured state alone (``measured_blend`` 1, before session 7) the
+    With the servo targets built on the measured state alone (``measured_blend`` 1) the
     light links ring with a period of three ticks until the one-tick velocity bound is infeasible: the
     mechanism the blend removes, shown failing on the same kick.
     """

@@ -79,7 +79,7 @@ class ControllerConfig:
             state alone). On the measured state alone the servo stiffness closes a loop on the measured
             angle that an actuation latency of whole ticks makes neutral, and the light links ring; too
             small a weight lets the reference drift from the robot. The latency sweep that chose the default
-            is ``benchmarks/latency_sweep.py``.
+            is ``python -m studies.latency_sweep``.
         measured_blend_support: The same for the legs on the floor (and the shared hip yaw-pitch motor).
             There the servo's pull towards the reference adds torques that the QP's balance constraints do
             not see, so these legs keep more of the measurement than the limbs in the air.

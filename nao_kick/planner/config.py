@@ -176,7 +176,7 @@ class PlannerConfig:
             up to the contact (at up to ``a_max``), so an early contact is a slow one.
         ball_speed_gain: Impact model: ball speed as it leaves the foot per foot speed at impact [-]. A
             ball request's velocity is the ball's; the foot is planned to strike at ``velocity / gain``.
-            The default is calibrated for the simulated SPL ball (``benchmarks/calibrate_impact.py``).
+            The default is calibrated for the simulated SPL ball (``python -m studies.impact_calibration``).
         follow_through: The same after the contact [m]: a ball up to this much farther than perceived is
             still met at the requested velocity (without it the foot brakes from the contact on).
 

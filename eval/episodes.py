@@ -6,7 +6,7 @@ the model mismatch and the sensor-noise stream are the same for both. Training n
 (its environments are seeded with small integers once and then run on), so the targets are held out.
 
 An episode is a success when the robot stands, the ball was kicked, and its direction is within
-``DIRECTION_TOL_DEG`` and its speed within ``SPEED_TOL`` (relative) of the request.
+``nao_kick.outcome.DIRECTION_TOLERANCE_DEG`` and its speed within ``SPEED_TOLERANCE`` (relative) of the request.
 """
 
 from __future__ import annotations
@@ -20,8 +20,6 @@ import torch._dynamo  # noqa: F401  (imports triton before any MuJoCo GL context
 
 CONDITIONS = ("nominal", "randomized")
 CONTROLLERS = ("model_based", "residual")
-DIRECTION_TOL_DEG = 10.0
-SPEED_TOL = 0.20
 
 
 def episode_seed(seed: int, i: int) -> int:
@@ -85,13 +83,12 @@ def run_episode(env, policy, seed: int) -> dict:
         done = terminated or truncated
     m = info.get("metrics", {})
     sim = env.unwrapped.sim
-    req_speed = m.get("requested_speed_mps") or float("nan")
-    speed_err = abs(m["ball_speed_mps"] - req_speed) / req_speed * 100 if m.get("ball_touched") else float("nan")
-    dir_err = m["direction_error_deg"] if m.get("direction_error_deg") is not None else float("nan")
-    fell = bool(m.get("fell", False))
-    success = (
-        (not fell) and bool(m.get("ball_touched")) and dir_err <= DIRECTION_TOL_DEG and speed_err <= 100 * SPEED_TOL
-    )
+    outcome = sim.metrics.outcome(sim)  # the same outcome as the metrics' (nao_kick.outcome)
+    req_speed = outcome.requested_speed
+    speed_err = 100 * outcome.speed_error if outcome.speed_error is not None else float("nan")
+    dir_err = outcome.direction_error_deg if outcome.direction_error_deg is not None else float("nan")
+    fell = outcome.fell
+    success = outcome.success()
     return {
         "seed": seed,
         "return": ret,

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.episodes import CONDITIONS, CONTROLLERS, DIRECTION_TOL_DEG, SPEED_TOL, episode_seed
+from eval.episodes import CONDITIONS, CONTROLLERS, episode_seed
+from nao_kick.outcome import DIRECTION_TOLERANCE_DEG, SPEED_TOLERANCE
 
 #: Controller names as the tables print them.
 LABELS = {"model_based": "model-based", "residual": "residual"}
@@ -177,7 +178,8 @@ def write_report(out: Path, results: dict, paired_res: dict, episodes: list[dict
              f"Episodes per condition and controller: {meta['episodes']}; benchmark seed {meta['seed']} "
              f"(reset seeds {episode_seed(meta['seed'], 0)}..{episode_seed(meta['seed'], meta['episodes'] - 1)}, "
              "never used in training). Policy: " + str(meta.get("policy")) + ".",
-             f"Success: robot standing, ball kicked within {DIRECTION_TOL_DEG:g} deg and {100 * SPEED_TOL:g} % of "
+             f"Success: robot standing, ball kicked within {DIRECTION_TOLERANCE_DEG:g} deg and "
+             f"{100 * SPEED_TOLERANCE:g} % of "
              "the requested speed. Values: mean [95 % CI] (Wilson for rates, percentile bootstrap otherwise).",
              ""]  # fmt: skip
     for c in conds:

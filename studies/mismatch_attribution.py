@@ -28,6 +28,7 @@ import numpy as np
 
 from eval.episodes import env_config, episode_seed
 from eval.stats import paired
+from nao_kick.outcome import angle_difference_deg
 from nao_kick_env.env import NaoKickEnv
 
 BANDS_MS = ((0, 4), (6, 10), (12, 16), (18, 20))
@@ -35,7 +36,7 @@ BANDS_MS = ((0, 4), (6, 10), (12, 16), (18, 20))
 
 def signed_direction(e: dict) -> float:
     """Ball direction minus requested direction [deg], wrapped to (-180, 180]."""
-    return (e["ball_direction_deg"] - e["requested_direction_deg"] + 180.0) % 360.0 - 180.0
+    return angle_difference_deg(e["ball_direction_deg"], e["requested_direction_deg"])
 
 
 def draws(episodes: list[dict]) -> dict[int, dict]:

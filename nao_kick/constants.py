@@ -91,3 +91,6 @@ COUPLED_JOINTS: tuple[str, str] = _coupled_joints()
 BALL_RADIUS: float = _numbers(_element(_SCENE, "geom", "ball").attrib["size"])[0]
 #: Gravitational acceleration [m/s^2] (magnitude, along -z).
 GRAVITY: float = _gravity()
+
+#: The gear efficiency the robot file's servo stall torques assume (``servo:gear_efficiency``).
+GEAR_EFFICIENCY: float = float(_element(_ROBOT, "numeric", "servo:gear_efficiency").attrib["data"])

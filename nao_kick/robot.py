@@ -57,13 +57,14 @@ SOLE_FRAMES = {"left": "l_sole", "right": "r_sole"}
 
 @dataclass(frozen=True)
 class ServoSpec:
-    """One position servo as written in the robot file.
+    """One servo as written in the robot file: a DC motor at the joint with the motor board's position loop.
 
     Attributes:
         joint: Joint name (also the actuator's name).
-        kp: Stiffness [N m/rad].
-        kv: Damping [N m s/rad].
-        torque_limit: Symmetric torque saturation [N m].
+        kp: Position-loop stiffness [N m/rad].
+        kv: Position-loop damping [N m s/rad] (on the joint velocity).
+        torque_limit: Stall torque at the joint [N m]: the most torque at rest.
+        no_load_speed: Speed at which the torque falls to zero [rad/s].
 
     """
 
@@ -71,28 +72,34 @@ class ServoSpec:
     kp: float
     kv: float
     torque_limit: float
+    no_load_speed: float
+
+    def torque_bounds(self, velocity: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """The torque-speed line at joint ``velocity`` [rad/s]: ``(lower, upper)`` torque [N m].
+
+        ``upper = tau_s (1 - w / w_0)`` and ``lower = -tau_s (1 + w / w_0)``, both capped to ``[-tau_s, tau_s]``:
+        a DC motor with its drive voltage clamped, the torque falling linearly with the back-EMF.
+        """
+        w = np.asarray(velocity, float) / self.no_load_speed
+        return np.maximum(-self.torque_limit * (1.0 + w), -self.torque_limit), np.minimum(
+            self.torque_limit * (1.0 - w), self.torque_limit
+        )
 
 
-def _parse_velocity_limits(path: Path) -> dict[str, float]:
-    root = ET.parse(path).getroot()
-    prefix = "velocity_limit:"
-    return {
-        n.attrib["name"][len(prefix) :]: float(n.attrib["data"])
-        for n in root.iter("numeric")
-        if n.attrib.get("name", "").startswith(prefix)
-    }
+def _numbers(text: str) -> list[float]:
+    return [float(x) for x in text.split()]
 
 
 def _parse_servos(path: Path) -> dict[str, ServoSpec]:
     root = ET.parse(path).getroot()
     servos: dict[str, ServoSpec] = {}
-    for act in root.iter("position"):
-        lo, hi = (float(x) for x in act.attrib["forcerange"].split())
-        if not np.isclose(-lo, hi):
-            raise ValueError(f"actuator {act.attrib['name']}: asymmetric forcerange {lo} {hi}")
-        servos[act.attrib["joint"]] = ServoSpec(
-            joint=act.attrib["joint"], kp=float(act.attrib["kp"]), kv=float(act.attrib["kv"]), torque_limit=hi
-        )
+    for act in root.iter("dcmotor"):
+        voltage, stall, no_load = _numbers(act.attrib["nominal"])
+        kp, _, kd, _, _, vmax = _numbers(act.attrib["controller"])
+        if vmax != voltage:
+            raise ValueError(f"actuator {act.attrib['name']}: drive voltage clamp {vmax} is not the nominal {voltage}")
+        joint = act.attrib["joint"]
+        servos[joint] = ServoSpec(joint=joint, kp=kp, kv=kd, torque_limit=stall, no_load_speed=no_load)
     return servos
 
 
@@ -112,7 +119,6 @@ class Robot:
     model: pin.Model
     path: Path
     servos: dict[str, ServoSpec] = field(repr=False)
-    velocity_limits: dict[str, float] = field(repr=False)
 
     @cached_property
     def joint_names(self) -> tuple[str, ...]:
@@ -170,8 +176,12 @@ class Robot:
 
     @cached_property
     def v_limit(self) -> np.ndarray:
-        """Joint velocity limits [rad/s], shape ``(24,)`` in :attr:`joint_names` order."""
-        return np.array([self.velocity_limits[n] for n in self.joint_names])
+        """Joint velocity limits [rad/s], shape ``(24,)`` in :attr:`joint_names` order: each motor's no-load speed."""
+        return np.array([self.servo_of(n).no_load_speed for n in self.joint_names])
+
+    def servo_of(self, joint: str) -> ServoSpec:
+        """The servo that drives ``joint`` (``RHipYawPitch``: the shared hip yaw-pitch motor)."""
+        return self.servos[COUPLED_JOINTS[0] if joint == COUPLED_JOINTS[1] else joint]
 
     @cached_property
     def torque_limit(self) -> np.ndarray:
@@ -198,10 +208,7 @@ def load_robot(path: Path | str = MODEL_PATH) -> Robot:
     """
     path = Path(path)
     model = pin.buildModelFromMJCF(str(path))
-    robot = Robot(model=model, path=path, servos=_parse_servos(path), velocity_limits=_parse_velocity_limits(path))
-    if set(robot.velocity_limits) != set(JOINT_NAMES):
-        missing = sorted(set(JOINT_NAMES) - set(robot.velocity_limits))
-        raise ValueError(f"{path.name}: velocity limits missing for {missing}")
+    robot = Robot(model=model, path=path, servos=_parse_servos(path))
     if set(robot.joint_names) != set(JOINT_NAMES):
         raise ValueError(f"{path.name}: joints {robot.joint_names} are not the 24 NAO body joints")
     missing = set(JOINT_NAMES) - set(robot.servos) - {COUPLED_JOINTS[1]}

@@ -103,14 +103,20 @@ class RewardScales:
 class RandomizationConfig:
     """Model mismatch drawn per episode (the controller keeps its nominal Pinocchio model).
 
-    Every factor is drawn uniformly from ``[1 - x, 1 + x]`` and offsets from ``[-x, x]``.
+    A relative error ``x`` draws a factor uniformly from ``[1 - x, 1 + x]``, an offset ``x`` from ``[-x, x]``, a
+    range ``(lo, hi)`` uniformly from it. Servo quantities are drawn per motor. The nominal values, their
+    sources and why each range is as wide as it is are in docs/how-it-works.md (*Servos*).
 
     Attributes:
         mass: Relative link mass error (inertia scaled alike).
         com: Link CoM offset per axis [m].
         friction: Relative sliding friction error of the floor and of the feet (each drawn).
-        servo_strength: Relative torque limit (``actuator_forcerange``) error per servo.
-        servo_stiffness: Relative servo stiffness ``kp`` error per servo.
+        stall_torque: Relative stall torque error per motor (datasheet tolerance +-8 %).
+        no_load_speed: Relative no-load speed error per motor (datasheet tolerance +-10 %).
+        gear_efficiency: Range of the gear efficiency per motor (nominal: the robot file's).
+        servo_gains: Relative error of the motor board's position-loop gains ``kp`` and ``kd`` per motor.
+        rotor_inertia: Range of the factor on the reflected rotor inertia (``armature``) per motor.
+        joint_friction: Range of the factor on the joint's dry friction (``frictionloss``) per motor.
         latency: Range of the actuation latency [s]; rounded to the 2 ms MuJoCo timestep.
         joint_angle_noise: Standard deviation of the measured joint angles [rad] (observation).
         joint_velocity_noise: Standard deviation of the measured joint rates [rad/s] (observation).
@@ -123,8 +129,12 @@ class RandomizationConfig:
     mass: float = 0.10
     com: float = 0.005
     friction: float = 0.20
-    servo_strength: float = 0.20
-    servo_stiffness: float = 0.20
+    stall_torque: float = 0.08
+    no_load_speed: float = 0.10
+    gear_efficiency: tuple[float, float] = (0.40, 0.65)
+    servo_gains: float = 0.30
+    rotor_inertia: tuple[float, float] = (0.5, 2.0)
+    joint_friction: tuple[float, float] = (0.0, 3.0)
     latency: tuple[float, float] = (0.0, 0.020)
     joint_angle_noise: float = 0.002
     joint_velocity_noise: float = 0.05
@@ -133,10 +143,14 @@ class RandomizationConfig:
     ball_position: float = 0.01
 
     def __post_init__(self) -> None:
-        relative = ("mass", "friction", "servo_strength", "servo_stiffness")
-        for name in (f.name for f in fields(self) if f.name != "latency"):
-            check.number("RandomizationConfig", name, getattr(self, name), lo=0.0, hi=1.0, hi_open=name in relative)
-        check.interval("RandomizationConfig", "latency", self.latency, 0.0, 0.1)
+        owner = "RandomizationConfig"
+        ranges = {"gear_efficiency": (0.05, 1.0), "rotor_inertia": (0.0, 10.0), "joint_friction": (0.0, 10.0),
+                  "latency": (0.0, 0.1)}  # fmt: skip
+        relative = ("mass", "friction", "stall_torque", "no_load_speed", "servo_gains")
+        for name in (f.name for f in fields(self) if f.name not in ranges):
+            check.number(owner, name, getattr(self, name), lo=0.0, hi=1.0, hi_open=name in relative)
+        for name, (lo, hi) in ranges.items():
+            check.interval(owner, name, getattr(self, name), lo, hi)
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """The model mismatch of an episode: drawn once (:func:`draw`), applied in one place (:func:`apply`).
 
 The controller always keeps its nominal Pinocchio model; the mismatch changes only the simulated world:
-link masses and CoMs, friction, servo strength and stiffness, actuation latency, where the ball really is
+link masses and CoMs, friction, the motors (stall torque, no-load speed, gear efficiency, position-loop
+gains, rotor inertia, joint friction), actuation latency, where the ball really is
 (the robot's perception error), sensor noise on what the policy observes, and pushes on the torso.
 
 :func:`draw` is a pure function of the generator and the ranges; :func:`apply` restores the nominal MuJoCo
@@ -16,6 +17,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from nao_kick.constants import GEAR_EFFICIENCY
+from nao_kick.robot import COUPLED_JOINTS
 from nao_kick_env.config import PushConfig, RandomizationConfig
 from nao_kick_env.measure import FOOT_GEOMS
 from nao_kick_env.runner import KickSimulation
@@ -48,8 +51,12 @@ class Mismatch:
         mass_scale: Per robot body mass (and inertia) factor ``(n_bodies,)``.
         com_offset: Per robot body CoM offset ``(n_bodies, 3)`` [m].
         friction_scale: ``(floor, feet)`` sliding friction factors.
-        servo_strength: Torque limit factor per actuator ``(n_u,)`` (MuJoCo actuator order).
-        servo_stiffness: Stiffness ``kp`` factor per actuator ``(n_u,)``.
+        servo_strength: Stall torque factor per motor ``(n_u,)`` (MuJoCo actuator order): the datasheet
+            tolerance times the drawn gear efficiency over the nominal one.
+        no_load_scale: No-load speed factor per motor ``(n_u,)``.
+        servo_stiffness: Position-loop gain factor (``kp`` and ``kd``) per motor ``(n_u,)``.
+        rotor_inertia_scale: Reflected rotor inertia factor per motor ``(n_u,)``.
+        joint_friction_scale: Dry joint friction factor per motor ``(n_u,)``.
         noise: The sensor noise standard deviations (the ``RandomizationConfig`` that drew this).
 
     """
@@ -61,34 +68,42 @@ class Mismatch:
     com_offset: np.ndarray
     friction_scale: tuple[float, float]
     servo_strength: np.ndarray
+    no_load_scale: np.ndarray
     servo_stiffness: np.ndarray
+    rotor_inertia_scale: np.ndarray
+    joint_friction_scale: np.ndarray
     noise: RandomizationConfig
 
 
 def draw(
     rng: np.random.Generator, cfg: RandomizationConfig, n_bodies: int, n_actuators: int, timestep: float
 ) -> Mismatch:
-    """Draw a model mismatch; every factor from ``[1 - x, 1 + x]``, every offset from ``[-x, x]``.
+    """Draw a model mismatch from the ranges of ``cfg`` (see :class:`RandomizationConfig`).
 
     Args:
         rng: The generator (the only source of randomness).
         cfg: The ranges.
         n_bodies: Number of robot bodies.
-        n_actuators: Number of actuators.
+        n_actuators: Number of motors.
         timestep: MuJoCo timestep [s] (the latency is a whole number of timesteps).
 
     """
     mass = rng.uniform(1 - cfg.mass, 1 + cfg.mass, n_bodies)
     com = rng.uniform(-cfg.com, cfg.com, (n_bodies, 3))
     f_floor, f_feet = rng.uniform(1 - cfg.friction, 1 + cfg.friction, 2)
-    strength = rng.uniform(1 - cfg.servo_strength, 1 + cfg.servo_strength, n_actuators)
-    kp = rng.uniform(1 - cfg.servo_stiffness, 1 + cfg.servo_stiffness, n_actuators)
+    stall = rng.uniform(1 - cfg.stall_torque, 1 + cfg.stall_torque, n_actuators)
+    efficiency = rng.uniform(*cfg.gear_efficiency, n_actuators) / GEAR_EFFICIENCY
+    no_load = rng.uniform(1 - cfg.no_load_speed, 1 + cfg.no_load_speed, n_actuators)
+    gains = rng.uniform(1 - cfg.servo_gains, 1 + cfg.servo_gains, n_actuators)
+    rotor = rng.uniform(*cfg.rotor_inertia, n_actuators)
+    friction = rng.uniform(*cfg.joint_friction, n_actuators)
     lo, hi = cfg.latency
     latency = int(rng.integers(int(round(lo / timestep)), int(round(hi / timestep)) + 1))
     offset = np.zeros(3)
     offset[:2] = rng.uniform(-cfg.ball_position, cfg.ball_position, 2)
     return Mismatch(
-        latency, latency * timestep, offset, mass, com, (float(f_floor), float(f_feet)), strength, kp, cfg
+        latency, latency * timestep, offset, mass, com, (float(f_floor), float(f_feet)), stall * efficiency,
+        no_load, gains, rotor, friction, cfg,
     )  # fmt: skip
 
 
@@ -110,8 +125,8 @@ class NominalModel:
 
     """
 
-    FIELDS = ("body_mass", "body_inertia", "body_ipos", "geom_friction", "actuator_forcerange",
-              "actuator_gainprm", "actuator_biasprm")  # fmt: skip
+    FIELDS = ("body_mass", "body_inertia", "body_ipos", "geom_friction", "actuator_gainprm", "dof_armature",
+              "dof_frictionloss")  # fmt: skip
 
     def __init__(self, model: mujoco.MjModel) -> None:
         self.values = {name: getattr(model, name).copy() for name in self.FIELDS}
@@ -122,6 +137,12 @@ class NominalModel:
         self.foot_geoms = np.array([model.geom(g).id for gs in FOOT_GEOMS.values() for g in gs])
         #: The robot's nominal mass [kg].
         self.robot_mass = float(model.body_mass[self.robot_bodies].sum())
+        #: The joint dofs each motor drives (the hip yaw-pitch motor: both coupled joints).
+        coupled = {model.joint(COUPLED_JOINTS[0]).dofadr[0]: model.joint(COUPLED_JOINTS[1]).dofadr[0]}
+        self.motor_dofs = []
+        for a in range(model.nu):
+            dof = int(model.jnt_dofadr[model.actuator_trnid[a, 0]])
+            self.motor_dofs.append([dof] + ([int(coupled[dof])] if dof in coupled else []))
 
     def restore(self, model: mujoco.MjModel) -> None:
         """Write the nominal values back (bit for bit)."""
@@ -146,7 +167,7 @@ def apply(sim: KickSimulation, nominal: NominalModel, mismatch: Mismatch | None,
     nominal.restore(m)
     sim.push = None if push is None else (push.start, push.duration, push.force)
     if mismatch is None:
-        sim.latency_substeps = 0
+        sim.latency = 0.0
         sim.ball_offset = np.zeros(3)
         return
     bodies = nominal.robot_bodies
@@ -156,11 +177,17 @@ def apply(sim: KickSimulation, nominal: NominalModel, mismatch: Mismatch | None,
     f_floor, f_feet = mismatch.friction_scale
     m.geom_friction[nominal.floor_geom, 0] *= f_floor
     m.geom_friction[nominal.foot_geoms, 0] *= f_feet
-    m.actuator_forcerange[:] *= mismatch.servo_strength[:, None]
-    # Position servo: force = kp * ctrl - kp * q - kv * qdot (gainprm[:,0] = kp, biasprm[:,1] = -kp).
-    m.actuator_gainprm[:, 0] *= mismatch.servo_stiffness
-    m.actuator_biasprm[:, 1] *= mismatch.servo_stiffness
-    sim.latency_substeps = mismatch.latency_substeps
+    # dcmotor gain parameters: [R, K, ., ., kp, ki, kd, Vmax]. K = V / w_0 and R = K V / tau_s, so a no-load
+    # speed factor n and a stall torque factor s give K / n and R / (n s); the position loop scales kp, kd.
+    n, strength, gains = mismatch.no_load_scale, mismatch.servo_strength, mismatch.servo_stiffness
+    m.actuator_gainprm[:, 0] /= n * strength
+    m.actuator_gainprm[:, 1] /= n
+    m.actuator_gainprm[:, 4] *= gains
+    m.actuator_gainprm[:, 6] *= gains
+    for a, dofs in enumerate(nominal.motor_dofs):
+        m.dof_armature[dofs] *= mismatch.rotor_inertia_scale[a]
+        m.dof_frictionloss[dofs] *= mismatch.joint_friction_scale[a]
+    sim.latency = mismatch.latency_s
     sim.ball_offset = mismatch.ball_offset
 
 

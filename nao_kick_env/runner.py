@@ -1,7 +1,8 @@
 """The kick in MuJoCo: the model-based kicking engine driving the simulated NAO, ticked at 10 ms.
 
 Stand, shift the weight, kick the ball, return, stand. :class:`KickSimulation` owns the physics only: it
-steps MuJoCo, delays the servo targets by the actuation latency, applies pushes, subdivides the timesteps
+steps MuJoCo (whose ``dcmotor`` actuators delay the servo targets by the actuation latency, reading them
+from their history), applies pushes, subdivides the timesteps
 around the ball's impact, and feeds the measured state to the MuJoCo-free
 :class:`~nao_kick.kick.KickEngine`; :class:`~nao_kick_env.metrics.KickMetrics` measures the kick.
 
@@ -41,8 +42,6 @@ class KickSimulation:
     Attributes:
         engine: The model-based kicking engine.
         metrics: The kick's measurements.
-        latency_substeps: Actuation latency [MuJoCo timesteps]: targets reach the servos this many timesteps
-            after they are sent (0 = none).
         push: Push on the torso ``(start [s after kick start], duration [s], force (3,) [N, world])``, or ``None``.
         ball_offset: Where the ball really is relative to where the engine plans it ``(3,)`` [m, kick frame].
         fine_steps: MuJoCo steps taken at the subdivided timestep (impact resolution), for benchmarks.
@@ -72,12 +71,10 @@ class KickSimulation:
         self._sole_site = {s: self.model.site(SOLE_FRAMES[s]).id for s in SIDES}
         self._key = self.model.key("stand").id
         self.recorder = None
-        self.latency_substeps = 0
         self.push: tuple[float, float, np.ndarray] | None = None
         self.ball_offset = np.zeros(3)
         self.phase_tick = 0
         self.tick = 0
-        self._pending: list[np.ndarray] = []
         self._start_soles: dict[str, np.ndarray] = {}
         #: Counts state changes (reset, ball placement, ticks): the key of the per-state caches below.
         self._state_version = 0
@@ -98,6 +95,18 @@ class KickSimulation:
         self.substeps = substeps
 
     # ------------------------------------------------------------------ state
+    @property
+    def latency(self) -> float:
+        """Actuation latency [s]: the servos act on the targets sent this long ago (MuJoCo's actuator delay)."""
+        return float(self.model.actuator_delay[0])
+
+    @latency.setter
+    def latency(self, seconds: float) -> None:
+        horizon = float(self.model.actuator_history[0, 0]) * self._timestep / self.config.impact_substeps
+        if not 0.0 <= seconds <= horizon:
+            raise ValueError(f"latency: {seconds} s must lie in [0, {horizon}] (the actuators' target history)")
+        self.model.actuator_delay[:] = seconds
+
     @property
     def plan(self) -> KickPlan | None:
         """The engine's current plan (kick frame)."""
@@ -137,9 +146,11 @@ class KickSimulation:
         """
         m, d = self.model, self.data
         mujoco.mj_resetDataKeyframe(m, d, self._key)
+        for a in range(m.nu):  # before the reset the servos held the keyframe's targets
+            n = int(m.actuator_history[a, 0])
+            mujoco.mj_initCtrlHistory(m, d, a, None, np.full((n, 1), d.ctrl[a]))
         mujoco.mj_forward(m, d)
         self._state_version += 1
-        self._pending = []
         frame = KickFrame.from_soles(
             d.site_xpos[self._sole_site["left"]], d.site_xpos[self._sole_site["right"]],
             d.site_xmat[self._sole_site["left"]],
@@ -264,11 +275,8 @@ class KickSimulation:
         self.metrics.on_tick(self, self._start_soles)
         ctrl = targets[self.actuator_joint_index]
         torso_force = self.data.xfrc_applied[self._torso]
+        self.data.ctrl[:] = ctrl  # the actuators read it from their history, ``latency`` later
         for i in range(self.substeps):
-            # Latency: the targets sent now reach the servos latency_substeps substeps later.
-            self._pending.append(ctrl)
-            if len(self._pending) > self.latency_substeps:
-                self.data.ctrl[:] = self._pending.pop(0)
             if self.push is not None and self.phase_tick >= 0:
                 t = (self.phase_tick * self.substeps + i) * self.model.opt.timestep
                 start, duration, force = self.push

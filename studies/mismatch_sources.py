@@ -29,12 +29,14 @@ from nao_kick_env.config import EnvConfig, RandomizationConfig
 from nao_kick_env.env import NaoKickEnv
 from policies.residual import ZeroPolicy
 
-_OFF = dict(mass=0.0, com=0.0, friction=0.0, servo_strength=0.0, servo_stiffness=0.0, latency=(0.0, 0.0),
+_OFF = dict(mass=0.0, com=0.0, friction=0.0, stall_torque=0.0, no_load_speed=0.0, gear_efficiency=(0.5, 0.5),
+            servo_gains=0.0, rotor_inertia=(1.0, 1.0), joint_friction=(1.0, 1.0), latency=(0.0, 0.0),
             joint_angle_noise=0.0, joint_velocity_noise=0.0, gyro_noise=0.0, imu_noise=0.0,
             ball_position=0.0)  # fmt: skip
 _GROUPS = {
     "none": (), "mass_com": ("mass", "com"), "friction": ("friction",),
-    "servo": ("servo_strength", "servo_stiffness"), "latency": ("latency",),
+    "servo": ("stall_torque", "no_load_speed", "gear_efficiency", "servo_gains", "rotor_inertia", "joint_friction"),
+    "latency": ("latency",),
     "noise": ("joint_angle_noise", "joint_velocity_noise", "gyro_noise", "imu_noise"),
     "ball": ("ball_position",), "all": tuple(_OFF), "all_but_ball": tuple(k for k in _OFF if k != "ball_position"),
 }  # fmt: skip

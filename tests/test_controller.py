@@ -149,7 +149,7 @@ def test_strict_and_fixed_balance_modes(robot):
         assert np.allclose(w[[0, 1, 3, 4]], 0, atol=1e-7)  # thesis: no horizontal force or moment
     fixed = WholeBodyController(robot, ControllerConfig(balance="fixed"))
     cmd = fixed.step(q, v, _stand_reference(robot, terms, com_position=terms.com + np.array([0.3, 0, 0])))
-    assert cmd.qp.problem.G.shape[0] == 2 * 23  # only torque limits: the support wrench is free
+    assert cmd.qp.problem.G.shape[0] == 4 * 23  # only torque limits (stall, torque-speed line): the wrench is free
 
 
 def test_qp_shapes_and_symmetry(robot, controller):

@@ -156,7 +156,14 @@ def test_randomized_env_draws_and_restores_the_model():
     r = info["randomization"]
     assert 0.0 <= r["latency_s"] <= 0.020 and max(abs(x) for x in r["ball_offset_m"]) <= 0.01
     assert not np.array_equal(m.body_mass, nominal["body_mass"])
-    np.testing.assert_array_equal(m.actuator_biasprm[:, 1], -m.actuator_gainprm[:, 0])
+    # Each motor's torque-speed line moved within the datasheet tolerances and the gear efficiency range.
+    stall = (m.actuator_gainprm[:, 1] / m.actuator_gainprm[:, 0]) / (
+        nominal["actuator_gainprm"][:, 1] / nominal["actuator_gainprm"][:, 0]
+    )
+    no_load = nominal["actuator_gainprm"][:, 1] / m.actuator_gainprm[:, 1]
+    assert np.all((stall >= 0.92 * 0.40 / 0.5 - 1e-12) & (stall <= 1.08 * 0.65 / 0.5 + 1e-12))
+    assert np.all((no_load >= 0.9 - 1e-12) & (no_load <= 1.1 + 1e-12)) and np.ptp(no_load) > 0
+    assert np.all(m.actuator_delay == r["latency_s"])
     ratio = m.body_mass[1:-1] / nominal["body_mass"][1:-1]
     assert np.all((ratio >= 0.9) & (ratio <= 1.1))
     assert m.body_mass[m.body("ball").id] == nominal["body_mass"][m.body("ball").id]
@@ -440,7 +447,7 @@ def test_randomize_probability_mixes_nominal_and_mismatched_episodes():
         _, info = env.reset(seed=seed)
         drawn.append("randomization" in info)
         if not drawn[-1]:  # a nominal episode runs the nominal model: nothing of a draw is left behind
-            assert env.sim.latency_substeps == 0 and env.mismatch is None
+            assert env.sim.latency == 0.0 and env.mismatch is None
             np.testing.assert_array_equal(env.sim.model.body_mass, env.nominal.values["body_mass"])
     assert 3 <= sum(drawn) <= 13
     with pytest.raises(ValueError, match="randomize_probability"):
@@ -504,8 +511,9 @@ def test_privileged_block_reports_the_draw_and_is_nominal_without_one():
         assert p[5] == pytest.approx(m.body_mass[robot].sum() / nominal["body_mass"][robot].sum(), rel=1e-6)
         for i, joint in enumerate(env.residual_joints):  # read back from the MuJoCo model, by actuator name
             a = m.actuator(joint).id
-            strength = m.actuator_forcerange[a, 1] / nominal["actuator_forcerange"][a, 1]
-            stiffness = m.actuator_gainprm[a, 0] / nominal["actuator_gainprm"][a, 0]
+            g, g0 = m.actuator_gainprm[a], nominal["actuator_gainprm"][a]
+            strength = (g[1] / g[0]) / (g0[1] / g0[0])  # stall torque K V / R
+            stiffness = g[4] / g0[4]
             assert p[6 + i] == pytest.approx(strength, rel=1e-5) and p[6 + n + i] == pytest.approx(stiffness, rel=1e-5)
     assert seen == {"nominal", "mismatch"}
 

@@ -137,7 +137,7 @@ def test_no_ringing_at_two_ticks_of_latency(blend, rings):
     if blend is not None:
         cfg = replace(cfg, controller=replace(cfg.controller, measured_blend=blend, measured_blend_support=blend))
     sim = KickSimulation(cfg)
-    sim.latency_substeps = 10  # 20 ms of 2 ms timesteps
+    sim.latency = 0.020  # two whole ticks
     res, _ = run_kick(KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.6, 0.0, 0.0), foot="right"), sim=sim)
     assert (res["qp_failures"] > 0) == rings
     assert not res["fell"] and res["ball_touched"]

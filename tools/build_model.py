@@ -10,26 +10,33 @@ Usage::
 
     python tools/build_model.py [--params PATH] [--out PATH] [--check]
 
-Choices that are not in the fact sheet (each written into the XML as a comment too):
+Every servo is MuJoCo's ``dcmotor`` actuator. From the fact sheet (``motors``): the motor type of each joint,
+its gear ratio, and the datasheet's stall torque and no-load speed at the nominal voltage. The servo is
+written as the equivalent motor at the joint (``gear`` 1), so that ``ctrl`` is the target joint angle [rad]:
+stall torque ``tau_s = eta * ratio * tau_stall``, no-load speed ``w_0 = w_no_load / ratio``; MuJoCo derives
+``K = V / w_0`` and ``R = K V / tau_s``, and the torque falls linearly from ``tau_s`` at rest to 0 at ``w_0``
+(back-EMF) with the drive voltage clamped to ``V``. The voltage ``V`` cancels from that line; the motor
+board's position loop is the actuator's own PD controller (``input="pos"``).
 
-* Torque saturation ``forcerange`` = motor stall torque (datasheet, same part numbers) x gear ratio x
-  GEAR_EFFICIENCY (0.5): 6.54 N m for HipYawPitch/HipRoll/AnkleRoll (type 1, 201.3:1), 4.25 N m for
-  HipPitch/KneePitch/AnklePitch (type 1, 130.85:1), 1.07/1.24 N m for the type-3 head/arm joints,
-  0.24 N m for the wrists. The fact sheet has no gearbox efficiency; 0.5 is an assumed figure for
-  high-ratio multi-stage spur gearboxes with the motor board's current limit, i.e. a peak the servo
-  holds for the 1-2 s of a kick. Not chosen: the URDF ``effort`` (3.35/3.02 N m for the legs, origin
-  unknown, the fact sheet says "treat as nominal, not as peak"): with it the support HipRoll of a
-  one-leg stance needs ~80 % of its limit statically (upper body 5 cm beside the hip, kick leg 10 cm),
-  so the model could not do what the real NAO does routinely, stand and kick on one leg.
-* Servo stiffness ``kp`` = torque limit / 0.05 rad: NAO's motor boards run a proportional position loop that
-  reaches full current a few degrees from the target at stiffness 1.0; 0.05 rad (2.9 deg) saturates it.
-  Damping ``kv`` gives each joint a damping ratio of about 0.7 on its reflected rotor inertia plus the
-  child chain's inertia about the joint in the zero posture (computed below), i.e. a well-damped servo.
-* Armature (rotor inertia reflected through the gear) = J_rotor * ratio^2. The fact sheet has the gear
-  ratios but no rotor inertia; J_rotor is estimated from the motor size class of the three motor types
-  (22 mm: 1.0e-7 kg m^2, 17 mm and 16 mm: 3.0e-8 kg m^2) -- order-of-magnitude figures for coreless
-  motors of those diameters, to be replaced by a measurement. No joint friction or viscous damping: the
-  fact sheet gives no figure for either.
+Choices that are not in the fact sheet (each written into the XML as a comment too; their ranges are the
+model mismatch's, ``nao_kick_env/config.py``, see docs/how-it-works.md):
+
+* Gear efficiency ``eta`` = GEAR_EFFICIENCY (0.5): the fact sheet has none. Joint stall torques at 0.5:
+  6.54 N m (type 1, 201.3:1), 4.25 N m (type 1, 130.85:1), 1.07/1.24 N m (type 3), 0.24 N m (wrists).
+  Independent models put a leg joint's torque anywhere from the URDF's 3.0-3.35 N m ("treat as nominal,
+  not as peak", i.e. eta ~ 0.25-0.4 against the stall torque) to the datasheet's 8.5-13 N m (eta = 1).
+  A multi-stage spur gearbox of this ratio loses 30-60 % of the torque; 0.5 lets the model stand and kick
+  on one leg as the real NAO does.
+* The motor board's position loop: ``kp`` = stall torque / 0.05 rad (NAO's boards reach full current a
+  few degrees from the target at stiffness 1.0; 0.05 rad = 2.9 deg saturates it) and ``kd`` for a damping
+  ratio of about 0.7 on the reflected rotor inertia plus the child chain's inertia about the joint in the
+  zero posture (computed below). No published gains exist.
+* Rotor inertia (``armature`` = J_rotor * ratio^2): the fact sheet has none; J_rotor is estimated from the
+  size class of the three motors (22 mm: 1.0e-7 kg m^2, 17 mm and 16 mm: 3.0e-8 kg m^2).
+* Joint friction (``frictionloss``): FRICTION_SHARE (2 %) of the joint's stall torque, the dry friction of
+  a high-ratio gearbox back-driven at rest; the fact sheet has none.
+* Actuation latency: each actuator keeps a history of its targets (``nsample`` HISTORY_SAMPLES) so that a
+  ``delay`` can be set (0 nominal; the model mismatch draws one per episode).
 """
 
 from __future__ import annotations
@@ -48,9 +55,14 @@ DEFAULT_OUT = ROOT / "nao_kick" / "assets" / "nao_v5.xml"
 
 #: Rotor inertia estimate per motor type [kg m^2] (see module docstring).
 ROTOR_INERTIA = {"1": 1.0e-7, "2": 3.0e-8, "3": 3.0e-8}
-#: Stall torque of each motor type [N m] (datasheet: 65, 9.4, 14.3 mN m) and the assumed gear efficiency.
-STALL_TORQUE = {"1": 0.065, "2": 0.0094, "3": 0.0143}
+#: The assumed gear efficiency (see module docstring).
 GEAR_EFFICIENCY = 0.5
+#: Dry joint friction as a share of the joint's stall torque (see module docstring).
+FRICTION_SHARE = 0.02
+#: Reference drive voltage [V]: it sets K and R but cancels from the torque-speed line (Vmax = V).
+VOLTAGE = 12.0
+#: Samples of each actuator's target history: enough for 0.1 s of latency at a 0.25 ms timestep.
+HISTORY_SAMPLES = 512
 #: Position error at which the servo saturates [rad].
 SATURATION_ERROR_RAD = 0.05
 #: Target damping ratio of each servo.
@@ -138,6 +150,19 @@ def foot_numerics() -> dict[str, float]:
     }
 
 
+def motor_table(params: dict) -> dict[str, dict[str, float]]:
+    """Per motor type: stall torque [N m], no-load speed [rad/s], continuous torque [N m] from the datasheet."""
+    table = {}
+    for key, m in params["motors"]["motor_models_NAO6_datasheet"].items():
+        if key.isdigit():
+            table[key] = {
+                "stall": float(m["stall_mNm"].split()[0]) * 1e-3,
+                "no_load": float(m["no_load_rpm"].split()[0]) * 2.0 * math.pi / 60.0,
+                "continuous": float(m["continuous_mNm"].split()[0]) * 1e-3,
+            }
+    return table
+
+
 def build(params: dict) -> str:
     """Return the robot MJCF text for the fact sheet ``params``."""
     links = params["links"]
@@ -150,25 +175,31 @@ def build(params: dict) -> str:
     for name, fr in sole.items():
         frames_by_parent.setdefault(fr["parent"], []).append((name, fr))
 
+    motors = motor_table(params)
     servo: dict[str, dict[str, float]] = {}
     for j in params["joints"]:
         ratio = j["motor"]["reduction_ratio"]
+        motor = motors[j["motor"]["type"]]
         armature = ROTOR_INERTIA[j["motor"]["type"]] * ratio**2
-        effort = STALL_TORQUE[j["motor"]["type"]] * ratio * GEAR_EFFICIENCY
-        kp = effort / SATURATION_ERROR_RAD
+        stall = motor["stall"] * ratio * GEAR_EFFICIENCY
+        kp = stall / SATURATION_ERROR_RAD
         inertia = armature + _subtree_inertia_about_axis(params, j)
         kv = 2.0 * SERVO_DAMPING_RATIO * math.sqrt(kp * inertia)
-        servo[j["name"]] = {"armature": armature, "kp": kp, "kv": kv, "effort": effort}
+        servo[j["name"]] = {
+            "armature": armature, "kp": kp, "kv": kv, "stall": stall, "no_load": motor["no_load"] / ratio,
+            "continuous": motor["continuous"] * ratio * GEAR_EFFICIENCY, "friction": FRICTION_SHARE * stall,
+        }  # fmt: skip
 
     out: list[str] = []
     w = out.append
     w('<mujoco model="nao_v5">')
     w("  <!-- NAO V5 (H25), generated by tools/build_model.py from shared/nao_v5/parameters.json.")
     w("       Do not edit by hand: edit the generator and rerun it. Facts: masses, CoMs, inertia tensors")
-    w("       about the CoM, joint origins/axes/limits (Aldebaran V5 doc), sole offset 45.19 mm. Choices")
-    w("       (see the generator's docstring): forcerange = stall torque x ratio x 0.5;")
-    w("       kp = forcerange / 0.05 rad; kv for damping ratio 0.7; armature = estimated rotor")
-    w("       inertia x gear ratio^2. -->")
+    w("       about the CoM, joint origins/axes/limits (Aldebaran V5 doc), sole offset 45.19 mm, motor")
+    w("       types, gear ratios, datasheet stall torques and no-load speeds. Servos: dcmotor at the joint,")
+    w("       stall torque = datasheet stall x ratio x gear efficiency 0.5, no-load speed = datasheet / ratio;")
+    w("       position loop kp = stall / 0.05 rad, kd for damping ratio 0.7; armature = estimated rotor")
+    w("       inertia x ratio^2; frictionloss = 2 % of the stall torque (choices: the generator's docstring). -->")
     w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
     w('  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>')
     w("  <default>")
@@ -195,7 +226,8 @@ def build(params: dict) -> str:
             s = servo[j["name"]]
             w(
                 f'{pad}  <joint name="{j["name"]}" type="hinge" axis="{_fmt(j["axis"])}" '
-                f'range="{_fmt([j["lower"], j["upper"]])}" armature="{s["armature"]:.6g}"/>'
+                f'range="{_fmt([j["lower"], j["upper"]])}" armature="{s["armature"]:.6g}" '
+                f'frictionloss="{s["friction"]:.6g}"/>'
             )
         ic = data["inertia_com"]
         w(
@@ -248,10 +280,13 @@ def build(params: dict) -> str:
     )
     w("  </equality>")
     w("  <custom>")
-    w("    <!-- Joint velocity limits [rad/s] (URDF nominal, = V3.x motor no-load speed / gear ratio);")
-    w("         MuJoCo has no joint velocity limit, the controller reads these. -->")
+    w("    <!-- The gear efficiency the stall torques below assume (not in the fact sheet: a choice). -->")
+    w(f'    <numeric name="servo:gear_efficiency" data="{GEAR_EFFICIENCY:g}"/>')
+    w("    <!-- Continuous (thermal) torque of each servo at the joint [N m]: datasheet continuous torque x")
+    w("         ratio x gear efficiency. Not a limit of the simulation (a kick lasts 1-2 s); reported. -->")
     for j in params["joints"]:
-        w(f'    <numeric name="velocity_limit:{j["name"]}" data="{j["velocity"]:.10g}"/>')
+        if j["name"] != "RHipYawPitch":
+            w(f'    <numeric name="continuous_torque:{j["name"]}" data="{servo[j["name"]]["continuous"]:.6g}"/>')
     w("    <!-- Foot dimensions [m] (the left foot's sole frame; the right foot mirrors y), as the foot geoms")
     w("         are built from them, for code that needs the outline without MuJoCo. -->")
     for name, value in foot_numerics().items():
@@ -263,8 +298,10 @@ def build(params: dict) -> str:
             continue  # one motor drives both hip yaw-pitch joints (equality above)
         s = servo[j["name"]]
         w(
-            f'    <position name="{j["name"]}" joint="{j["name"]}" kp="{s["kp"]:.6g}" kv="{s["kv"]:.6g}" '
-            f'ctrlrange="{_fmt([j["lower"], j["upper"]])}" forcerange="{_fmt([-s["effort"], s["effort"]])}"/>'
+            f'    <dcmotor name="{j["name"]}" joint="{j["name"]}" input="pos" '
+            f'nominal="{VOLTAGE:g} {s["stall"]:.6g} {s["no_load"]:.6g}" '
+            f'controller="{s["kp"]:.6g} 0 {s["kv"]:.6g} 0 0 {VOLTAGE:g}" '
+            f'ctrlrange="{_fmt([j["lower"], j["upper"]])}" nsample="{HISTORY_SAMPLES}"/>'
         )
     w("  </actuator>")
     w("</mujoco>")

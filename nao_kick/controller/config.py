@@ -59,8 +59,9 @@ class ControllerConfig:
         w_qdd: Weight of the minimum joint acceleration term (thesis: min ||q_dd||).
         w_force: Weight of the contact-wrench regularisation.
         limit_horizon: Horizon over which joint position limits are respected [s].
-        velocity_limit_scale: Fraction of the URDF joint velocity limits used as bound.
-        torque_margin: Fraction of the servo torque limits the QP may use (room for servo feedback).
+        velocity_limit_scale: Fraction of each motor's no-load speed used as the joint velocity bound.
+        torque_margin: Fraction of the servo torque (stall torque and torque-speed line) the QP may use (room for
+            servo feedback).
         unload_time: Duration over which the kick foot's normal force is ramped to zero before lift-off
             and back after touch-down [s].
         torque_feedforward: Whether the joint targets carry the QP torque as feed-forward through the

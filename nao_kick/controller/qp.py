@@ -185,6 +185,9 @@ class QPBuilder:
         self._motor_select = sel
         self.motor_names = tuple(motors)
         self._motor_limit = np.array([robot.servos[n].torque_limit for n in motors]) * config.torque_margin
+        # Torque-speed line of each motor: the bound falls by tau_s / w_0 per rad/s of the motor's joint.
+        self._motor_slope = self._motor_limit / np.array([robot.servos[n].no_load_speed for n in motors])
+        self._motor_v = np.array([robot.idx_v(n) for n in motors])
         self._coupling = np.zeros(nv)
         self._coupling[robot.idx_v(COUPLED_JOINTS[1])] = 1.0
         self._coupling[robot.idx_v(COUPLED_JOINTS[0])] = -1.0
@@ -262,11 +265,20 @@ class QPBuilder:
         b_eq.append(np.array([-HIP_COUPLING_KP * e - HIP_COUPLING_KD * ed]))
 
         g_in, h_in = [], []
-        # Motor torque limits.
+        # Motor torque limits: the stall torque, and the torque-speed line at the velocity of now and of the
+        # end of the tick (w + q_dd dt, linear in q_dd).
         s_map = self._motor_select @ tau_map
         s0 = self._motor_select @ tau0
-        g_in += [s_map, -s_map]
-        h_in += [self._motor_limit - s0, self._motor_limit + s0]
+        w = v[self._motor_v]
+        upper = np.minimum(self._motor_limit, self._motor_limit - self._motor_slope * w)
+        lower = np.minimum(self._motor_limit, self._motor_limit + self._motor_slope * w)  # of -tau
+        line = np.zeros((len(w), n))
+        line[np.arange(len(w)), self._motor_v] = self._motor_slope * cfg.dt
+        g_in += [s_map, -s_map, s_map + line, -s_map - line]
+        h_in += [
+            upper - s0, lower + s0,
+            self._motor_limit - self._motor_slope * w - s0, self._motor_limit + self._motor_slope * w + s0,
+        ]  # fmt: skip
         # Support wrenches.
         for i, c in enumerate(ref.support):
             side = "left" if c.startswith("l") else "right"

@@ -33,7 +33,7 @@ model mismatch's, ``nao_kick_env/config.py``, see docs/how-it-works.md):
   zero posture (computed below). No published gains exist.
 * Rotor inertia (``armature`` = J_rotor * ratio^2): the fact sheet has none; J_rotor is estimated from the
   size class of the three motors (22 mm: 1.0e-7 kg m^2, 17 mm and 16 mm: 3.0e-8 kg m^2).
-* Joint friction (``frictionloss``): FRICTION_SHARE (2 %) of the joint's stall torque, the dry friction of
+* Joint friction (``frictionloss``): FRICTION_SHARE (1 %) of the joint's stall torque, the dry friction of
   a high-ratio gearbox back-driven at rest; the fact sheet has none.
 * Actuation latency: each actuator keeps a history of its targets (``nsample`` HISTORY_SAMPLES) so that a
   ``delay`` can be set (0 nominal; the model mismatch draws one per episode).
@@ -58,7 +58,7 @@ ROTOR_INERTIA = {"1": 1.0e-7, "2": 3.0e-8, "3": 3.0e-8}
 #: The assumed gear efficiency (see module docstring).
 GEAR_EFFICIENCY = 0.5
 #: Dry joint friction as a share of the joint's stall torque (see module docstring).
-FRICTION_SHARE = 0.02
+FRICTION_SHARE = 0.01
 #: Reference drive voltage [V]: it sets K and R but cancels from the torque-speed line (Vmax = V).
 VOLTAGE = 12.0
 #: Samples of each actuator's target history: enough for 0.1 s of latency at a 0.25 ms timestep.
@@ -199,7 +199,7 @@ def build(params: dict) -> str:
     w("       types, gear ratios, datasheet stall torques and no-load speeds. Servos: dcmotor at the joint,")
     w("       stall torque = datasheet stall x ratio x gear efficiency 0.5, no-load speed = datasheet / ratio;")
     w("       position loop kp = stall / 0.05 rad, kd for damping ratio 0.7; armature = estimated rotor")
-    w("       inertia x ratio^2; frictionloss = 2 % of the stall torque (choices: the generator's docstring). -->")
+    w("       inertia x ratio^2; frictionloss = 1 % of the stall torque (choices: the generator's docstring). -->")
     w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
     w('  <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>')
     w("  <default>")

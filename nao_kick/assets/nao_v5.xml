@@ -5,7 +5,7 @@
        types, gear ratios, datasheet stall torques and no-load speeds. Servos: dcmotor at the joint,
        stall torque = datasheet stall x ratio x gear efficiency 0.5, no-load speed = datasheet / ratio;
        position loop kp = stall / 0.05 rad, kd for damping ratio 0.7; armature = estimated rotor
-       inertia x ratio^2; frictionloss = 2 % of the stall torque (choices: the generator's docstring). -->
+       inertia x ratio^2; frictionloss = 1 % of the stall torque (choices: the generator's docstring). -->
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10"/>
   <default>
@@ -25,10 +25,10 @@
       <site name="ImuTorsoAccelerometer_frame" pos="-0.008 0.00606 0.027"/>
       <site name="ImuTorsoGyrometer_frame" pos="-0.008 0.006 0.029"/>
       <body name="Neck" pos="0 0 0.1265">
-        <joint name="HeadYaw" type="hinge" axis="0 0 1" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0214886"/>
+        <joint name="HeadYaw" type="hinge" axis="0 0 1" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0107443"/>
         <inertial pos="-1e-05 0 -0.02742" mass="0.07842" fullinertia="1.60324e-05 1.70394e-05 5.53372e-06 1.57e-09 3.16276e-09 -5.295e-08"/>
         <body name="Head" pos="0 0 0">
-          <joint name="HeadPitch" type="hinge" axis="0 1 0" range="-0.672 0.5149" armature="0.000900155" frictionloss="0.0247705"/>
+          <joint name="HeadPitch" type="hinge" axis="0 1 0" range="-0.672 0.5149" armature="0.000900155" frictionloss="0.0123852"/>
           <inertial pos="-0.00112 0 0.05258" mass="0.60533" fullinertia="0.000957766 0.000816836 0.000984976 8.78814e-06 5.33702e-06 -2.99579e-05"/>
           <geom name="Head_geom" type="sphere" size="0.06" pos="0 0 0.055"/>
           <site name="CameraTop_frame" pos="0.05871 0 0.06364" euler="0 0.0209435 0"/>
@@ -37,21 +37,21 @@
         </body>
       </body>
       <body name="LShoulder" pos="0 0.098 0.1">
-        <joint name="LShoulderPitch" type="hinge" axis="0 1 0" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0214886"/>
+        <joint name="LShoulderPitch" type="hinge" axis="0 1 0" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0107443"/>
         <inertial pos="-0.00165 -0.02663 0.00014" mass="0.09304" fullinertia="1.83025e-05 1.39005e-05 2.01862e-05 2.06011e-06 1.88776e-09 -3.66592e-07"/>
         <body name="LBicep" pos="0 0 0">
-          <joint name="LShoulderRoll" type="hinge" axis="0 0 1" range="-0.3142 1.3265" armature="0.000900155" frictionloss="0.0247705"/>
+          <joint name="LShoulderRoll" type="hinge" axis="0 0 1" range="-0.3142 1.3265" armature="0.000900155" frictionloss="0.0123852"/>
           <inertial pos="0.02455 0.00563 0.0033" mass="0.15777" fullinertia="8.7181e-05 0.000274712 0.000241812 -2.53381e-05 -1.4213e-05 4.71439e-07"/>
           <geom name="LBicep_geom" type="capsule" size="0.028" fromto="0.01 0 0 0.09 0.015 0"/>
           <body name="LElbow" pos="0.105 0.015 0">
-            <joint name="LElbowYaw" type="hinge" axis="1 0 0" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0214886"/>
+            <joint name="LElbowYaw" type="hinge" axis="1 0 0" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0107443"/>
             <inertial pos="-0.02744 0 -0.00014" mass="0.06483" fullinertia="5.59588e-06 2.66179e-05 2.76294e-05 4.21e-09 2.92241e-07 -1.84e-09"/>
             <body name="LForeArm" pos="0 0 0">
-              <joint name="LElbowRoll" type="hinge" axis="0 0 1" range="-1.5446 -0.0349" armature="0.000900155" frictionloss="0.0247705"/>
+              <joint name="LElbowRoll" type="hinge" axis="0 0 1" range="-1.5446 -0.0349" armature="0.000900155" frictionloss="0.0123852"/>
               <inertial pos="0.02556 0.00281 0.00076" mass="0.07761" fullinertia="2.46746e-05 3.83837e-05 3.59708e-05 3.23152e-06 1.58221e-06 1.39194e-07"/>
               <geom name="LForeArm_geom" type="capsule" size="0.024" fromto="0.0 0 0 0.05 0 0"/>
               <body name="l_wrist" pos="0.05595 0 0">
-                <joint name="LWristYaw" type="hinge" axis="1 0 0" range="-1.8238 1.8238" armature="7.68412e-05" frictionloss="0.00475734"/>
+                <joint name="LWristYaw" type="hinge" axis="1 0 0" range="-1.8238 1.8238" armature="7.68412e-05" frictionloss="0.00237867"/>
                 <inertial pos="0.03434 -0.00088 0.00308" mass="0.18533" fullinertia="6.86477e-05 0.000135756 0.000133228 1.15465e-07 -2.87254e-06 2.67539e-06"/>
                 <geom name="l_wrist_geom" type="capsule" size="0.02" fromto="0.0 0 0 0.06 0 -0.01"/>
                 <site name="l_gripper" pos="0.05775 0 -0.01231"/>
@@ -61,21 +61,21 @@
         </body>
       </body>
       <body name="RShoulder" pos="0 -0.098 0.1">
-        <joint name="RShoulderPitch" type="hinge" axis="0 1 0" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0214886"/>
+        <joint name="RShoulderPitch" type="hinge" axis="0 1 0" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0107443"/>
         <inertial pos="-0.00165 0.02663 0.00014" mass="0.09304" fullinertia="1.83025e-05 1.39005e-05 2.01862e-05 -2.06011e-06 1.88776e-09 3.66592e-07"/>
         <body name="RBicep" pos="0 0 0">
-          <joint name="RShoulderRoll" type="hinge" axis="0 0 1" range="-1.3265 0.3142" armature="0.000900155" frictionloss="0.0247705"/>
+          <joint name="RShoulderRoll" type="hinge" axis="0 0 1" range="-1.3265 0.3142" armature="0.000900155" frictionloss="0.0123852"/>
           <inertial pos="0.02455 -0.00563 0.0033" mass="0.15777" fullinertia="0.000103401 0.00027077 0.000254529 5.48849e-05 -1.32643e-05 9.16707e-06"/>
           <geom name="RBicep_geom" type="capsule" size="0.028" fromto="0.01 0 0 0.09 -0.015 0"/>
           <body name="RElbow" pos="0.105 -0.015 0">
-            <joint name="RElbowYaw" type="hinge" axis="1 0 0" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0214886"/>
+            <joint name="RElbowYaw" type="hinge" axis="1 0 0" range="-2.0857 2.0857" armature="0.000677432" frictionloss="0.0107443"/>
             <inertial pos="-0.02744 0 -0.00014" mass="0.06483" fullinertia="5.59588e-06 2.66179e-05 2.76294e-05 4.21e-09 2.92241e-07 -1.84e-09"/>
             <body name="RForeArm" pos="0 0 0">
-              <joint name="RElbowRoll" type="hinge" axis="0 0 1" range="0.0349 1.5446" armature="0.000900155" frictionloss="0.0247705"/>
+              <joint name="RElbowRoll" type="hinge" axis="0 0 1" range="0.0349 1.5446" armature="0.000900155" frictionloss="0.0123852"/>
               <inertial pos="0.02556 -0.00281 0.00076" mass="0.07761" fullinertia="2.47331e-05 3.84719e-05 3.59319e-05 -3.2418e-06 9.06451e-07 -1.38804e-07"/>
               <geom name="RForeArm_geom" type="capsule" size="0.024" fromto="0.0 0 0 0.05 0 0"/>
               <body name="r_wrist" pos="0.05595 0 0">
-                <joint name="RWristYaw" type="hinge" axis="1 0 0" range="-1.8238 1.8238" armature="7.68412e-05" frictionloss="0.00475734"/>
+                <joint name="RWristYaw" type="hinge" axis="1 0 0" range="-1.8238 1.8238" armature="7.68412e-05" frictionloss="0.00237867"/>
                 <inertial pos="0.03434 0.00088 0.00308" mass="0.18533" fullinertia="6.86477e-05 0.000135756 0.000133228 1.13165e-05 -2.87254e-06 3.68003e-06"/>
                 <geom name="r_wrist_geom" type="capsule" size="0.02" fromto="0.0 0 0 0.06 0 -0.01"/>
                 <site name="r_gripper" pos="0.05775 0 -0.01231"/>
@@ -85,24 +85,24 @@
         </body>
       </body>
       <body name="LPelvis" pos="0 0.05 -0.085">
-        <joint name="LHipYawPitch" type="hinge" axis="0 0.7071067812 -0.7071067812" range="-1.145303 0.74081" armature="0.00405217" frictionloss="0.130845"/>
+        <joint name="LHipYawPitch" type="hinge" axis="0 0.7071067812 -0.7071067812" range="-1.145303 0.74081" armature="0.00405217" frictionloss="0.0654225"/>
         <inertial pos="-0.00781 -0.01114 0.02661" mass="0.06981" fullinertia="2.3407e-05 4.76355e-05 4.97021e-05 1.07922e-06 -1.76003e-06 2.76058e-06"/>
         <body name="LHip" pos="0 0 0">
-          <joint name="LHipRoll" type="hinge" axis="1 0 0" range="-0.379472 0.790477" armature="0.00405217" frictionloss="0.130845"/>
+          <joint name="LHipRoll" type="hinge" axis="1 0 0" range="-0.379472 0.790477" armature="0.00405217" frictionloss="0.0654225"/>
           <inertial pos="-0.01549 0.00029 -0.00515" mass="0.14053" fullinertia="2.38445e-05 6.08246e-05 5.43691e-05 -6.53605e-07 7.12893e-06 -2.14072e-07"/>
           <body name="LThigh" pos="0 0 0">
-            <joint name="LHipPitch" type="hinge" axis="0 1 0" range="-1.535889 0.48409" armature="0.00171217" frictionloss="0.0850525"/>
+            <joint name="LHipPitch" type="hinge" axis="0 1 0" range="-1.535889 0.48409" armature="0.00171217" frictionloss="0.0425263"/>
             <inertial pos="0.00138 0.00221 -0.05373" mass="0.38968" fullinertia="0.000509844 0.000465358 0.000301098 2.11296e-06 5.64129e-05 -7.91029e-06"/>
             <geom name="LThigh_geom" type="capsule" size="0.03" fromto="0 0 -0.015 0 0 -0.085"/>
             <body name="LTibia" pos="0 0 -0.1">
-              <joint name="LKneePitch" type="hinge" axis="0 1 0" range="-0.092346 2.112528" armature="0.00171217" frictionloss="0.0850525"/>
+              <joint name="LKneePitch" type="hinge" axis="0 1 0" range="-0.092346 2.112528" armature="0.00171217" frictionloss="0.0425263"/>
               <inertial pos="0.00453 0.00225 -0.04936" mass="0.30142" fullinertia="0.000446171 0.000388084 0.000185516 3.70584e-06 -3.09008e-05 6.01953e-06"/>
               <geom name="LTibia_geom" type="capsule" size="0.028" fromto="0 0 -0.015 0 0 -0.088"/>
               <body name="LAnklePitch" pos="0 0 -0.1029">
-                <joint name="LAnklePitch" type="hinge" axis="0 1 0" range="-1.189516 0.922747" armature="0.00171217" frictionloss="0.0850525"/>
+                <joint name="LAnklePitch" type="hinge" axis="0 1 0" range="-1.189516 0.922747" armature="0.00171217" frictionloss="0.0425263"/>
                 <inertial pos="0.00045 0.00029 0.00685" mass="0.13416" fullinertia="3.22034e-05 6.7943e-05 5.48269e-05 -8.83212e-09 4.27549e-06 2.84849e-07"/>
                 <body name="l_ankle" pos="0 0 0">
-                  <joint name="LAnkleRoll" type="hinge" axis="1 0 0" range="-0.39788 0.769001" armature="0.00405217" frictionloss="0.130845"/>
+                  <joint name="LAnkleRoll" type="hinge" axis="1 0 0" range="-0.39788 0.769001" armature="0.00405217" frictionloss="0.0654225"/>
                   <inertial pos="0.02542 0.0033 -0.03239" mass="0.17184" fullinertia="8.72911e-05 0.000353024 0.000412846 8.71925e-06 -2.10563e-06 3.73459e-07"/>
                   <geom name="l_foot" class="foot" type="box" size="0.0595 0.043 0.02" pos="0.0115 0.005 -0.02519"/>
                   <geom name="l_toe" class="foot" type="cylinder" size="0.043 0.02" pos="0.071 0.005 -0.02519"/>
@@ -114,24 +114,24 @@
         </body>
       </body>
       <body name="RPelvis" pos="0 -0.05 -0.085">
-        <joint name="RHipYawPitch" type="hinge" axis="0 0.7071067812 0.7071067812" range="-1.145303 0.74081" armature="0.00405217" frictionloss="0.130845"/>
+        <joint name="RHipYawPitch" type="hinge" axis="0 0.7071067812 0.7071067812" range="-1.145303 0.74081" armature="0.00405217" frictionloss="0.0654225"/>
         <inertial pos="-0.00781 0.01114 0.02661" mass="0.06981" fullinertia="3.18766e-05 5.18361e-05 5.39657e-05 -1.07152e-06 -1.77295e-06 -7.00664e-06"/>
         <body name="RHip" pos="0 0 0">
-          <joint name="RHipRoll" type="hinge" axis="1 0 0" range="-0.790477 0.379472" armature="0.00405217" frictionloss="0.130845"/>
+          <joint name="RHipRoll" type="hinge" axis="1 0 0" range="-0.790477 0.379472" armature="0.00405217" frictionloss="0.0654225"/>
           <inertial pos="-0.01549 -0.00029 -0.00515" mass="0.14053" fullinertia="2.38475e-05 6.0824e-05 5.43727e-05 6.12085e-07 7.10235e-06 2.12392e-07"/>
           <body name="RThigh" pos="0 0 0">
-            <joint name="RHipPitch" type="hinge" axis="0 1 0" range="-1.535889 0.48409" armature="0.00171217" frictionloss="0.0850525"/>
+            <joint name="RHipPitch" type="hinge" axis="0 1 0" range="-1.535889 0.48409" armature="0.00171217" frictionloss="0.0425263"/>
             <inertial pos="0.00138 -0.00221 -0.05373" mass="0.38968" fullinertia="0.000510607 0.0004665 0.000301333 -2.02799e-06 5.69893e-05 7.09563e-06"/>
             <geom name="RThigh_geom" type="capsule" size="0.03" fromto="0 0 -0.015 0 0 -0.085"/>
             <body name="RTibia" pos="0 0 -0.1">
-              <joint name="RKneePitch" type="hinge" axis="0 1 0" range="-0.103083 2.120198" armature="0.00171217" frictionloss="0.0850525"/>
+              <joint name="RKneePitch" type="hinge" axis="0 1 0" range="-0.103083 2.120198" armature="0.00171217" frictionloss="0.0425263"/>
               <inertial pos="0.00453 -0.00225 -0.04936" mass="0.30142" fullinertia="0.000446921 0.000387711 0.000183741 -3.96872e-06 -3.94009e-05 -5.00034e-06"/>
               <geom name="RTibia_geom" type="capsule" size="0.028" fromto="0 0 -0.015 0 0 -0.088"/>
               <body name="RAnklePitch" pos="0 0 -0.1029">
-                <joint name="RAnklePitch" type="hinge" axis="0 1 0" range="-1.186448 0.932056" armature="0.00171217" frictionloss="0.0850525"/>
+                <joint name="RAnklePitch" type="hinge" axis="0 1 0" range="-1.186448 0.932056" armature="0.00171217" frictionloss="0.0425263"/>
                 <inertial pos="0.00045 -0.00029 0.00685" mass="0.13416" fullinertia="3.22017e-05 6.79885e-05 5.48747e-05 4.68321e-08 4.28821e-06 -2.71089e-07"/>
                 <body name="r_ankle" pos="0 0 0">
-                  <joint name="RAnkleRoll" type="hinge" axis="1 0 0" range="-0.768992 0.397935" armature="0.00405217" frictionloss="0.130845"/>
+                  <joint name="RAnkleRoll" type="hinge" axis="1 0 0" range="-0.768992 0.397935" armature="0.00405217" frictionloss="0.0654225"/>
                   <inertial pos="0.02542 -0.0033 -0.03239" mass="0.17184" fullinertia="8.71513e-05 0.000352156 0.000412125 -8.53992e-06 -2.35184e-06 -4.81708e-07"/>
                   <geom name="r_foot" class="foot" type="box" size="0.0595 0.043 0.02" pos="0.0115 -0.005 -0.02519"/>
                   <geom name="r_toe" class="foot" type="cylinder" size="0.043 0.02" pos="0.071 -0.005 -0.02519"/>

@@ -1,0 +1,124 @@
+"""A dyno for the robot file's servos: torso fixed, gravity off, one joint driven, the rest held.
+
+Independent truth is the datasheet (``../shared/nao_v5/parameters.json``: stall torque and no-load speed
+per motor type, gear ratios) and physics (power, energy), not the servo model's own parameters.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from nao_kick.constants import GEAR_EFFICIENCY, MODEL_PATH
+from nao_kick.robot import LEG_JOINTS, load_robot
+
+ROOT = Path(__file__).resolve().parents[1]
+FACTS = ROOT.parent / "shared" / "nao_v5" / "parameters.json"
+#: The left leg's five motors of their own (the hip yaw-pitch motor drives both hips: it has its own test).
+LEG = [n for n in LEG_JOINTS["left"]]
+
+
+def _datasheet() -> dict[str, tuple[float, float]]:
+    """Per joint: (stall torque x ratio x efficiency [N m], no-load speed / ratio [rad/s]) from the fact sheet."""
+    if not FACTS.exists():
+        pytest.skip("fact sheet ../shared/nao_v5/parameters.json not present")
+    params = json.loads(FACTS.read_text())
+    motors = params["motors"]["motor_models_NAO6_datasheet"]
+    out = {}
+    for j in params["joints"]:
+        m = motors[j["motor"]["type"]]
+        ratio = j["motor"]["reduction_ratio"]
+        stall = float(m["stall_mNm"].split()[0]) * 1e-3 * ratio * GEAR_EFFICIENCY
+        no_load = float(m["no_load_rpm"].split()[0]) * 2 * np.pi / 60 / ratio
+        out[j["name"]] = (stall, no_load)
+    return out
+
+
+def _bench() -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The robot file with the torso welded to the world and no gravity."""
+    spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
+    spec.delete(spec.joint("root"))
+    spec.option.gravity = [0.0, 0.0, 0.0]
+    model = spec.compile()
+    return model, mujoco.MjData(model)
+
+
+def _steady_speed(joint: str, load: float) -> float:
+    """Steady speed [rad/s] of ``joint`` driven from 0 towards its farther limit against a load torque [N m]."""
+    model, data = _bench()
+    j = model.joint(joint)
+    dof, a = j.dofadr[0], model.actuator(joint).id
+    lo, hi = model.jnt_range[j.id]
+    end = hi if abs(hi) > abs(lo) else lo
+    sign = np.sign(end)
+    data.ctrl[:] = 0.0  # the other joints hold the zero posture
+    data.ctrl[a] = end  # far away: the drive voltage saturates
+    speeds = []
+    while abs(data.qpos[j.qposadr[0]]) < 0.85 * abs(end) and data.time < 2.0:
+        data.qfrc_applied[dof] = -sign * load
+        mujoco.mj_step(model, data)
+        speeds.append(sign * data.qvel[dof])
+    return float(np.mean(speeds[-len(speeds) // 5 :]))  # the last fifth of the travel: settled
+
+
+@pytest.mark.parametrize("joint", LEG)
+def test_free_running_speed_is_the_no_load_speed(joint):
+    _, no_load = _datasheet()[joint]
+    assert _steady_speed(joint, 0.0) == pytest.approx(no_load, rel=0.02)
+
+
+@pytest.mark.parametrize("joint", LEG)
+def test_stall_torque_is_the_datasheet_times_the_efficiency(joint):
+    stall, _ = _datasheet()[joint]
+    model, data = _bench()
+    j, a = model.joint(joint), model.actuator(joint).id
+    data.ctrl[:] = 0.0
+    data.ctrl[a] = model.jnt_range[j.id][1]  # far from the joint at 0: saturated, at rest
+    mujoco.mj_forward(model, data)
+    assert data.qvel[j.dofadr[0]] == 0.0
+    assert data.actuator_force[a] == pytest.approx(stall, rel=0.02)
+
+
+@pytest.mark.parametrize("joint", ["LHipRoll", "LKneePitch"])
+def test_torque_speed_samples_lie_on_the_line(joint):
+    """Loaded at 0-75 % of stall, the steady speed is where the motor's line meets the load (plus friction)."""
+    stall, no_load = _datasheet()[joint]
+    model, _ = _bench()
+    friction = model.dof_frictionloss[model.joint(joint).dofadr[0]]
+    for share in (0.25, 0.5, 0.75):
+        load = share * stall
+        speed = _steady_speed(joint, load)
+        torque = load + friction
+        assert torque == pytest.approx(stall * (1 - speed / no_load), rel=0.02), share
+
+
+def test_back_driven_servo_dissipates_energy():
+    """Driven round a closed cycle by an outside torque, the servo holding its target absorbs energy."""
+    model, data = _bench()
+    j = model.joint("LKneePitch")
+    dof, a = j.dofadr[0], model.actuator("LKneePitch").id
+    data.qpos[j.qposadr[0]] = 1.0
+    data.ctrl[:] = data.qpos[model.jnt_qposadr[model.actuator_trnid[:, 0]]]
+    period, work = 0.5, 0.0
+    while data.time < 4 * period:
+        data.qfrc_applied[dof] = 3.0 * np.sin(2 * np.pi * data.time / period)
+        mujoco.mj_step(model, data)
+        work += data.actuator_force[a] * data.qvel[dof] * model.opt.timestep
+    assert abs(data.qpos[j.qposadr[0]] - 1.0) < 0.2  # it was moved, and came round
+    assert work < 0.0
+
+
+def test_the_controller_knows_the_same_motors():
+    """The robot the controller loads reads the same stall torques and no-load speeds as the datasheet."""
+    robot = load_robot()
+    for joint, (stall, no_load) in _datasheet().items():
+        if joint == "RHipYawPitch":
+            continue
+        s = robot.servos[joint]
+        assert s.torque_limit == pytest.approx(stall, rel=1e-5) and s.no_load_speed == pytest.approx(no_load, rel=1e-5)
+        lo, hi = s.torque_bounds(0.5 * no_load)
+        assert hi == pytest.approx(0.5 * stall, rel=1e-5) and lo == pytest.approx(-stall, rel=1e-5)

@@ -103,6 +103,7 @@ def run_episode(env, policy, seed: int) -> dict:
         "ball_speed_mps": m.get("ball_speed_mps"),
         "foot_tracking_rmse_m": m.get("foot_tracking_rmse_m", float("nan")),
         "controller_failure": bool(m.get("qp_failures", 0) > 0 or m.get("aborted", False)),
+        "max_speed_over_no_load": m.get("max_speed_over_no_load"),
         "kick_foot": m.get("kick_foot"),
         "mean_sq_action": float(np.mean(residual)) if residual else 0.0,
         "steps": len(residual),

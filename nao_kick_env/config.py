@@ -131,7 +131,7 @@ class RandomizationConfig:
     friction: float = 0.20
     stall_torque: float = 0.08
     no_load_speed: float = 0.10
-    gear_efficiency: tuple[float, float] = (0.40, 0.65)
+    gear_efficiency: tuple[float, float] = (0.35, 0.65)
     servo_gains: float = 0.30
     rotor_inertia: tuple[float, float] = (0.5, 2.0)
     joint_friction: tuple[float, float] = (0.0, 3.0)

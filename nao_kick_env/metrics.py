@@ -34,6 +34,10 @@ class KickMetrics:
         ball_out_velocity: Ball velocity ``(3,)`` [m/s, world] when the contact ended, or ``None``.
         impact_foot_velocity: Kick sole velocity ``(3,)`` [m/s, world] at the first contact, or ``None``.
         impact_time: Simulation time of the first contact [s], or ``None``.
+        max_speed_ratio: Largest joint speed over its motor's no-load speed, over the kick's ticks.
+        max_speed_joint: The joint where it was reached.
+        joint_trace: ``(t [s], joint velocities (24,) [rad/s], servo torques (n_u,) [N m])`` per tick, joints in
+            ``nao_kick.robot.JOINT_NAMES`` order, servos in MuJoCo's actuator order.
 
     """
 
@@ -54,6 +58,9 @@ class KickMetrics:
         self.ball_out_velocity: np.ndarray | None = None
         self.impact_foot_velocity: np.ndarray | None = None
         self.impact_time: float | None = None
+        self.max_speed_ratio = 0.0
+        self.max_speed_joint: str | None = None
+        self.joint_trace: list[tuple[float, np.ndarray, np.ndarray]] = []
         self.wall_start = time.perf_counter()
 
     def on_tick(self, sim: KickSimulation, start_soles: dict[str, np.ndarray]) -> None:
@@ -75,6 +82,12 @@ class KickMetrics:
             self.foot_trace.append((k * sim.dt, frame.to_kick(p), plan.position[k].copy()))
             if support != "double":
                 self.track_err.append(math.dist(p, desired))
+        qd = d.qvel[sim.smap.mj_qvel]
+        ratio = np.abs(qd) / sim.no_load_speeds
+        j = int(np.argmax(ratio))
+        if ratio[j] > self.max_speed_ratio:
+            self.max_speed_ratio, self.max_speed_joint = float(ratio[j]), sim.smap.names[j]
+        self.joint_trace.append((k * sim.dt, qd.copy(), d.actuator_force.copy()))
         side = plan.support_foot
         slip = math.dist(sim.sole_position(side)[:2], start_soles[side][:2])
         self.max_slip = max(self.max_slip, float(slip))
@@ -153,6 +166,8 @@ class KickMetrics:
             "p99": float(np.percentile(times, 99)),
             "max": float(times.max()),
         }
+        out["max_speed_over_no_load"] = float(self.max_speed_ratio)
+        out["max_speed_joint"] = self.max_speed_joint
         out["qp_failures"] = int(engine.qp_failures)
         out["aborted"] = bool(engine.aborted)
         out["last_error"] = engine.last_error

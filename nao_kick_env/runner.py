@@ -58,6 +58,8 @@ class KickSimulation:
         self.engine = KickEngine(self.robot, cfg.controller, cfg.planner, cfg.max_consecutive_failures)
         self.metrics = KickMetrics()
         self.smap = StateMap.build(self.model, self.robot)
+        #: Each joint's motor no-load speed ``(24,)`` [rad/s], in ``smap.names`` order.
+        self.no_load_speeds = np.array([self.robot.servo_of(n).no_load_speed for n in self.smap.names])
         self.contacts = ContactReader(self.model)
         self.dt = cfg.controller.dt
         self.set_timestep(float(self.model.opt.timestep))

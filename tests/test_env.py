@@ -161,7 +161,7 @@ def test_randomized_env_draws_and_restores_the_model():
         nominal["actuator_gainprm"][:, 1] / nominal["actuator_gainprm"][:, 0]
     )
     no_load = nominal["actuator_gainprm"][:, 1] / m.actuator_gainprm[:, 1]
-    assert np.all((stall >= 0.92 * 0.40 / 0.5 - 1e-12) & (stall <= 1.08 * 0.65 / 0.5 + 1e-12))
+    assert np.all((stall >= 0.92 * 0.35 / 0.5 - 1e-12) & (stall <= 1.08 * 0.65 / 0.5 + 1e-12))
     assert np.all((no_load >= 0.9 - 1e-12) & (no_load <= 1.1 + 1e-12)) and np.ptp(no_load) > 0
     assert np.all(m.actuator_delay == r["latency_s"])
     ratio = m.body_mass[1:-1] / nominal["body_mass"][1:-1]

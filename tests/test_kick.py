@@ -21,9 +21,10 @@ def test_thesis_cases_execute_balanced(sim, foot, target, velocity):
     print(foot, target, velocity, {k: res[k] for k in ("foot_tracking_max_m", "support_slip_m", "min_cop_margin_m")})
     assert not res["fell"]
     assert res["qp_failures"] == 0
-    # The lateral swing lags the most: the swinging hip's roll servo follows the commanded motion, not
-    # the measured angle, and lags the plan sideways.
-    assert res["foot_tracking_max_m"] < 0.013
+    # The swinging foot lags the plan: its servos follow the commanded motion, not the measured angle, their
+    # torque falls with speed (DC motors), and the balance task outweighs the foot's; the lateral swing
+    # towards the support foot lags the most.
+    assert res["foot_tracking_max_m"] < 0.022
     assert res["support_slip_m"] < 0.002
     # CoP inside the support polygon at every tick, to within 0.1 mm: the lateral swing (0.3 m/s towards
     # the support foot) takes it to the support sole's inner edge, outside the margin the QP keeps.
@@ -121,13 +122,14 @@ def test_strike_window_makes_the_kick_robust_to_the_ball_position(sim):
     assert worst < 0.6
 
 
-@pytest.mark.parametrize(("blend", "rings"), [(None, False), (1.0, True)])
-def test_no_ringing_at_two_ticks_of_latency(blend, rings):
+@pytest.mark.parametrize("blend", [None, 1.0])
+def test_no_ringing_at_two_ticks_of_latency(blend):
     """At 20 ms of actuation latency (two whole ticks) the kick runs without a QP failure.
 
-    With the servo targets built on the measured state alone (``measured_blend`` 1) the
-    light links ring with a period of three ticks until the one-tick velocity bound is infeasible: the
-    mechanism the blend removes, shown failing on the same kick.
+    On the measured state alone (``measured_blend`` 1) servo targets close a loop through the servo
+    stiffness that a latency of whole ticks makes neutral; with ideal position servos the light links rang
+    with a period of three ticks until the one-tick velocity bound was infeasible. The DC motors' back-EMF
+    damps it: neither the blended (default) nor the measured-state targets fail.
     """
     from dataclasses import replace
 
@@ -139,5 +141,5 @@ def test_no_ringing_at_two_ticks_of_latency(blend, rings):
     sim = KickSimulation(cfg)
     sim.latency = 0.020  # two whole ticks
     res, _ = run_kick(KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.6, 0.0, 0.0), foot="right"), sim=sim)
-    assert (res["qp_failures"] > 0) == rings
+    assert res["qp_failures"] == 0
     assert not res["fell"] and res["ball_touched"]

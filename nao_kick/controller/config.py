@@ -110,7 +110,7 @@ class ControllerConfig:
     contact_kd: float = 20.0
     w_kick: float = 1000.0
     w_kick_rot: float = 100.0
-    w_com: float = 1000.0
+    w_com: float = 3000.0
     w_torso: float = 10.0
     w_posture: float = 0.1
     w_qdd: float = 1e-3

@@ -122,3 +122,31 @@ def test_the_controller_knows_the_same_motors():
         assert s.torque_limit == pytest.approx(stall, rel=1e-5) and s.no_load_speed == pytest.approx(no_load, rel=1e-5)
         lo, hi = s.torque_bounds(0.5 * no_load)
         assert hi == pytest.approx(0.5 * stall, rel=1e-5) and lo == pytest.approx(-stall, rel=1e-5)
+
+
+def test_latency_delays_the_targets_the_servos_act_on():
+    """With a latency of d the servo's torque answers a target step d later, not before (MuJoCo's delay)."""
+    from nao_kick.planner import KickRequest
+    from nao_kick_env.runner import KickSimulation
+
+    sim = KickSimulation()
+    sim.reset(KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.5, 0.0, 0.0), foot="right"))
+    m, d = sim.model, sim.data
+    a = m.actuator("LKneePitch").id
+    base = sim.baseline()
+    sim.latency = 0.006
+    step = base.copy()
+    step[list(sim.robot.joint_names).index("LKneePitch")] += 0.2
+    forces = []
+    d.ctrl[:] = step[sim.actuator_joint_index]
+    t0 = d.time
+    for _ in range(6):
+        mujoco.mj_step(m, d)
+        forces.append((round(d.time - t0, 6), d.actuator_force[a]))
+    before = [f for t, f in forces if t <= 0.006 + 1e-9]
+    after = [f for t, f in forces if t > 0.006 + 1e-9]
+    stall = sim.robot.servos["LKneePitch"].torque_limit
+    assert max(abs(f - before[0]) for f in before) < 0.01 * stall  # still the old target
+    assert after[0] - before[0] > 0.5 * stall  # the step has arrived (the torque saturates on its line)
+    with pytest.raises(ValueError, match="latency"):
+        sim.latency = 1.0

@@ -13,8 +13,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from nao_kick.constants import GEAR_EFFICIENCY, MODEL_PATH
+from nao_kick.constants import GEAR_EFFICIENCY
 from nao_kick.robot import LEG_JOINTS, load_robot
+from nao_kick_env.dyno import bench as _bench
+from nao_kick_env.dyno import steady_speed as _steady_speed
 
 ROOT = Path(__file__).resolve().parents[1]
 FACTS = ROOT.parent / "shared" / "nao_v5" / "parameters.json"
@@ -36,33 +38,6 @@ def _datasheet() -> dict[str, tuple[float, float]]:
         no_load = float(m["no_load_rpm"].split()[0]) * 2 * np.pi / 60 / ratio
         out[j["name"]] = (stall, no_load)
     return out
-
-
-def _bench() -> tuple[mujoco.MjModel, mujoco.MjData]:
-    """The robot file with the torso welded to the world and no gravity."""
-    spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
-    spec.delete(spec.joint("root"))
-    spec.option.gravity = [0.0, 0.0, 0.0]
-    model = spec.compile()
-    return model, mujoco.MjData(model)
-
-
-def _steady_speed(joint: str, load: float) -> float:
-    """Steady speed [rad/s] of ``joint`` driven from 0 towards its farther limit against a load torque [N m]."""
-    model, data = _bench()
-    j = model.joint(joint)
-    dof, a = j.dofadr[0], model.actuator(joint).id
-    lo, hi = model.jnt_range[j.id]
-    end = hi if abs(hi) > abs(lo) else lo
-    sign = np.sign(end)
-    data.ctrl[:] = 0.0  # the other joints hold the zero posture
-    data.ctrl[a] = end  # far away: the drive voltage saturates
-    speeds = []
-    while abs(data.qpos[j.qposadr[0]]) < 0.85 * abs(end) and data.time < 2.0:
-        data.qfrc_applied[dof] = -sign * load
-        mujoco.mj_step(model, data)
-        speeds.append(sign * data.qvel[dof])
-    return float(np.mean(speeds[-len(speeds) // 5 :]))  # the last fifth of the travel: settled
 
 
 @pytest.mark.parametrize("joint", LEG)

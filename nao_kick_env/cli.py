@@ -183,6 +183,8 @@ def _add_kick_parser(subparsers) -> None:
         default=None,
         help="PNG: planned vs achieved foot trajectory and the CoP inside the sole",
     )
+    p.add_argument("--plot-joints", metavar="FILE", default=None,
+                   help="PNG: each kicking-leg joint's velocity and torque against its motor's limits")  # fmt: skip
     p.add_argument("--video", metavar="FILE", default=None, help="rendered video (animated .gif, headless)")
     p.add_argument("--seed", type=int, default=0, help="recorded in the output (the simulation is deterministic)")
 
@@ -262,6 +264,10 @@ def _cmd_kick(args: argparse.Namespace) -> int:
     result = {"feasible": True, "reason": None, "seed": args.seed, **result}
     if args.plot:
         _plot_kick(sim, args.plot)
+    if args.plot_joints:
+        from nao_kick_env.joint_plot import plot_joints
+
+        plot_joints(sim, args.plot_joints)
     if args.json:
         print(json.dumps(result))
     else:

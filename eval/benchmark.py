@@ -36,10 +36,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--policy", type=str, default=None, help="run directory of a trained residual policy")
     ap.add_argument("--conditions", nargs="+", choices=CONDITIONS, default=list(CONDITIONS))
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
-    ap.add_argument("--video", type=Path, default=None, help="also render one kick to this .gif")
+    ap.add_argument("--video", type=Path, default=None, help="also render one kick to this .mp4 or .gif")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error("--episodes must be >= 1")
+    if args.video is not None and args.video.suffix.lower() not in (".gif", ".mp4"):
+        ap.error(f"--video {args.video}: must name a .gif or .mp4 file")
     if args.policy is not None and not (Path(args.policy) / "model.zip").exists():
         ap.error(f"--policy {args.policy}: no model.zip there")
     controllers = CONTROLLERS if args.policy else ("model_based",)

@@ -134,7 +134,7 @@ def worker(job: tuple[str, str, str | None, list[int]]) -> list[dict]:
 
 
 def render_video(path: Path, policy_dir: str | None, seed: int) -> None:
-    """Render one held-out kick (residual policy if given, else model-based) to an animated GIF."""
+    """Render one held-out kick (residual policy if given, else model-based) to a video (``.mp4`` or ``.gif``)."""
     from nao_kick_env.render import FrameRecorder
 
     env = make_env("nominal", policy_dir)

@@ -11,6 +11,8 @@ import argparse
 import json
 import sys
 
+from nao_kick_env import viewer
+
 EXIT_OK = 0
 EXIT_INVALID = 2
 EXIT_INFEASIBLE = 3
@@ -183,7 +185,7 @@ def _add_kick_parser(subparsers) -> None:
         default=None,
         help="PNG: planned vs achieved foot trajectory and the CoP inside the sole",
     )
-    p.add_argument("--video", metavar="FILE", default=None, help="rendered video (animated .gif, headless)")
+    p.add_argument("--video", metavar="FILE", default=None, help="rendered video (.mp4 or .gif, headless)")
     p.add_argument("--seed", type=int, default=0, help="recorded in the output (the simulation is deterministic)")
 
 
@@ -240,8 +242,8 @@ def _plot_kick(sim, path: str) -> None:
 def _cmd_kick(args: argparse.Namespace) -> int:
     from nao_kick.planner import InfeasibleRequest, InvalidRequest, KickRequest, PlannerError
 
-    if args.video is not None and not args.video.endswith(".gif"):
-        print("nao-kick kick: --video must name a .gif file", file=sys.stderr)
+    if args.video is not None and not args.video.lower().endswith((".gif", ".mp4")):
+        print(f"nao-kick kick: --video {args.video}: must name a .gif or .mp4 file", file=sys.stderr)
         return EXIT_INVALID
     from nao_kick_env.runner import run_kick
 
@@ -273,8 +275,8 @@ def _cmd_kick(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------------------------------------
 # Subcommand registry.
 # ---------------------------------------------------------------------------------------------
-_PARSERS = [_add_plan_parser, _add_kick_parser]
-_COMMANDS = {"plan": _cmd_plan, "kick": _cmd_kick}
+_PARSERS = [_add_plan_parser, _add_kick_parser, lambda sub: viewer.add_parser(sub, _add_request_args)]
+_COMMANDS = {"plan": _cmd_plan, "kick": _cmd_kick, "view": viewer.run}
 
 
 def build_parser() -> argparse.ArgumentParser:

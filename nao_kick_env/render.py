@@ -11,8 +11,12 @@ import numpy as np
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
+#: File types :meth:`FrameRecorder.save` writes for a video (all frames).
+VIDEO_SUFFIXES = (".gif", ".mp4")
+
+
 class FrameRecorder:
-    """Collects RGB frames of a MuJoCo scene and writes them as PNG or animated GIF.
+    """Collects RGB frames of a MuJoCo scene and writes them as MP4, animated GIF or PNG.
 
     Args:
         model: MuJoCo model.
@@ -35,15 +39,40 @@ class FrameRecorder:
         return frame
 
     def save(self, path: Path | str, fps: float = 25.0) -> Path:
-        """Write the frames: ``.png`` (last frame) or ``.gif`` (all frames at ``fps``)."""
-        from PIL import Image
+        """Write the frames to ``path``, the format chosen by its suffix.
 
+        ``.mp4``: all frames, H.264 (yuv420p, plays in browsers and players) through imageio-ffmpeg;
+        ``.gif``: all frames, animated, looping; ``.png``: the last frame.
+
+        Args:
+            path: Output file (its folder is created).
+            fps: Frame rate of a video [frames/s] (the simulation records one frame per 40 ms: 25).
+
+        Returns:
+            The path written.
+
+        Raises:
+            ValueError: No frames recorded, or a suffix other than ``.mp4``, ``.gif``, ``.png``.
+
+        """
         if not self.frames:
             raise ValueError("no frames recorded")
         path = Path(path)
+        suffix = path.suffix.lower()
+        if suffix not in (*VIDEO_SUFFIXES, ".png"):
+            raise ValueError(f"{str(path)!r}: frames are written as .mp4, .gif or .png")
         path.parent.mkdir(parents=True, exist_ok=True)
+        if suffix == ".mp4":
+            import imageio.v2 as imageio
+
+            with imageio.get_writer(path, fps=fps, codec="libx264", pixelformat="yuv420p", quality=8) as writer:
+                for frame in self.frames:
+                    writer.append_data(frame)
+            return path
+        from PIL import Image
+
         images = [Image.fromarray(f) for f in self.frames]
-        if path.suffix == ".gif":
+        if suffix == ".gif":
             images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
         else:
             images[-1].save(path)

@@ -342,7 +342,7 @@ def run_kick(
     Args:
         request: Kick request (kick frame).
         config: Runner configuration (ignored when ``sim`` is given).
-        video: Optional GIF path for a rendered video (headless).
+        video: Optional path of a rendered video, ``.mp4`` or ``.gif`` (headless).
         sim: A simulation to reuse.
 
     Returns:

@@ -36,4 +36,28 @@ def test_kick_exit_codes(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["feasible"] is False and out["reason"]
     assert main(["kick", "--ball", "nan", "0", "0.05", "--velocity", "1", "0", "0"]) == 2
-    assert main(["kick", "--ball", "0.2", "0", "0.05", "--velocity", "1", "0", "0", "--video", "x.mp4"]) == 2
+    assert main(["kick", "--ball", "0.2", "0", "0.05", "--velocity", "1", "0", "0", "--video", "x.avi"]) == 2
+
+
+def test_frame_recorder_writes_an_mp4_that_reads_back(tmp_path):
+    import imageio.v3 as iio
+    import mujoco
+    import numpy as np
+
+    from nao_kick.robot import SCENE_PATH
+    from nao_kick_env.render import FrameRecorder
+
+    model = mujoco.MjModel.from_xml_path(str(SCENE_PATH))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    rec = FrameRecorder(model, width=320, height=240)
+    for _ in range(6):
+        mujoco.mj_step(model, data)
+        rec.render(data)
+    path = rec.save(tmp_path / "kick.mp4")
+    rec.close()
+    frames = np.stack(list(iio.imiter(path)))
+    assert frames.shape == (6, 240, 320, 3)
+    assert np.abs(frames.astype(float) - np.stack(rec.frames)).mean() < 10  # lossy, but the same picture
+    with pytest.raises(ValueError, match=r"\.mp4"):
+        rec.save(tmp_path / "kick.avi")

@@ -141,8 +141,11 @@ def build_graph(
             helper.make_node("Cast", [x], ["obs64"], to=TensorProto.DOUBLE),
             helper.make_node("Sub", ["obs64", const("obs_mean", np.asarray(mean, np.float64)[:n_seen])], ["centred"]),
             helper.make_node("Div", ["centred", const("obs_std", std)], ["scaled"]),
-            helper.make_node("Clip", ["scaled", const("clip_lo", np.float64(-clip_obs)),
-                                      const("clip_hi", np.float64(clip_obs))], ["clipped"]),  # fmt: skip
+            helper.make_node(
+                "Clip",
+                ["scaled", const("clip_lo", np.float64(-clip_obs)), const("clip_hi", np.float64(clip_obs))],
+                ["clipped"],
+            ),
             helper.make_node("Cast", ["clipped"], ["normalized"], to=TensorProto.FLOAT),
         ]
         x = "normalized"
@@ -184,19 +187,25 @@ def _sidecar(run_dir: Path, out: Path, env, env_dict: dict, normalization, n_hid
     signs = {f: mirror_signs(f if cfg.kick_leg_only else None, n).tolist() for f in feet}
     command = run_dir / "command.txt"
     n_obs = env.observation_space.shape[0]
+    norm = None
+    if normalization is not None:
+        formula = "clip((obs - mean) / sqrt(var + epsilon), -clip_obs, clip_obs), folded into the graph"
+        norm = {"formula": formula, "clip_obs": normalization[2], "epsilon": normalization[3]}
     return {
         "format": "nao-kick residual actor 1",
-        "onnx": {"file": out.name, "sha256": _sha256(out), "opset": OPSET, "input": {INPUT: ["batch", n_obs]},
-                 "outputs": {name: ["batch", n] for name in OUTPUTS}},  # fmt: skip
+        "onnx": {
+            "file": out.name,
+            "sha256": _sha256(out),
+            "opset": OPSET,
+            "input": {INPUT: ["batch", n_obs]},
+            "outputs": {name: ["batch", n] for name in OUTPUTS},
+        },
         "observation": {
             "size": n_obs,
             "layout": layout,
             "ignored_by_actor": [k for k, (a, _) in layout.items() if a >= n_obs - n_hidden] if n_hidden else [],
         },
-        "normalization": None if normalization is None else {
-            "formula": "clip((obs - mean) / sqrt(var + epsilon), -clip_obs, clip_obs), folded into the graph",
-            "clip_obs": normalization[2], "epsilon": normalization[3],
-        },  # fmt: skip
+        "normalization": norm,
         "action": {
             "size": n,
             "low": -1.0,

@@ -2,9 +2,12 @@
 
 Usage::
 
-    python -m eval.benchmark --episodes N --seed S --out DIR [--policy RUN_DIR] [--workers 2] [--video FILE]
+    python -m eval.benchmark --episodes N --seed S --out DIR [--policy RUN_DIR | POLICY.onnx] [--workers 2] \
+        [--video FILE]
 
-Both controllers kick the same episodes (``eval.episodes``: held-out reset seeds ``episode_seed(S, i)``).
+``--policy`` is a training run directory or an ONNX policy from ``python -m policies.export`` (its sidecar
+beside it gives the environment config). Both controllers kick the same episodes (``eval.episodes``:
+held-out reset seeds ``episode_seed(S, i)``).
 Writes ``DIR/results.json`` (``{condition: {controller: {metric: value}}}``, a value a number or
 ``{"mean": x, "ci95": [lo, hi]}``; ``eval.stats``), ``DIR/paired.json`` (paired differences residual -
 model-based), ``DIR/episodes.json`` (every episode's figures) and ``DIR/report.md`` with the table and plots
@@ -25,6 +28,7 @@ import numpy as np
 from eval.episodes import CONDITIONS, CONTROLLERS, episode_seed, render_video, worker
 from eval.report import format_value, write_report
 from eval.stats import paired, summarize
+from policies.onnx_policy import is_onnx_policy, sidecar_path
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -33,15 +37,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=200, help="episodes per condition and controller")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--policy", type=str, default=None, help="run directory of a trained residual policy")
+    ap.add_argument(
+        "--policy",
+        type=str,
+        default=None,
+        help="run directory of a trained residual policy, or its exported .onnx file",
+    )
     ap.add_argument("--conditions", nargs="+", choices=CONDITIONS, default=list(CONDITIONS))
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--video", type=Path, default=None, help="also render one kick to this .gif")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error("--episodes must be >= 1")
-    if args.policy is not None and not (Path(args.policy) / "model.zip").exists():
-        ap.error(f"--policy {args.policy}: no model.zip there")
+    if args.policy is not None:
+        if is_onnx_policy(args.policy):
+            if not (Path(args.policy).is_file() and sidecar_path(args.policy).is_file()):
+                ap.error(f"--policy {args.policy}: no such ONNX file or no sidecar {sidecar_path(args.policy)}")
+        elif not (Path(args.policy) / "model.zip").exists():
+            ap.error(f"--policy {args.policy}: no model.zip there")
     controllers = CONTROLLERS if args.policy else ("model_based",)
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = [episode_seed(args.seed, i) for i in range(args.episodes)]

@@ -30,19 +30,27 @@ def episode_seed(seed: int, i: int) -> int:
 def env_config(condition: str, policy_dir: str | None):
     """The environment configuration of a benchmark condition.
 
-    The policy run's own env config (its residual bound, corrected joints, rewards: a run directory alone
-    evaluates it) with the model set by the condition (nominal, or a mismatch in every episode); the
-    defaults without a policy.
+    The policy run's own env config (its residual bound, corrected joints, rewards: a run directory, or an
+    exported ``.onnx`` file with its sidecar, alone evaluates it) with the model set by the condition
+    (nominal, or a mismatch in every episode); the defaults without a policy.
+
+    Args:
+        condition: ``"nominal"`` or ``"randomized"``.
+        policy_dir: Run directory or ``.onnx`` file of the policy (``None``: none).
+
+    Returns:
+        ``EnvConfig``.
+
     """
     from dataclasses import replace
 
     from nao_kick_env.config import EnvConfig, RandomizationConfig
 
     base = EnvConfig()
-    if policy_dir is not None and (Path(policy_dir) / "config.json").exists():
-        from policies.residual import load_run_config
+    if policy_dir is not None:
+        from policies.residual import policy_env_dict
 
-        env_dict = load_run_config(policy_dir).get("env")
+        env_dict = policy_env_dict(policy_dir)
         if env_dict is not None:
             base = EnvConfig.from_dict(env_dict)
     # The condition decides the model: every randomized episode gets the default mismatch, whatever the run
@@ -59,7 +67,17 @@ def make_env(condition: str, policy_dir: str | None = None):
 
 
 def make_policy(controller: str, policy_dir: str | None, n_actions: int):
-    """The policy of a controller: zero residual (``model_based``) or the run's policy (``residual``)."""
+    """The policy of a controller: zero residual (``model_based``) or the run's policy (``residual``).
+
+    Args:
+        controller: ``"model_based"`` or ``"residual"``.
+        policy_dir: Run directory or ``.onnx`` file (with its sidecar) of the residual policy.
+        n_actions: Action size (of the zero residual).
+
+    Returns:
+        Callable observation ``(n_obs,)`` -> action ``(n_actions,)`` in ``[-1, 1]``.
+
+    """
     from policies.residual import ZeroPolicy, load_policy
 
     if controller == "model_based":

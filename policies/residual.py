@@ -2,7 +2,8 @@
 
 A trained run directory holds ``model.zip`` (stable-baselines3 PPO), ``vecnormalize.pkl`` (the running
 observation statistics) and ``config.json``. :func:`load_policy` turns it into a plain callable
-``observation (n_obs,) -> action (n_act,)`` for evaluation, without a vectorised environment.
+``observation (n_obs,) -> action (n_act,)`` for evaluation, without a vectorised environment; given an
+exported ``.onnx`` file (``python -m policies.export``) it returns the same callable run by onnxruntime.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from gymnasium import spaces
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
+
+from policies.onnx_policy import OnnxPolicy, is_onnx_policy, read_sidecar
 
 
 class MaskedFeatures(BaseFeaturesExtractor):
@@ -160,23 +163,31 @@ class ResidualPolicy:
         return np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
 
 
-def load_policy(run_dir: Path | str, checkpoint: str = "model.zip", stats: str = "vecnormalize.pkl") -> ResidualPolicy:
-    """Load a trained residual policy from a run directory.
+def load_policy(
+    run_dir: Path | str, checkpoint: str = "model.zip", stats: str = "vecnormalize.pkl"
+) -> ResidualPolicy | OnnxPolicy:
+    """Load a trained residual policy from a run directory or an exported ONNX file.
 
     Args:
-        run_dir: Directory with ``model.zip`` and ``vecnormalize.pkl`` (as written by ``train.residual_ppo``).
+        run_dir: Directory with ``model.zip`` and ``vecnormalize.pkl`` (as written by ``train.residual_ppo``),
+            or an ``.onnx`` file with its sidecar beside it (``python -m policies.export``).
         checkpoint: Model file inside ``run_dir`` (e.g. ``checkpoints/ckpt_200000_steps.zip``).
         stats: Its observation statistics inside ``run_dir`` (e.g. ``checkpoints/ckpt_vecnormalize_200000_steps.pkl``).
 
     Returns:
-        The policy.
+        The policy: observation ``(n_obs,)`` to deterministic action ``(n_act,)`` in ``[-1, 1]``.
 
     Raises:
-        FileNotFoundError: If the model file is missing.
+        FileNotFoundError: If the model file (or the ONNX file's sidecar) is missing.
+        ValueError: ``checkpoint`` or ``stats`` given with an ONNX file.
 
     """
     from stable_baselines3 import PPO
 
+    if is_onnx_policy(run_dir):
+        if (checkpoint, stats) != ("model.zip", "vecnormalize.pkl"):
+            raise ValueError("checkpoint and stats name files of a run directory, not of an ONNX policy")
+        return OnnxPolicy(run_dir)
     run_dir = Path(run_dir)
     path = run_dir / checkpoint
     if not path.exists():
@@ -196,3 +207,17 @@ def load_policy(run_dir: Path | str, checkpoint: str = "model.zip", stats: str =
 def load_run_config(run_dir: Path | str) -> dict:
     """The full config a run saved beside its artifacts (``config.json``)."""
     return json.loads((Path(run_dir) / "config.json").read_text())
+
+
+def policy_env_dict(policy: Path | str) -> dict | None:
+    """The environment config (``EnvConfig.to_dict`` form) a policy was trained in, or ``None`` if unknown.
+
+    Args:
+        policy: A run directory (its ``config.json``'s ``env``) or an ``.onnx`` file (its sidecar's ``env``).
+
+    """
+    if is_onnx_policy(policy):
+        return read_sidecar(policy)["env"]
+    if (Path(policy) / "config.json").exists():
+        return load_run_config(policy).get("env")
+    return None

@@ -13,8 +13,19 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("nao_kick", "nao_kick_env", "policies", "train", "eval", "studies")
 #: What each layer may not import (a real robot's loop runs the bottom layer: no simulator, no learning).
 FORBIDDEN = {
-    "nao_kick": ("mujoco", "gymnasium", "stable_baselines3", "torch", "nao_kick_env", "policies", "train", "eval"),
-    "nao_kick_env": ("stable_baselines3", "torch", "policies", "train", "eval", "studies"),
+    "nao_kick": (
+        "mujoco",
+        "gymnasium",
+        "stable_baselines3",
+        "torch",
+        "onnx",
+        "onnxruntime",
+        "nao_kick_env",
+        "policies",
+        "train",
+        "eval",
+    ),  # fmt: skip
+    "nao_kick_env": ("stable_baselines3", "torch", "onnx", "onnxruntime", "policies", "train", "eval", "studies"),
 }
 
 

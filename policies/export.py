@@ -25,11 +25,22 @@ import hashlib
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from policies.onnx_policy import INPUT, OUTPUTS, sidecar_path
+
+if TYPE_CHECKING:
+    from onnx import ModelProto
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from nao_kick_env.env import NaoKickEnv
+
+#: One dense layer: weight ``(out, in)``, bias ``(out,)`` (float32), ONNX activation operator or ``None``.
+Layer = tuple[np.ndarray, np.ndarray, str | None]
+#: VecNormalize's ``(mean (n_obs,), var (n_obs,), clip_obs, epsilon)``.
+Normalization = tuple[np.ndarray, np.ndarray, float, float]
 
 #: Opset and IR version of the written model (onnxruntime >= 1.12 reads them).
 OPSET = 17
@@ -46,7 +57,7 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def actor_layers(policy) -> tuple[list[tuple[np.ndarray, np.ndarray, str | None]], int]:
+def actor_layers(policy: ActorCriticPolicy) -> tuple[list[Layer], int]:
     """The actor of an SB3 ``ActorCriticPolicy`` as dense layers, and the observation entries it skips.
 
     Args:
@@ -81,7 +92,7 @@ def actor_layers(policy) -> tuple[list[tuple[np.ndarray, np.ndarray, str | None]
         n_hidden = 0
     else:
         raise ExportError(f"features extractor {type(extractor).__name__}: not supported")
-    layers: list[tuple[np.ndarray, np.ndarray, str | None]] = []
+    layers: list[Layer] = []
     for module in policy.mlp_extractor.policy_net:
         if isinstance(module, nn.Linear):
             w, b = module.weight.detach().cpu().numpy(), module.bias.detach().cpu().numpy()
@@ -97,13 +108,13 @@ def actor_layers(policy) -> tuple[list[tuple[np.ndarray, np.ndarray, str | None]
 
 
 def build_graph(
-    layers: list[tuple[np.ndarray, np.ndarray, str | None]],
+    layers: list[Layer],
     n_obs: int,
     n_hidden: int,
-    normalization: tuple[np.ndarray, np.ndarray, float, float] | None,
+    normalization: Normalization | None,
     residual_bound: float,
     doc: str = "",
-):
+) -> ModelProto:
     """The actor's ONNX model.
 
     Args:
@@ -125,7 +136,7 @@ def build_graph(
     n_seen = n_obs - n_hidden
     inits, nodes = [], []
 
-    def const(name: str, value) -> str:
+    def const(name: str, value: Any) -> str:
         inits.append(numpy_helper.from_array(np.asarray(value), name))
         return name
 
@@ -176,7 +187,10 @@ def build_graph(
     return model
 
 
-def _sidecar(run_dir: Path, out: Path, env, env_dict: dict, normalization, n_hidden: int) -> dict[str, Any]:
+def _sidecar(
+    run_dir: Path, out: Path, env: NaoKickEnv, env_dict: dict, normalization: Normalization | None, n_hidden: int
+) -> dict[str, Any]:
+    """The sidecar's contents (:data:`policies.onnx_policy.SIDECAR_KEYS`) for the model written to ``out``."""
     from nao_kick_env.action import mirror_signs, residual_joint_names
 
     cfg = env.config

@@ -182,12 +182,12 @@ def load_policy(
         ValueError: ``checkpoint`` or ``stats`` given with an ONNX file.
 
     """
-    from stable_baselines3 import PPO
-
     if is_onnx_policy(run_dir):
         if (checkpoint, stats) != ("model.zip", "vecnormalize.pkl"):
             raise ValueError("checkpoint and stats name files of a run directory, not of an ONNX policy")
         return OnnxPolicy(run_dir)
+    from stable_baselines3 import PPO
+
     run_dir = Path(run_dir)
     path = run_dir / checkpoint
     if not path.exists():

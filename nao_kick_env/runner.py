@@ -47,6 +47,9 @@ class KickSimulation:
         ball_offset: Where the ball really is relative to where the engine plans it ``(3,)`` [m, kick frame].
         fine_steps: MuJoCo steps taken at the subdivided timestep (impact resolution), for benchmarks.
         recorder: A frame recorder for videos (``None``: off).
+        sent_targets: The joint targets ``(24,)`` [rad, joint name order] that :meth:`apply` sent at each tick
+            of the current kick (from plan tick 0 on; the settling before it is not kept), as sent: with any
+            residual correction the caller added. ``sent_targets[k]`` is tick ``k``'s, sent at ``k * dt``.
 
     """
 
@@ -78,6 +81,7 @@ class KickSimulation:
         self.phase_tick = 0
         self.tick = 0
         self._pending: list[np.ndarray] = []
+        self.sent_targets: list[np.ndarray] = []
         self._start_soles: dict[str, np.ndarray] = {}
         #: Counts state changes (reset, ball placement, ticks): the key of the per-state caches below.
         self._state_version = 0
@@ -158,6 +162,7 @@ class KickSimulation:
             self._set_ball(self.to_world(np.asarray(plan.ball) + self.ball_offset))
         self.phase_tick = 0
         self.metrics.reset()
+        self.sent_targets = []
         self._start_soles = {sd: self.sole_position(sd) for sd in SIDES}
         self._state_version += 1  # a new plan: new support states
         return plan
@@ -254,6 +259,8 @@ class KickSimulation:
     def apply(self, targets: np.ndarray) -> None:
         """Send joint targets ``(24,)`` [rad] (by joint name order) to the servos and advance one tick.
 
+        From plan tick 0 on, the targets are kept in :attr:`sent_targets`.
+
         Raises:
             ValueError: Targets of the wrong shape or not finite.
 
@@ -262,6 +269,8 @@ class KickSimulation:
         if targets.shape != (len(self.robot.joint_names),) or not np.isfinite(targets).all():
             raise ValueError(f"joint targets must be finite with shape (24,), got {targets.shape}")
         self.metrics.on_tick(self, self._start_soles)
+        if self.phase_tick >= 0:
+            self.sent_targets.append(targets.copy())
         ctrl = targets[self.actuator_joint_index]
         torso_force = self.data.xfrc_applied[self._torso]
         for i in range(self.substeps):

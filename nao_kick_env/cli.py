@@ -163,6 +163,10 @@ _KICK_EPILOG = _PLAN_EPILOG.replace(
     "Simulates the kick in MuJoCo: stand, shift the weight, kick, return, stand (planner + balanced\n"
     "whole-body QP at 10 ms). Every figure is measured in MuJoCo. The nominal simulation is\n"
     "deterministic; --seed is recorded in the output.\n\n"
+    "--policy RUN_DIR adds a trained residual policy to the engine's targets (the Gymnasium environment,\n"
+    "nominal model, the run's own env config). --export-motion FILE writes the servo targets sent at each\n"
+    "10 ms tick (23 motors, NAOqi names, rad, s): .json in the arguments of ALMotion.angleInterpolation,\n"
+    ".csv one row per tick.\n\n"
     "Exit status: 0 kicked without falling, 1 fell, 3 infeasible request, 2 invalid arguments.",
 )
 
@@ -185,6 +189,13 @@ def _add_kick_parser(subparsers) -> None:
     )
     p.add_argument("--video", metavar="FILE", default=None, help="rendered video (animated .gif, headless)")
     p.add_argument("--seed", type=int, default=0, help="recorded in the output (the simulation is deterministic)")
+    p.add_argument("--policy", metavar="RUN_DIR", default=None, help="add a trained residual policy (run directory)")
+    p.add_argument(
+        "--export-motion",
+        metavar="FILE",
+        default=None,
+        help="write the servo targets per tick: .json (ALMotion.angleInterpolation arguments) or .csv",
+    )
 
 
 def _plot_kick(sim, path: str) -> None:
@@ -237,17 +248,64 @@ def _plot_kick(sim, path: str) -> None:
     plt.close(fig)
 
 
+def _residual_kick(request, run_dir: str, seed: int, video: str | None):
+    """The kick with the residual policy of ``run_dir`` on top: ``(result, sim)`` as ``run_kick``'s."""
+    from eval.episodes import env_config  # (imports torch before any MuJoCo GL context)
+    from nao_kick.planner import PlannerError
+    from nao_kick_env.env import NaoKickEnv
+    from policies.residual import load_policy
+
+    policy = load_policy(run_dir)
+    env = NaoKickEnv(env_config("nominal", run_dir))
+    sim = env.sim
+    try:
+        obs, _ = env.reset(seed=seed, options={"request": request})
+    except ValueError as exc:  # an infeasible given request comes wrapped
+        if isinstance(exc.__cause__, PlannerError) and not isinstance(exc, PlannerError):
+            raise exc.__cause__ from None
+        raise
+    if video is not None:
+        from nao_kick_env.render import FrameRecorder
+
+        sim.recorder = FrameRecorder(sim.model)
+    done, info = False, {}
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        done = terminated or truncated
+    if sim.recorder is not None:
+        sim.recorder.save(video)
+        sim.recorder.close()
+        sim.recorder = None
+    env.close()
+    return info["metrics"], sim
+
+
 def _cmd_kick(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from nao_kick.planner import InfeasibleRequest, InvalidRequest, KickRequest, PlannerError
 
     if args.video is not None and not args.video.endswith(".gif"):
         print("nao-kick kick: --video must name a .gif file", file=sys.stderr)
         return EXIT_INVALID
+    from nao_kick_env import motion
     from nao_kick_env.runner import run_kick
 
+    if args.export_motion is not None:
+        try:
+            motion.check_suffix(args.export_motion)
+        except ValueError as exc:
+            print(f"nao-kick kick: --export-motion: {exc}", file=sys.stderr)
+            return EXIT_INVALID
+    if args.policy is not None and not (Path(args.policy) / "model.zip").exists():
+        print(f"nao-kick kick: --policy: no trained policy (model.zip) in {args.policy}", file=sys.stderr)
+        return EXIT_INVALID
     try:
         req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity, foot=args.foot)
-        result, sim = run_kick(req, video=args.video)
+        if args.policy is None:
+            result, sim = run_kick(req, video=args.video)
+        else:
+            result, sim = _residual_kick(req, args.policy, args.seed, args.video)
     except InvalidRequest as exc:
         if args.json:
             print(json.dumps({"feasible": False, "reason": str(exc), "error": "invalid"}))
@@ -260,6 +318,11 @@ def _cmd_kick(args: argparse.Namespace) -> int:
             print(f"infeasible: {exc}")
         return EXIT_INFEASIBLE
     result = {"feasible": True, "reason": None, "seed": args.seed, **result}
+    if args.policy is not None:
+        result["policy"] = args.policy
+    if args.export_motion is not None:
+        source = "model_based" if args.policy is None else f"residual:{args.policy}"
+        motion.write_motion(motion.KickMotion.from_simulation(sim, req, source), args.export_motion)
     if args.plot:
         _plot_kick(sim, args.plot)
     if args.json:

@@ -61,9 +61,9 @@ def test_targets_are_the_runners_and_replay_reproduces_the_kick(exported):
     """The exported targets are the runner's bit for bit, and replaying them open loop repeats the kick exactly.
 
     Exactly, not nearly: the files hold the floats at full precision, the slaved ``RHipYawPitch`` has no
-    servo (its target never reaches MuJoCo), the reset before the replay settles and plans as before the
-    closed-loop kick, and MuJoCo is deterministic; so the servos get the same controls from the same state
-    at every tick, and the ball leaves the foot with the same velocity to the last bit.
+    servo (its target never reaches MuJoCo), the reset before the replay settles and plans like the one
+    before the closed-loop kick, and MuJoCo is deterministic; so the servos get the same controls from the
+    same state at every tick, and the ball leaves the foot with the same velocity to the last bit.
     """
     _, read = exported
     _, _, angles = read[".json"]

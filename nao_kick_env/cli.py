@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from nao_kick_env import viewer
 
@@ -191,7 +192,12 @@ def _add_kick_parser(subparsers) -> None:
     )
     p.add_argument("--video", metavar="FILE", default=None, help="rendered video (.mp4 or .gif, headless)")
     p.add_argument("--seed", type=int, default=0, help="recorded in the output (the simulation is deterministic)")
-    p.add_argument("--policy", metavar="RUN_DIR", default=None, help="add a trained residual policy (run directory)")
+    p.add_argument(
+        "--policy",
+        metavar="RUN_DIR",
+        default=None,
+        help="add a trained residual policy (run directory, or an exported .onnx file)",
+    )
     p.add_argument(
         "--export-motion",
         metavar="FILE",
@@ -250,6 +256,14 @@ def _plot_kick(sim, path: str) -> None:
     plt.close(fig)
 
 
+def _policy_exists(path: str) -> bool:
+    """Whether ``path`` is a run directory with ``model.zip`` or an ``.onnx`` file with its JSON sidecar."""
+    p = Path(path)
+    if p.suffix == ".onnx":
+        return p.is_file() and p.with_name(p.name + ".json").is_file()
+    return (p / "model.zip").exists()
+
+
 def _residual_kick(request, run_dir: str, seed: int, video: str | None):
     """The kick with the residual policy of ``run_dir`` on top: ``(result, sim)`` as ``run_kick``'s."""
     from eval.episodes import env_config  # (imports torch before any MuJoCo GL context)
@@ -283,7 +297,6 @@ def _residual_kick(request, run_dir: str, seed: int, video: str | None):
 
 
 def _cmd_kick(args: argparse.Namespace) -> int:
-    from pathlib import Path
 
     from nao_kick.planner import InfeasibleRequest, InvalidRequest, KickRequest, PlannerError
 
@@ -299,8 +312,9 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         except ValueError as exc:
             print(f"nao-kick kick: --export-motion: {exc}", file=sys.stderr)
             return EXIT_INVALID
-    if args.policy is not None and not (Path(args.policy) / "model.zip").exists():
-        print(f"nao-kick kick: --policy: no trained policy (model.zip) in {args.policy}", file=sys.stderr)
+    if args.policy is not None and not _policy_exists(args.policy):
+        print(f"nao-kick kick: --policy: no trained policy (model.zip, or an .onnx file with its sidecar) at "
+              f"{args.policy}", file=sys.stderr)  # fmt: skip
         return EXIT_INVALID
     try:
         req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity, foot=args.foot)

@@ -162,3 +162,17 @@ def test_export_of_a_directory_without_a_model_is_a_clear_error(tmp_path, capsys
         load_policy(tmp_path / "missing.onnx")
     with pytest.raises(SystemExit):
         benchmark.main(["--episodes", "1", "--out", str(tmp_path / "b"), "--policy", str(tmp_path / "missing.onnx")])
+
+
+@pytest.mark.slow
+def test_kick_cli_runs_the_onnx_file_as_the_run_directory(exported, capsys):
+    """``nao-kick kick --policy policy.onnx`` kicks as ``--policy RUN_DIR`` does (actions within 1e-5)."""
+    from nao_kick_env.cli import main
+
+    args = ["kick", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1.0", "0", "0", "--foot", "right", "--json"]
+    out = {}
+    for name, policy in (("onnx", str(exported[0])), ("run", str(SHIPPED))):
+        assert main([*args, "--policy", policy]) == 0
+        out[name] = json.loads(capsys.readouterr().out)
+    assert out["onnx"]["ball_speed_mps"] == pytest.approx(out["run"]["ball_speed_mps"], abs=1e-4)
+    assert out["onnx"]["fell"] is out["run"]["fell"] is False

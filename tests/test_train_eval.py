@@ -175,7 +175,7 @@ def test_training_on_decisions_only(tmp_path):
     with (out / "monitor_0.monitor.csv").open() as fh:
         next(fh)  # the monitor's JSON header
         lengths = [int(row["l"]) for row in csv.DictReader(fh)]
-    assert lengths and all(20 <= n <= 45 for n in lengths)
+    assert lengths and all(20 <= n <= 55 for n in lengths)  # lift-off to 0.05 s after the impact: 0.2-0.55 s
     policy = load_policy(out)
     assert policy(np.zeros(policy.obs_mean.shape[0], dtype=np.float32)).shape == (5,)
 

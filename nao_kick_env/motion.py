@@ -75,7 +75,11 @@ class KickMotion:
 
     @classmethod
     def from_simulation(cls, sim: KickSimulation, request: KickRequest, source: str = "model_based") -> KickMotion:
-        """The targets the simulation sent during its last kick (:attr:`KickSimulation.sent_targets`).
+        """The targets the simulation's servos received during its last kick.
+
+        These are :attr:`KickSimulation.sent_targets` clamped to each actuator's ``ctrlrange`` (the joint's
+        range), as MuJoCo clamps them before the servo acts: a target may lie beyond the joint's range when it
+        carries the QP's torque as feed-forward, and a NAO's motion API clamps it the same way.
 
         Args:
             sim: The simulation after the kick.
@@ -86,6 +90,11 @@ class KickMotion:
         names = list(sim.robot.joint_names)
         cols = [names.index(n) for n in MOTOR_JOINTS]
         sent = np.array(sim.sent_targets, dtype=float).reshape(-1, len(names))
+        model = sim.model
+        for col, name in enumerate(names):
+            if name in MOTOR_JOINTS:
+                lo, hi = model.actuator_ctrlrange[model.actuator(name).id]
+                sent[:, col] = np.clip(sent[:, col], lo, hi)
         req = {key: None if (v := getattr(request, key)) is None else np.asarray(v, dtype=float).tolist()
                for key in ("ball", "foot_target", "velocity")}  # fmt: skip
         req.update(foot=request.foot, kick_foot=None if sim.plan is None else sim.plan.kick_foot)

@@ -58,7 +58,8 @@ def test_json_and_csv_agree(exported):
 
 
 def test_targets_are_the_runners_and_replay_reproduces_the_kick(exported):
-    """The exported targets are the runner's bit for bit, and replaying them open loop repeats the kick exactly.
+    """The exported targets are the runner's, clamped to the joint ranges as MuJoCo clamps them, bit for bit,
+    and replaying them open loop repeats the kick exactly.
 
     Exactly, not nearly: the files hold the floats at full precision, the slaved ``RHipYawPitch`` has no
     servo (its target never reaches MuJoCo), the reset before the replay settles and plans like the one
@@ -71,9 +72,11 @@ def test_targets_are_the_runners_and_replay_reproduces_the_kick(exported):
     sent = np.array(sim.sent_targets)
     assert sent.shape == (len(angles), 24)
     cols = [list(sim.robot.joint_names).index(n) for n in MOTOR_JOINTS]
-    np.testing.assert_array_equal(angles[0], sent[0, cols])
-    np.testing.assert_array_equal(angles[-1], sent[-1, cols])
-    np.testing.assert_array_equal(angles, sent[:, cols])
+    ranges = np.array([sim.model.actuator_ctrlrange[sim.model.actuator(n).id] for n in MOTOR_JOINTS])
+    received = np.clip(sent[:, cols], ranges[:, 0], ranges[:, 1])
+    np.testing.assert_array_equal(angles[0], received[0])
+    np.testing.assert_array_equal(angles[-1], received[-1])
+    np.testing.assert_array_equal(angles, received)
     motion = KickMotion(angles, 0.01)
     assert tuple(sim.robot.joint_names) == JOINT_NAMES
     again = replay(KickSimulation(), REQUEST, motion.targets(sim.robot.joint_names))

@@ -58,9 +58,12 @@ def test_stall_torque_is_the_datasheet_times_the_efficiency(joint):
     assert data.actuator_force[a] == pytest.approx(stall, rel=0.02)
 
 
-@pytest.mark.parametrize("joint", ["LHipRoll", "LKneePitch"])
+@pytest.mark.parametrize("joint", ["LHipRoll", "LKneePitch", "LShoulderPitch", "LShoulderRoll", "LWristYaw"])
 def test_torque_speed_samples_lie_on_the_line(joint):
-    """Loaded at 0-75 % of stall, the steady speed is where the motor's line meets the load (plus friction)."""
+    """Loaded at 25-75 % of stall, the steady speed is where the motor's line meets the load (plus friction).
+
+    One joint per motor type and gear ratio (legs 201.3 and 130.85 : 1, arms 150.27 and 173.22 : 1, wrist).
+    """
     stall, no_load = _datasheet()[joint]
     model, _ = _bench()
     friction = model.dof_frictionloss[model.joint(joint).dofadr[0]]
@@ -68,7 +71,7 @@ def test_torque_speed_samples_lie_on_the_line(joint):
         load = share * stall
         speed = _steady_speed(joint, load)
         torque = load + friction
-        assert torque == pytest.approx(stall * (1 - speed / no_load), rel=0.02), share
+        assert speed == pytest.approx(no_load * (1 - torque / stall), rel=0.02), share  # on the line, in speed
 
 
 def test_back_driven_servo_dissipates_energy():

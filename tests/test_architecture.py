@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("nao_kick", "nao_kick_env", "policies", "train", "eval", "studies")
+PACKAGES = ("nao_kick", "nao_kick_env", "policies", "train", "eval", "studies", "nao_kick_cli")
 #: What each layer may not import (a real robot's loop runs the bottom layer: no simulator, no learning).
 FORBIDDEN = {
     "nao_kick": (
@@ -24,8 +24,20 @@ FORBIDDEN = {
         "policies",
         "train",
         "eval",
+        "studies",
+        "nao_kick_cli",
     ),  # fmt: skip
-    "nao_kick_env": ("stable_baselines3", "torch", "onnx", "onnxruntime", "policies", "train", "eval", "studies"),
+    "nao_kick_env": (
+        "stable_baselines3",
+        "torch",
+        "onnx",
+        "onnxruntime",
+        "policies",
+        "train",
+        "eval",
+        "studies",
+        "nao_kick_cli",
+    ),  # fmt: skip
 }
 
 
@@ -49,6 +61,22 @@ def test_layers_import_only_downwards(package):
         "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+@pytest.mark.parametrize("package", sorted(FORBIDDEN))
+def test_no_import_statement_reaches_up_a_layer(package):
+    """Not even inside a function: no import statement of a layer names a package above it."""
+    above = {m for m in FORBIDDEN[package] if m in PACKAGES}
+    found = []
+    for p in _python_files(package):
+        for node in ast.walk(ast.parse(p.read_text())):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names = [node.module]
+            found += [f"{p.relative_to(ROOT)}: {n}" for n in names if n.split(".")[0] in above]
+    assert found == []
 
 
 def test_no_module_over_400_lines():

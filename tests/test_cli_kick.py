@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from nao_kick_env.cli import main
+from nao_kick_cli.cli import main
 
 FIELDS = (
     "fell", "ball_touched", "ball_velocity", "ball_speed_mps", "ball_direction_deg", "requested_direction_deg",

@@ -9,7 +9,7 @@ import pytest
 
 from nao_kick.planner import KickRequest
 from nao_kick.robot import COUPLED_JOINTS, JOINT_NAMES, load_robot
-from nao_kick_env.cli import EXIT_INVALID, main
+from nao_kick_cli.cli import EXIT_INVALID, main
 from nao_kick_env.motion import MOTOR_JOINTS, KickMotion, read_motion, replay
 from nao_kick_env.runner import KickSimulation, run_kick
 

@@ -167,7 +167,7 @@ def test_export_of_a_directory_without_a_model_is_a_clear_error(tmp_path, capsys
 @pytest.mark.slow
 def test_kick_cli_runs_the_onnx_file_as_the_run_directory(exported, capsys):
     """``nao-kick kick --policy policy.onnx`` kicks as ``--policy RUN_DIR`` does (actions within 1e-5)."""
-    from nao_kick_env.cli import main
+    from nao_kick_cli.cli import main
 
     args = ["kick", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1.0", "0", "0", "--foot", "right", "--json"]
     out = {}

@@ -103,7 +103,7 @@ def test_config_type_errors_name_field(kw, field):
 
 # ---------------------------------------------------------------------------------------- CLI
 def test_cli_exit_codes(capsys, tmp_path):
-    from nao_kick_env.cli import main
+    from nao_kick_cli.cli import main
 
     assert (
         main(
@@ -161,7 +161,7 @@ def test_cli_exit_codes(capsys, tmp_path):
 
 def test_cli_subprocess_and_light_import():
     code = (
-        "import sys, nao_kick_env.cli as c; "
+        "import sys, nao_kick_cli.cli as c; "
         "assert 'mujoco' not in sys.modules and 'nao_kick.planner' not in sys.modules"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -169,7 +169,7 @@ def test_cli_subprocess_and_light_import():
         [
             sys.executable,
             "-m",
-            "nao_kick_env.cli",
+            "nao_kick_cli.cli",
             "plan",
             "--ball",
             "0.2",

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from nao_kick.planner import KickRequest
-from nao_kick_env import viewer
-from nao_kick_env.cli import main
+from nao_kick_cli import viewer
+from nao_kick_cli.cli import main
 
 BALL = ["--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0"]
 

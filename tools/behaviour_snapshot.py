@@ -76,7 +76,7 @@ def _clean(obj):
 
 def record_kicks() -> list[dict]:
     """``nao-kick kick --json`` of every case, in-process (the CLI's own ``main``)."""
-    from nao_kick_env.cli import main
+    from nao_kick_cli.cli import main
 
     out = []
     for args in KICK_CASES:

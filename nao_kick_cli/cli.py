@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from nao_kick_env import viewer
+from nao_kick_cli import viewer
 
 EXIT_OK = 0
 EXIT_INVALID = 2

@@ -253,7 +253,7 @@ def _pct(t: list[float]) -> np.ndarray:
 
 
 def main() -> None:
-    """Record, time interleaved, print ratios, sizes and the agreement of the double-support ticks."""
+    """Record, time interleaved, print the ratios, the problem sizes and the agreement of the solutions."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=5, help="timed passes over all recorded states")
     args = ap.parse_args()
@@ -272,13 +272,13 @@ def main() -> None:
         s = samples[i]
         t0 = time.perf_counter()
         try:
-            out = ctrl.step(s.q, s.v, s.ref) if who == "wbc" else peer.step(s.q, s.v, s.ref)
+            ctrl.step(s.q, s.v, s.ref) if who == "wbc" else peer.step(s.q, s.v, s.ref)
         except Exception:  # a failed tick is counted, not timed
             if keep:
                 failures[who] += 1
             return
         dt = time.perf_counter() - t0
-        if keep and out is not None:
+        if keep:
             times[who][i].append(dt)
 
     players = ["wbc"] + (["tsid"] if peer is not None else [])

@@ -19,21 +19,41 @@ def check_start(
     cfg: PlannerConfig, p0: np.ndarray, s0: np.ndarray, side: float, sep_bound: float, hip: np.ndarray, off: np.ndarray
 ) -> None:
     """Pre-check the kicking sole's start: support-foot clearance and reach."""
-    if side * (p0[1] - sep_bound) < -1e-12:
+    check_clearance_and_reach(cfg, "start", p0, s0, side, sep_bound, hip, off, cfg.reach_max)
+
+
+def check_clearance_and_reach(
+    cfg: PlannerConfig,
+    what: str,
+    pt: np.ndarray,
+    s0: np.ndarray,
+    side: float,
+    sep_bound: float,
+    hip: np.ndarray,
+    off: np.ndarray,
+    reach: float,
+    limit: str | None = None,
+) -> None:
+    """Pre-check that a sole point keeps clear of the support foot and lies within ``reach`` [m] of the hip.
+
+    Raises :class:`InfeasibleRequest` naming ``"support_foot_clearance"`` or ``"reach"`` (or ``limit`` for both),
+    its message starting with ``what``.
+    """
+    if side * (pt[1] - sep_bound) < -1e-12:
         raise InfeasibleRequest(
-            "support_foot_clearance",
-            f"start sole y = {p0[1]:.4f} m is within {cfg.foot_separation:.3f} m (centre-to-centre) of the "
+            limit or "support_foot_clearance",
+            f"{what} sole y = {pt[1]:.4f} m is within {cfg.foot_separation:.3f} m (centre-to-centre) of the "
             f"support foot at y = {s0[1]:.4f} m",
-            abs(float(p0[1] - s0[1])),
+            abs(float(pt[1] - s0[1])),
             cfg.foot_separation,
         )
-    dist = float(np.linalg.norm(p0 + off - hip))
-    if dist > cfg.reach_max:
+    dist = float(np.linalg.norm(pt + off - hip))
+    if dist > reach:
         raise InfeasibleRequest(
-            "reach",
-            f"start hip-to-ankle distance {dist:.4f} m exceeds the leg reach {cfg.reach_max:.4f} m",
+            limit or "reach",
+            f"{what} hip-to-ankle distance {dist:.4f} m exceeds the leg reach {reach:.4f} m",
             dist,
-            cfg.reach_max,
+            reach,
         )
 
 
@@ -80,17 +100,7 @@ def check_point(
             abs(vel[2]),
             vzb,
         )
-    if side * (pt[1] - sep_bound) < -1e-12:
-        raise fail(
-            "support_foot_clearance",
-            f"sole y = {pt[1]:.4f} m is within {cfg.foot_separation:.3f} m "
-            f"(centre-to-centre) of the support foot at y = {s0[1]:.4f} m",
-            abs(float(pt[1] - s0[1])),
-            cfg.foot_separation,
-        )
-    dist = float(np.linalg.norm(pt + off - hip))
-    if dist > r_cut:
-        raise fail("reach", f"hip-to-ankle distance {dist:.4f} m exceeds the leg reach {r_cut:.4f} m", dist, r_cut)
+    check_clearance_and_reach(cfg, what, pt, s0, side, sep_bound, hip, off, r_cut, limit)
 
 
 def check_direction(cfg: PlannerConfig, d: np.ndarray, vel: np.ndarray, vxy: float) -> None:

@@ -28,7 +28,7 @@ import numpy as np
 from eval.episodes import CONDITIONS, CONTROLLERS, episode_seed, render_video, worker
 from eval.report import format_value, write_report
 from eval.stats import paired, summarize
-from policies.onnx_policy import is_onnx_policy, sidecar_path
+from policies.onnx_policy import missing_policy
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -51,12 +51,8 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--episodes must be >= 1")
     if args.video is not None and args.video.suffix.lower() not in (".gif", ".mp4"):
         ap.error(f"--video {args.video}: must name a .gif or .mp4 file")
-    if args.policy is not None:
-        if is_onnx_policy(args.policy):
-            if not (Path(args.policy).is_file() and sidecar_path(args.policy).is_file()):
-                ap.error(f"--policy {args.policy}: no such ONNX file or no sidecar {sidecar_path(args.policy)}")
-        elif not (Path(args.policy) / "model.zip").exists():
-            ap.error(f"--policy {args.policy}: no model.zip there")
+    if args.policy is not None and (problem := missing_policy(args.policy)) is not None:
+        ap.error(f"--policy {args.policy}: {problem}")
     controllers = CONTROLLERS if args.policy else ("model_based",)
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = [episode_seed(args.seed, i) for i in range(args.episodes)]

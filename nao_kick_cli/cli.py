@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
 
 from nao_kick_cli import viewer
 
@@ -258,14 +257,6 @@ def _plot_kick(sim, path: str) -> None:
     plt.close(fig)
 
 
-def _policy_exists(path: str) -> bool:
-    """Whether ``path`` is a run directory with ``model.zip`` or an ``.onnx`` file with its JSON sidecar."""
-    p = Path(path)
-    if p.suffix == ".onnx":
-        return p.is_file() and p.with_name(p.name + ".json").is_file()
-    return (p / "model.zip").exists()
-
-
 def _residual_kick(request, run_dir: str, seed: int, video: str | None):
     """The kick with the residual policy of ``run_dir`` on top: ``(result, sim)`` as ``run_kick``'s."""
     from eval.episodes import env_config  # (imports torch before any MuJoCo GL context)
@@ -314,10 +305,12 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         except ValueError as exc:
             print(f"nao-kick kick: --export-motion: {exc}", file=sys.stderr)
             return EXIT_INVALID
-    if args.policy is not None and not _policy_exists(args.policy):
-        print(f"nao-kick kick: --policy: no trained policy (model.zip, or an .onnx file with its sidecar) at "
-              f"{args.policy}", file=sys.stderr)  # fmt: skip
-        return EXIT_INVALID
+    if args.policy is not None:
+        from policies.onnx_policy import missing_policy
+
+        if (problem := missing_policy(args.policy)) is not None:
+            print(f"nao-kick kick: --policy {args.policy}: {problem}", file=sys.stderr)
+            return EXIT_INVALID
     try:
         req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity, foot=args.foot)
         if args.policy is None:

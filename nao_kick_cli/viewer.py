@@ -241,11 +241,12 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return EXIT_INVALID
-    from pathlib import Path
+    if args.policy is not None:
+        from policies.onnx_policy import missing_policy
 
-    if args.policy is not None and not (Path(args.policy) / "model.zip").exists():
-        print(f"nao-kick view: --policy {args.policy}: no model.zip there", file=sys.stderr)
-        return EXIT_INVALID
+        if (problem := missing_policy(args.policy)) is not None:
+            print(f"nao-kick view: --policy {args.policy}: {problem}", file=sys.stderr)
+            return EXIT_INVALID
     from nao_kick.planner import InvalidRequest, KickRequest, PlannerError
 
     try:

@@ -41,6 +41,18 @@ def is_onnx_policy(path: Path | str | None) -> bool:
     return path is not None and str(path).endswith(".onnx")
 
 
+def missing_policy(path: Path | str) -> str | None:
+    """What is missing for ``path`` to be a policy, or ``None`` when nothing is.
+
+    A run directory needs ``model.zip``; an ``.onnx`` file needs its sidecar beside it.
+    """
+    if is_onnx_policy(path):
+        if not (Path(path).is_file() and sidecar_path(path).is_file()):
+            return f"no such ONNX file or no sidecar {sidecar_path(path)}"
+        return None
+    return None if (Path(path) / "model.zip").exists() else "no model.zip there"
+
+
 def read_sidecar(onnx_path: Path | str) -> dict[str, Any]:
     """The sidecar of an ONNX policy.
 

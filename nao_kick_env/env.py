@@ -18,7 +18,6 @@ import gymnasium as gym  # noqa: E402
 import numpy as np
 from gymnasium import spaces
 
-from nao_kick.outcome import KickOutcome, requested_direction_deg
 from nao_kick.planner import InfeasibleRequest
 from nao_kick.robot import COUPLED_JOINTS
 from nao_kick_env import mismatch as mm
@@ -329,11 +328,7 @@ class NaoKickEnv(gym.Env):
     def _ball_terms(self) -> tuple[float, float]:
         """Unscaled ``(direction, speed)`` terms from the ball's velocity as it left the foot."""
         self._ball_rewarded = True
-        sim, plan = self.sim, self.sim.plan
-        v = sim.metrics.ball_out_velocity
-        ball = None if v is None else sim.frame.vector_to_kick(v)
-        req_dir = requested_direction_deg(plan.kick_velocity, plan.kick_direction)
-        return ball_terms(KickOutcome(ball, plan.kick_velocity, req_dir))
+        return ball_terms(self.sim.metrics.outcome(self.sim, at_exit=True))
 
     def _tick_terms(self, a: np.ndarray) -> dict[str, float]:
         """Unscaled reward terms of the tick just simulated (state after the action)."""

@@ -122,13 +122,20 @@ class KickMetrics:
             self.ball_out_velocity = sim.ball_velocity()
         self._touching = touching
 
-    def outcome(self, sim: KickSimulation) -> KickOutcome | None:
-        """The kick's outcome (kick frame) against the plan's request; ``None`` before a plan."""
+    def outcome(self, sim: KickSimulation, at_exit: bool = False) -> KickOutcome | None:
+        """The kick's outcome (kick frame) against the plan's request; ``None`` before a plan.
+
+        Args:
+            sim: The simulation.
+            at_exit: Only the ball's velocity as it left the foot counts (a ball still in contact is not yet
+                kicked); otherwise a ball still in contact at the end counts with its velocity now.
+
+        """
         plan = sim.plan
         if plan is None:
             return None
         ball_v = self.ball_out_velocity
-        if ball_v is None and self.ball_touched:
+        if ball_v is None and self.ball_touched and not at_exit:
             ball_v = sim.ball_velocity()  # still in contact at the end: its velocity now
         ball_k = None if ball_v is None else sim.frame.vector_to_kick(ball_v)
         req_dir = requested_direction_deg(plan.kick_velocity, plan.kick_direction)

@@ -270,14 +270,14 @@ class QPBuilder:
         s_map = self._motor_select @ tau_map
         s0 = self._motor_select @ tau0
         w = v[self._motor_v]
-        upper = np.minimum(self._motor_limit, self._motor_limit - self._motor_slope * w)
-        lower = np.minimum(self._motor_limit, self._motor_limit + self._motor_slope * w)  # of -tau
+        line_up = self._motor_limit - self._motor_slope * w  # the line at w: the most torque along w
+        line_down = self._motor_limit + self._motor_slope * w  # the most torque against w (of -tau)
         line = np.zeros((len(w), n))
         line[np.arange(len(w)), self._motor_v] = self._motor_slope * cfg.dt
         g_in += [s_map, -s_map, s_map + line, -s_map - line]
         h_in += [
-            upper - s0, lower + s0,
-            self._motor_limit - self._motor_slope * w - s0, self._motor_limit + self._motor_slope * w + s0,
+            np.minimum(self._motor_limit, line_up) - s0, np.minimum(self._motor_limit, line_down) + s0,
+            line_up - s0, line_down + s0,
         ]  # fmt: skip
         # Support wrenches.
         for i, c in enumerate(ref.support):

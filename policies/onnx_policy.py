@@ -99,7 +99,7 @@ class OnnxPolicy:
         options = ort.SessionOptions()
         options.intra_op_num_threads = threads
         options.inter_op_num_threads = threads
-        self.session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+        self.runtime = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
         self.n_obs = int(self.sidecar["observation"]["size"])
         self.n_actions = int(self.sidecar["action"]["size"])
 
@@ -122,10 +122,10 @@ class OnnxPolicy:
         x = x.reshape(1, -1) if single else x
         if x.ndim != 2 or x.shape[1] != self.n_obs:
             raise ValueError(f"obs: expected shape ({self.n_obs},) or (batch, {self.n_obs}), got {np.shape(obs)}")
-        out = self.session.run(list(OUTPUTS), {INPUT: x})
+        out = self.runtime.run(list(OUTPUTS), {INPUT: x})
         return {name: (y[0] if single else y) for name, y in zip(OUTPUTS, out, strict=True)}
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         """Deterministic action ``(n_act,)`` in ``[-1, 1]`` of a raw observation ``(n_obs,)``."""
         x = np.asarray(obs, dtype=np.float32).reshape(1, self.n_obs)
-        return self.session.run([OUTPUTS[0]], {INPUT: x})[0][0]
+        return self.runtime.run([OUTPUTS[0]], {INPUT: x})[0][0]

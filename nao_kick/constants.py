@@ -94,3 +94,21 @@ GRAVITY: float = _gravity()
 
 #: The gear efficiency the robot file's servo stall torques assume (``servo:gear_efficiency``).
 GEAR_EFFICIENCY: float = float(_element(_ROBOT, "numeric", "servo:gear_efficiency").attrib["data"])
+
+
+def _no_load_speed(joint: str) -> float:
+    """No-load speed [rad/s] of the ``dcmotor`` driving ``joint`` (the third ``nominal`` entry)."""
+    for el in _ROBOT.iter("dcmotor"):
+        if el.attrib.get("joint") == joint:
+            return _numbers(el.attrib["nominal"])[2]
+    raise ValueError(f"no <dcmotor joint={joint!r}> in the robot file")
+
+
+#: Hip-to-knee length of the leg [m] (the ``LTibia`` body's offset below the thigh).
+THIGH_LENGTH: float = -_numbers(_element(_ROBOT, "body", "LTibia").attrib["pos"])[2]
+#: Knee-to-ankle length of the leg [m] (the ``LAnklePitch`` body's offset below the knee).
+TIBIA_LENGTH: float = -_numbers(_element(_ROBOT, "body", "LAnklePitch").attrib["pos"])[2]
+#: No-load speed [rad/s] of the motor behind each leg joint (left leg; the right leg mirrors it).
+LEG_NO_LOAD_SPEED: dict[str, float] = {
+    j: _no_load_speed(f"L{j}") for j in ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
+}

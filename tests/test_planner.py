@@ -10,7 +10,9 @@ R_MAX = 0.195
 Z_CLEAR = 0.005
 Z_MAX = 0.100
 SEP = 0.086
-V_MAX = np.array([1.20, 0.78, 0.60])
+#: Leg lengths (thigh, tibia) [m] and the motors' no-load speeds [rad/s] (fact sheet: roll 4.53, pitch 6.96).
+THIGH, TIBIA = 0.100, 0.1029
+NO_LOAD = {"roll": 4.52589, "pitch": 6.96264}
 A_MAX = np.array([12.0, 6.0, 8.0])
 K_LIFT = 8
 TOL = 1e-6
@@ -31,6 +33,33 @@ def natural_ball(foot: str, angle_deg: float, lateral: float | None = None, forw
     ball = imp + np.array([0.071, s * 0.005, 0.0]) + 0.093 * d
     ball[2] = 0.05
     return ball, d
+
+
+def leg_angles_by_trigonometry(rel: np.ndarray) -> np.ndarray:
+    """Roll, thigh, knee and tibia angles [rad], (m, 4), of ankle positions ``rel`` (m, 3) below the hip.
+
+    Law of cosines for the knee's interior angle and law of sines for the thigh's angle to the hip-ankle
+    line (the foot flat, the knee pointing forward), written apart from :mod:`nao_kick.planner.leg`.
+    """
+    roll = np.arctan2(rel[:, 1], -rel[:, 2])
+    down = np.hypot(rel[:, 1], rel[:, 2])
+    r = np.linalg.norm(rel, axis=1)
+    interior = np.arccos((THIGH**2 + TIBIA**2 - r**2) / (2 * THIGH * TIBIA))
+    thigh = np.arctan2(rel[:, 0], down) + np.arcsin(TIBIA * np.sin(interior) / r)
+    knee = np.pi - interior
+    return np.stack([roll, thigh, knee, thigh - knee], axis=1)
+
+
+def assert_joint_rates_within_no_load(plan, slack: float = 0.03) -> None:
+    """The leg motors' rates, finite differences of the joint angles between samples, stay within the
+    planned share of their no-load speeds (``slack``: the difference quotient is the mean rate over a step,
+    the bound holds at the samples)."""
+    hip = plan.hip_position
+    rel = plan.position + np.array([0.0, 0.0, ANKLE]) - hip
+    rates = np.abs(np.diff(leg_angles_by_trigonometry(rel), axis=0)) / DT
+    frac = plan.config.joint_speed_fraction
+    limits = frac * np.array([NO_LOAD["roll"], NO_LOAD["pitch"], NO_LOAD["pitch"], NO_LOAD["pitch"]])
+    assert np.all(rates <= limits * (1.0 + slack)), (rates.max(axis=0), limits)
 
 
 def check_plan_independently(plan, tol: float = TOL) -> None:
@@ -65,8 +94,7 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     np.testing.assert_allclose(a[il : il + K_LIFT, :2], 0.0, atol=tol)
     np.testing.assert_allclose(a[it - K_LIFT : it, :2], 0.0, atol=tol)
     assert np.all(np.abs(a) <= A_MAX + 1e-6)
-    assert np.all(np.abs(v) <= V_MAX + tol)
-    assert np.all(np.abs(v[:, 2]) <= np.minimum(0.60, 0.25 + 4.5 * z) + tol)
+    assert_joint_rates_within_no_load(plan)
     # support-foot clearance: inner edges 0.038 + 0.038 + 0.010 apart
     ys = plan.support_position[1]
     if plan.kick_foot == "right":

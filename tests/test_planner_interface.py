@@ -49,7 +49,7 @@ def test_zero_velocity_ball_form_invalid():
 @pytest.mark.parametrize(
     "kw,limit,text",
     [
-        (dict(velocity=(1.6, 0.0, 0.0)), "v_max_x", "v_max_x"),
+        (dict(velocity=(1.6, 0.0, 0.0)), "joint_speed", "no-load speed"),
         (dict(ball=(0.5, -0.055, 0.05)), "reach", "reach"),
         (dict(ball=(0.05, -0.055, 0.05)), "ball_behind_foot", "behind"),
         (dict(ball=(-0.3, -0.055, 0.05), velocity=(-1.0, 0, 0)), "max_kick_angle_deg", "deg"),
@@ -66,9 +66,13 @@ def test_infeasible_requests_name_the_limit(kw, limit, text):
 
 
 def test_lateral_speed_limit_foot_target_form():
-    with pytest.raises(InfeasibleRequest, match="v_max_y") as exc:
+    """A lateral foot speed of 0.9 m/s asks HipRoll for more than its motor's 4.53 rad/s no-load speed
+    (lever about 0.19 m from the hip)."""
+    with pytest.raises(InfeasibleRequest, match="HipRoll") as exc:
         plan_kick(KickRequest(foot_target=(0, -0.06, 0.04), velocity=(0, 0.9, 0), foot="right"))
-    assert exc.value.bound == pytest.approx(0.78)
+    assert exc.value.limit == "joint_speed"
+    assert exc.value.bound == pytest.approx(4.52589)
+    assert exc.value.value > exc.value.bound
 
 
 def test_unreachable_in_time_raises_min_time_search():
@@ -82,7 +86,8 @@ def test_unreachable_in_time_raises_min_time_search():
     "kw,field",
     [
         (dict(dt=0.0), "dt"),
-        (dict(v_max=(1.0, 1.0)), "v_max"),
+        (dict(joint_speed_max=(1.0, 1.0)), "joint_speed_max"),
+        (dict(joint_speed_fraction=1.5), "joint_speed_fraction"),
         (dict(a_max=(1.0, -1.0, 1.0)), "a_max"),
         (dict(reach_max=float("nan")), "reach_max"),
         (dict(solver="cvx"), "solver"),

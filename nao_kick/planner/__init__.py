@@ -8,7 +8,7 @@ Example:
 
 """
 
-from .config import A_MAX_DEFAULT, V_MAX_DEFAULT, PlannerConfig
+from .config import A_MAX_DEFAULT, PlannerConfig
 from .errors import ConstraintViolation, InfeasibleRequest, InvalidRequest, PlannerError
 from .kick import plan_kick
 from .phases import phase_specs
@@ -20,7 +20,6 @@ from .verify import check, verify
 
 __all__ = [
     "A_MAX_DEFAULT",
-    "V_MAX_DEFAULT",
     "ConstraintViolation",
     "InfeasibleRequest",
     "InvalidRequest",

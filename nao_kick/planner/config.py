@@ -12,20 +12,16 @@ At the kick stance the hip joint centre is 0.232 m above the floor, so the hip-t
 ``r = 0.232 - 0.04519 = 0.187 m``; by the law of cosines the knee is flexed by
 ``acos((r^2 - L1^2 - L2^2) / (2 L1 L2)) = 45.7 deg`` (thigh 23.2 deg forward, tibia 22.5 deg back).
 
-Velocity (URDF joint speed limits: pitch joints 6.40 rad/s, roll / yaw-pitch joints 4.16 rad/s).
-The foot is kept flat, so AnklePitch must turn at minus the tibia's pitch rate and AnkleRoll at minus
-the HipRoll rate; each of those is itself limited to the joint limit.
-
-* x (forward): the sagittal Jacobian at the stance is ``dx = 0.187 dq_hip - 0.0951 dq_knee``; with
-  ``|dq_hip|, |dq_knee|, |dq_hip - dq_knee| <= 6.40`` (last term = ankle pitch compensation) the
-  maximum is ``0.187 * 6.40 = 1.197 m/s`` -> ``v_max[0] = 1.20 m/s``.
-* y (lateral): HipRoll about the hip with lever ``r``: ``0.187 * 4.16 = 0.778 m/s`` (the knee does
-  not help, AnkleRoll compensation is at the same limit) -> ``v_max[1] = 0.78 m/s``.
-* z (vertical): only knee flexion shortens the leg: ``dr/dq_knee = L1 L2 sin(q_knee) / r``, i.e.
-  0.0394 m/rad at the stance (0.252 m/s) growing to 0.075 m/rad with the foot 50 mm up
-  (0.48 m/s).  We use the state-dependent bound
-  ``|v_z| <= v_z0 + v_z_slope * z`` with ``v_z0 = 0.25 m/s``, ``v_z_slope = 4.5 1/s``, capped at
-  ``v_max[2] = 0.60 m/s`` (linear in the decision variables, so still a QP constraint).
+Velocity: the joints' speed limits through the leg's Jacobian (:mod:`.leg`), not a per-axis box. At every
+sample the motor rates that the foot's velocity asks for at that posture (HipRoll with AnkleRoll, HipPitch,
+KneePitch, AnklePitch; the foot kept flat) stay within ``joint_speed_fraction`` of each motor's no-load speed
+(``dcmotor`` ``nominal`` in the robot file: 4.53 rad/s roll, 6.96 rad/s pitch). A DC motor's torque falls
+linearly to zero at its no-load speed, so a joint planned at the full no-load speed would have no torque left
+to hold the swinging leg against gravity (0.61 N m at the hip with the leg swung 30 deg, 14 % of the hip
+pitch motor's 4.25 N m stall torque) or to follow the plan's accelerations: the default fraction 0.85 keeps
+15 % of the stall torque at the plan's fastest instant. Where the leg is fast (the whole leg swung from the
+hip with the knee and ankle turning with it) the foot reaches ``0.19 m * 0.85 * 6.96 rad/s = 1.12 m/s``
+forward; along the leg's axis near the stretched knee it is slow, as on the robot.
 
 Acceleration (simulator torque limits: pitch joints 3.023 N m, roll 3.348 N m).  Lumped swing leg
 (thigh 0.38968 kg, tibia 0.30142 kg, ankle-pitch link 0.13416 kg, foot 0.17184 kg: 0.997 kg, CoM
@@ -67,7 +63,10 @@ from nao_kick.constants import (
     FOOT_X_BACK,
     FOOT_X_TOE,
     FOOT_Y_INNER,
+    LEG_NO_LOAD_SPEED,
     SOLE_BELOW_ANKLE,
+    THIGH_LENGTH,
+    TIBIA_LENGTH,
     TOE_RADIUS,
     TOE_Y_OFFSET,
 )
@@ -75,7 +74,6 @@ from nao_kick.constants import (
 from .errors import InvalidRequest
 
 #: Default derived bounds (see module docstring).
-V_MAX_DEFAULT = (1.20, 0.78, 0.60)
 A_MAX_DEFAULT = (12.0, 6.0, 8.0)
 #: qpsolvers backends the planner accepts (the installed dependencies).
 SOLVERS = ("daqp", "proxqp", "osqp")
@@ -87,7 +85,7 @@ _VECTORS = {
     "right_sole": (3, False),
     "hip_left": (3, False),
     "hip_right": (3, False),
-    "v_max": (3, True),
+    "joint_speed_max": (4, True),
     "a_max": (3, True),
     "com_offset_left": (2, False),
     "com_offset_right": (2, False),
@@ -103,7 +101,8 @@ _POSITIVE = (
     "reach_max",
     "max_height",
     "com_height",
-    "v_z0",
+    "thigh_length",
+    "tibia_length",
     "shift_time",
     "shift_back_time",
     "lift_time",
@@ -114,8 +113,8 @@ _NON_NEGATIVE = (
     "reach_cut_margin",
     "min_clearance",
     "jerk_weight",
-    "v_z_slope",
     "qp_margin",
+    "joint_speed_margin",
     "verify_tol",
     "strike_height",
     "max_vz_fraction",
@@ -152,9 +151,14 @@ class PlannerConfig:
         min_clearance: Min sole height once lifted [m].
         max_height: Max sole height [m].
         lift_time: Duration of the vertical-only lift-off / touch-down windows [s].
-        v_max: Per-axis foot velocity bound [m/s], (3,) (z entry is the cap of the z bound).
-        v_z0: Vertical speed bound at floor level [m/s].
-        v_z_slope: Increase of the vertical speed bound per metre of sole height [1/s].
+        thigh_length: Hip-to-knee length of the leg [m] (robot file).
+        tibia_length: Knee-to-ankle length of the leg [m] (robot file).
+        joint_speed_max: No-load speed [rad/s], (4,), of the motors of :data:`~.leg.RATE_JOINTS` (HipRoll with
+            AnkleRoll: the slower of the two; HipPitch, KneePitch, AnklePitch), from the robot file.
+        joint_speed_fraction: Share of the no-load speed each leg motor may be planned at, in (0, 1] (the
+            rest of the torque-speed line is left for gravity and the plan's accelerations).
+        joint_speed_margin: Relative tightening of the joint-speed rows in the QP [-] (their Jacobian is
+            taken at the previous solution's samples; the exact check at the final samples is untightened).
         a_max: Per-axis foot acceleration bound [m/s^2], (3,).
         jerk_weight: Weight of the squared acceleration differences in the QP cost (acc. weight is 1).
         max_steps: Max number of steps per phase explored by the minimum-time search.
@@ -205,9 +209,16 @@ class PlannerConfig:
     min_clearance: float = 0.005
     max_height: float = 0.100
     lift_time: float = 0.08
-    v_max: tuple[float, float, float] = V_MAX_DEFAULT
-    v_z0: float = 0.25
-    v_z_slope: float = 4.5
+    thigh_length: float = THIGH_LENGTH
+    tibia_length: float = TIBIA_LENGTH
+    joint_speed_max: tuple[float, float, float, float] = (
+        min(LEG_NO_LOAD_SPEED["HipRoll"], LEG_NO_LOAD_SPEED["AnkleRoll"]),
+        LEG_NO_LOAD_SPEED["HipPitch"],
+        LEG_NO_LOAD_SPEED["KneePitch"],
+        LEG_NO_LOAD_SPEED["AnklePitch"],
+    )
+    joint_speed_fraction: float = 1.0
+    joint_speed_margin: float = 0.02
     a_max: tuple[float, float, float] = A_MAX_DEFAULT
     jerk_weight: float = 0.05
     max_steps: int = 150
@@ -241,6 +252,8 @@ class PlannerConfig:
                 value = check.number(_OWNER, name, value, lo=0.0, error=err)
             elif name == "foot_x_back":
                 value = check.number(_OWNER, name, value, hi=0.0, hi_open=True, error=err)
+            elif name == "joint_speed_fraction":
+                value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=1.0, error=err)
             elif name == "max_kick_angle_deg":
                 value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=90.0, error=err)
             else:
@@ -252,6 +265,11 @@ class PlannerConfig:
             raise err(f"{_OWNER}.strike_height: {self.strike_height} must be within the toe height {self.toe_height}")
         if self.reach_cut_margin >= self.reach_max:
             raise err(f"{_OWNER}.reach_cut_margin: {self.reach_cut_margin} must be < reach_max {self.reach_max}")
+        if self.reach_max >= self.thigh_length + self.tibia_length:
+            raise err(
+                f"{_OWNER}.reach_max: {self.reach_max} must be shorter than the stretched leg "
+                f"{self.thigh_length + self.tibia_length} (the leg's Jacobian is singular there)"
+            )
         if self.k_lift < 1:
             raise err(f"{_OWNER}.lift_time: {self.lift_time} must be at least one dt ({self.dt})")
 
@@ -259,6 +277,11 @@ class PlannerConfig:
     def k_lift(self) -> int:
         """Number of steps of the vertical-only lift-off / touch-down windows."""
         return int(round(self.lift_time / self.dt))
+
+    @property
+    def joint_speed_limit(self) -> tuple[float, ...]:
+        """Planned rate bound [rad/s] of each motor of :data:`~.leg.RATE_JOINTS`: fraction x no-load speed."""
+        return tuple(self.joint_speed_fraction * w for w in self.joint_speed_max)
 
     @property
     def foot_separation(self) -> float:

@@ -82,8 +82,3 @@ def outline_distance(q: np.ndarray, cfg: PlannerConfig, side: float) -> float:
     d_rect = math.hypot(dx, dy)
     d_disc = max(0.0, math.hypot(q[0] - cfg.foot_x_toe, q[1] - side * cfg.toe_y_offset) - cfg.toe_radius)
     return min(d_rect, d_disc)
-
-
-def vz_bound(cfg: PlannerConfig, z: float) -> float:
-    """Vertical speed bound [m/s] at sole height ``z`` [m]: ``min(v_max[2], v_z0 + v_z_slope z)``."""
-    return min(cfg.v_max[2], cfg.v_z0 + cfg.v_z_slope * z)

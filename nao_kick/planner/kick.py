@@ -53,15 +53,16 @@ def search_phases(ctx: SimpleNamespace, counter: list) -> tuple:
         raise InfeasibleRequest(
             "min_time_search",
             f"no trajectory from lift-off to impact within max_steps={cfg.max_steps} "
-            f"({cfg.max_steps * dt:.2f} s) satisfies the limits (a_max={cfg.a_max} m/s^2, "
-            f"v_max={cfg.v_max} m/s, reach {cfg.reach_max} m, height, clearance)",
+            f"({cfg.max_steps * dt:.2f} s) satisfies the limits (a_max={cfg.a_max} m/s^2, joint speeds "
+            f"{cfg.joint_speed_fraction} x no-load, reach {cfg.reach_max} m, height, clearance)",
         )
     r2 = search_min_steps(return_spec(ctx.spec1, cfg, ctx.post), cfg, counter)
     if r2 is None:
         raise InfeasibleRequest(
             "min_time_search",
             f"no return trajectory from impact to touch-down within max_steps={cfg.max_steps} satisfies "
-            f"the limits (a_max={cfg.a_max} m/s^2, v_max={cfg.v_max} m/s, reach {cfg.reach_max} m)",
+            f"the limits (a_max={cfg.a_max} m/s^2, joint speeds {cfg.joint_speed_fraction} x no-load, "
+            f"reach {cfg.reach_max} m)",
         )
     return r1, r2
 

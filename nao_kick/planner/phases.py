@@ -14,7 +14,7 @@ import numpy as np
 from .config import PlannerConfig
 from .errors import InvalidRequest
 from .geometry import choose_foot, strike_geometry
-from .prechecks import check_ball, check_direction, check_point, check_speed, check_start
+from .prechecks import check_ball, check_direction, check_point, check_start
 from .qp import PhaseSpec
 from .types import KickRequest
 
@@ -85,7 +85,6 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
             d = np.array([vel[0] / vxy, vel[1] / vxy, 0.0])
 
     # ---- pre-checks on the boundary states (clear messages naming the limit) ----
-    check_speed(cfg, vel)
     sep_bound = s0[1] + side * cfg.foot_separation
     r_cut = cfg.reach_max - cfg.reach_cut_margin
     check_start(cfg, p0, s0, side, sep_bound, hip, off)

@@ -1,7 +1,7 @@
 """Pre-checks of the states a kick must pass: each raises :class:`InfeasibleRequest` naming its limit.
 
 They run before any QP so that an impossible request fails with the limit that makes it impossible
-(``reach``, ``support_foot_clearance``, ``v_max_z``, ...) rather than with a failed minimum-time search.
+(``reach``, ``support_foot_clearance``, ``joint_speed``, ...) rather than with a failed minimum-time search.
 """
 
 from __future__ import annotations
@@ -12,7 +12,8 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import InfeasibleRequest
-from .geometry import outline_distance, vz_bound
+from .geometry import outline_distance
+from .leg import RATE_JOINTS, joint_speeds
 
 
 def check_start(
@@ -72,9 +73,10 @@ def check_point(
 ) -> None:
     """Pre-check a sole point the foot passes at velocity ``vel`` (the impact, the strike window's ends).
 
-    Height within [min_clearance, max_height], the vertical speed bound at that height, the support-foot
-    clearance and the reach (cut radius). Each raises :class:`InfeasibleRequest` naming its limit, or
-    ``limit`` for all of them (the strike window reports ``"strike_window"``: a smaller one may fit).
+    Height within [min_clearance, max_height], the support-foot clearance, the reach (cut radius) and the
+    leg motors' rates at that posture (:func:`check_joint_speed`). Each raises :class:`InfeasibleRequest`
+    naming its limit, or ``limit`` for all of them (the strike window reports ``"strike_window"``: a
+    smaller one may fit).
     """
 
     def fail(name: str, msg: str, value: float, bound: float) -> InfeasibleRequest:
@@ -92,15 +94,30 @@ def check_point(
         raise fail(
             "max_height", f"sole height {z:.4f} m exceeds max foot height {cfg.max_height:.3f} m", z, cfg.max_height
         )
-    vzb = vz_bound(cfg, z)
-    if abs(vel[2]) > vzb:
-        raise fail(
-            "v_max_z",
-            f"|v_z| = {abs(vel[2]):.3f} m/s exceeds the vertical velocity limit {vzb:.3f} m/s at height {z:.3f} m",
-            abs(vel[2]),
-            vzb,
-        )
     check_clearance_and_reach(cfg, what, pt, s0, side, sep_bound, hip, off, r_cut, limit)
+    check_joint_speed(cfg, what, pt, vel, hip, limit)
+
+
+def check_joint_speed(
+    cfg: PlannerConfig, what: str, pt: np.ndarray, vel: np.ndarray, hip: np.ndarray, limit: str | None = None
+) -> None:
+    """Pre-check the leg motors' rates when the sole passes ``pt`` [m], (3,), at ``vel`` [m/s], (3,).
+
+    Raises :class:`InfeasibleRequest` ``"joint_speed"`` (or ``limit``) naming the fastest motor relative to
+    its planned bound ``joint_speed_fraction x no-load speed``.
+    """
+    rates = np.abs(joint_speeds(pt[None, :], vel[None, :], hip, cfg)[0])
+    ratio = rates / np.asarray(cfg.joint_speed_limit)
+    j = int(np.argmax(ratio))
+    if ratio[j] > 1.0:
+        raise InfeasibleRequest(
+            limit or "joint_speed",
+            f"{what}: the foot velocity {np.round(vel, 3).tolist()} m/s asks {RATE_JOINTS[j]} for "
+            f"{rates[j]:.2f} rad/s, beyond {cfg.joint_speed_fraction:.2f} x its motor's no-load speed "
+            f"({cfg.joint_speed_limit[j]:.2f} rad/s)",
+            float(rates[j]),
+            float(cfg.joint_speed_limit[j]),
+        )
 
 
 def check_direction(cfg: PlannerConfig, d: np.ndarray, vel: np.ndarray, vxy: float) -> None:
@@ -170,17 +187,3 @@ def check_ball(
             gap,
             0.0,
         )
-
-
-def check_speed(cfg: PlannerConfig, vel: np.ndarray) -> None:
-    """Pre-check the horizontal impact velocity [m/s], (3,), against ``v_max``."""
-    names = ("x", "y")
-    for ax in (0, 1):
-        if abs(vel[ax]) > cfg.v_max[ax]:
-            raise InfeasibleRequest(
-                f"v_max_{names[ax]}",
-                f"|v_{names[ax]}| = {abs(vel[ax]):.3f} m/s exceeds the foot velocity limit "
-                f"v_max_{names[ax]} = {cfg.v_max[ax]:.3f} m/s",
-                abs(vel[ax]),
-                cfg.v_max[ax],
-            )

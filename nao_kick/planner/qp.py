@@ -7,7 +7,8 @@ sampled position / velocity is an affine function of it (``x = c + Mx a``, ``v =
 is ``sum |a|^2 + w_j sum |a[k+1] - a[k]|^2``; the constraints hold at every sample ``1 .. N-1`` (sample 0
 is the given state, sample ``N`` is pinned by the terminal equalities). The inequality rows come in
 families (:data:`FAMILIES`) so that :mod:`.solve` can add them lazily; the reach sphere enters as the
-tangent-plane cuts that :mod:`.solve` learns.
+tangent-plane cuts that :mod:`.solve` learns, and the joint-speed rows with the leg's rate map
+(:mod:`.leg`) taken at the samples of a previous solution (``PhaseSpec.rate_maps``).
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ from .config import PlannerConfig
 from .errors import PlannerError
 from .integrator import integrator_maps
 
-#: Constraint families of a phase QP (one row per sample each; "half" = ball half-plane).
-FAMILIES = ("zmax", "zmin", "sep", "vx", "vy", "vzl", "vzc", "half")
+#: Constraint families of a phase QP (rows at every sample; "half" = ball half-plane, "qd" = joint speeds).
+FAMILIES = ("zmax", "zmin", "sep", "half", "qd")
 #: Families that the lazy search starts with; the others are added when a solution violates them.
 INITIAL_FAMILIES = frozenset({"zmin"})
 
@@ -47,6 +48,10 @@ class PhaseSpec:
         sep_bound: Lateral bound of the sole point [m].
         hip: Hip joint centre [m], (3,).
         cuts: Unit normals of the learned reach cuts (shared across ``N`` in the search).
+        rate_maps: Per number of steps ``n``, the leg's rate maps ``(n-1, 4, 3)`` at samples ``1 .. n-1``
+            of a previous solution (:func:`.leg.rate_map`): the joint-speed rows' linearisation.
+        path: Sole positions ``(n' + 1, 3)`` of the latest solution (any ``n'``), or ``None``: where a new
+            ``n``'s joint-speed rows are first linearised.
         families: Constraint families included in the QP (lazy constraint generation: the others
             are checked on the sampled solution and added when violated).
 
@@ -64,6 +69,8 @@ class PhaseSpec:
     sep_bound: float
     hip: np.ndarray
     cuts: list = field(default_factory=list)
+    rate_maps: dict = field(default_factory=dict)
+    path: np.ndarray | None = None
     families: set = field(default_factory=lambda: set(INITIAL_FAMILIES))
 
 
@@ -83,20 +90,12 @@ def _cost(n: int, jerk_weight: float, k_lift: int, fixed_xy: str) -> tuple[np.nd
     return p, free
 
 
-def _row_families(mxa, mva, sep_sign, s):
-    """(family, (axis, matrix)) of the static rows, in a fixed order (see ``_static_rhs``)."""
+def _row_families(mxa, sep_sign):
+    """(family, (axis, matrix)) of the static rows, in the order of their right-hand sides in ``build_problem``."""
     return [
         ("zmax", (2, mxa[2])),  # z <= max_height
         ("zmin", (2, -mxa[2])),  # z >= floor / clearance
         ("sep", (1, -sep_sign * mxa[1])),  # lateral support-foot clearance
-        ("vx", (0, mva[0])),
-        ("vx", (0, -mva[0])),
-        ("vy", (1, mva[1])),
-        ("vy", (1, -mva[1])),
-        ("vzl", (2, mva[2] - s * mxa[2])),
-        ("vzl", (2, -mva[2] - s * mxa[2])),
-        ("vzc", (2, mva[2])),
-        ("vzc", (2, -mva[2])),
     ]
 
 
@@ -105,9 +104,9 @@ def _static_rows(n: int, fixed_xy: str, sep_sign: float, cfg: PlannerConfig, fam
     """Constant (state-independent) part of the inequality matrix of one phase, cached per ``n``.
 
     Returns:
-        ``(g, keep, norms, mxa, nxy)``: unit-normalised rows that are not identically zero, the mask
-        of kept rows among all static rows, their norms, the per-axis position maps restricted to the
-        free columns (samples ``1 .. n-1``) and the number of free columns per horizontal axis.
+        ``(g, keep, norms, mxa, mva, nxy)``: unit-normalised rows that are not identically zero, the mask
+        of kept rows among all static rows, their norms, the per-axis position and velocity maps restricted
+        to the free columns (samples ``1 .. n-1``) and the number of free columns per horizontal axis.
 
     """
     mx, mv = integrator_maps(n, cfg.dt)
@@ -120,8 +119,7 @@ def _static_rows(n: int, fixed_xy: str, sep_sign: float, cfg: PlannerConfig, fam
     mxa = (mx_r[:, jxy], mx_r[:, jxy], mx_r)
     mva = (mv_r[:, jxy], mv_r[:, jxy], mv_r)
     m = n - 1
-    s = cfg.v_z_slope
-    spec_rows = [r for f, r in _row_families(mxa, mva, sep_sign, s) if f in fams]
+    spec_rows = [r for f, r in _row_families(mxa, sep_sign) if f in fams]
     g = np.zeros((m * len(spec_rows), nf))
     for i, (ax, mat) in enumerate(spec_rows):
         g[i * m : (i + 1) * m, cols[ax]] = mat
@@ -130,7 +128,7 @@ def _static_rows(n: int, fixed_xy: str, sep_sign: float, cfg: PlannerConfig, fam
     g = np.ascontiguousarray(g[keep] / norms[keep, None])
     for arr in (g, keep, norms):
         arr.setflags(write=False)
-    return g, keep, norms, mxa, nxy
+    return g, keep, norms, mxa, mva, nxy
 
 
 @lru_cache(maxsize=1024)
@@ -187,16 +185,14 @@ def build_problem(
     dt = cfg.dt
     p, free = _cost(n, cfg.jerk_weight, k_lift, spec.fixed_xy)
     fams = frozenset(FAMILIES) if families is None else frozenset(families)
-    g_st, keep, norms, mxa, nxy = _static_rows(n, spec.fixed_xy, float(spec.sep_sign), cfg, fams)
+    g_st, keep, norms, mxa, mva, nxy = _static_rows(n, spec.fixed_xy, float(spec.sep_sign), cfg, fams)
     nf = free.size
     m = n - 1
     ks = np.arange(1, n) * dt
     c = spec.x0[None, :] + ks[:, None] * spec.v0[None, :]  # (n-1, 3) free-motion positions
     v0 = spec.v0
-    vmax = cfg.v_max
     eps = cfg.qp_margin
     cz = c[:, 2]
-    one = np.ones(m)
     parts = []
     if "zmax" in fams:
         parts.append(cfg.max_height - cz)
@@ -206,16 +202,7 @@ def build_problem(
         parts.append(cz - zlow)
     if "sep" in fams:
         parts.append(spec.sep_sign * (c[:, 1] - spec.sep_bound))
-    if "vx" in fams:
-        parts += [(vmax[0] - v0[0]) * one, (vmax[0] + v0[0]) * one]
-    if "vy" in fams:
-        parts += [(vmax[1] - v0[1]) * one, (vmax[1] + v0[1]) * one]
-    if "vzl" in fams:
-        vz_lin = cfg.v_z0 + cfg.v_z_slope * cz
-        parts += [vz_lin - v0[2], vz_lin + v0[2]]
-    if "vzc" in fams:
-        parts += [(vmax[2] - v0[2]) * one, (vmax[2] + v0[2]) * one]
-    h_all = (np.concatenate(parts) if len(parts) > 1 else parts[0]) - eps
+    h_all = (np.concatenate(parts) if parts else np.zeros(0)) - eps
     if np.any(h_all[~keep] < -1e-9):
         # a constraint on a sample that the free variables cannot move is violated
         h_st = np.concatenate([h_all[keep] / norms[keep], [-1.0]])
@@ -251,6 +238,10 @@ def build_problem(
         h = h[ok] / np.maximum(rn[ok], 1e-300)
         gs.append(g)
         hs.append(h)
+    if "qd" in fams and n in spec.rate_maps:
+        g_qd, h_qd = _joint_speed_rows(spec.rate_maps[n], mva, v0, cfg, eps)
+        gs.append(g_qd)
+        hs.append(h_qd)
     g = np.vstack(gs)
     h = np.concatenate(hs)
 
@@ -259,6 +250,33 @@ def build_problem(
     b_eq = np.concatenate([spec.xf - spec.x0 - n * dt * spec.v0, spec.vf - spec.v0]) / scale
     problem = qpsolvers.Problem(P=p.copy(), q=np.zeros(nf), G=g, h=h, A=a_eq.copy(), b=b_eq, lb=lb.copy(), ub=ub.copy())
     return problem, free
+
+
+def _joint_speed_rows(rate: np.ndarray, mva: tuple, v0: np.ndarray, cfg: PlannerConfig, eps: float) -> tuple:
+    """Rows ``+-B[k, j] (v0 + Mv[k] a) <= (1 - margin) limit_j`` of the joint speeds, unit-normalised.
+
+    Args:
+        rate: Rate maps ``(m, 4, 3)`` at samples ``1 .. n-1`` (:func:`.leg.rate_map`).
+        mva: Per-axis velocity maps restricted to the free columns, each ``(m, columns)``.
+        v0: The phase's start velocity [m/s], (3,) (the free-motion velocity at every sample).
+        cfg: Planner configuration.
+        eps: Tightening of every row.
+
+    """
+    m = rate.shape[0]
+    g1 = np.concatenate([rate[:, :, ax, None] * mva[ax][:, None, :] for ax in range(3)], axis=2)
+    g1 = g1.reshape(m * 4, -1)
+    lim = (1.0 - cfg.joint_speed_margin) * np.asarray(cfg.joint_speed_limit)
+    free_rate = (rate @ v0).reshape(-1)  # (m * 4,)
+    lim_rows = np.tile(lim, m)
+    g = np.vstack([g1, -g1])
+    h = np.concatenate([lim_rows - free_rate, lim_rows + free_rate])
+    rn = np.sqrt(np.einsum("ij,ij->i", g, g))
+    ok = rn >= 1e-12
+    if np.any(h[~ok] < -1e-9):
+        # a rate the free variables cannot change is beyond its limit: make the QP infeasible
+        return np.vstack([g[ok] / rn[ok, None], np.zeros((1, g.shape[1]))]), np.concatenate([h[ok] / rn[ok], [-1.0]])
+    return g[ok] / rn[ok, None], h[ok] / rn[ok] - eps
 
 
 def expand(x: np.ndarray, free: np.ndarray, n: int) -> np.ndarray:

@@ -3,9 +3,12 @@
 :func:`solve_checked` accepts a solver result only when ``found`` is true and the primal residuals are
 below tolerance. :func:`solve_phase` starts from the families in the spec (the floor rows), checks every
 sample of each solution against every family and the reach sphere, adds the violated families and
-tangent-plane reach cuts at the violating samples, and solves again. A relaxation that is infeasible
-proves the full problem infeasible and an accepted solution satisfies every constraint, so the lazy
-scheme is exact.
+tangent-plane reach cuts at the violating samples, and solves again. The joint-speed rows depend on the
+leg's posture: they are taken at the samples of the last solution and re-taken whenever the joint speeds
+computed exactly at the new samples exceed their limit. A relaxation that is infeasible proves the full
+problem infeasible for the convex families (floor, height, clearance, half-plane, reach); the joint-speed
+rows, linearised, may reject a feasible ``n``, which only makes the search's answer longer. An accepted
+solution satisfies every constraint at every sample.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import qpsolvers
 
 from .config import PlannerConfig
 from .integrator import integrate
+from .leg import leg_rate_maps
 from .qp import PhaseSpec, build_problem, expand
 
 
@@ -75,7 +79,7 @@ def violated_families(spec: PhaseSpec, n: int, cfg: PlannerConfig, pos: np.ndarr
 
     The check uses the exact (untightened) bounds at samples ``1 .. n-1``.
     """
-    p, v = pos[1:n], vel[1:n]
+    p = pos[1:n]
     z = p[:, 2]
     kidx = np.arange(1, n)
     zlow = np.where((kidx >= spec.clear_from) & (kidx <= n - spec.clear_to_end), cfg.min_clearance, 0.0)
@@ -86,18 +90,16 @@ def violated_families(spec: PhaseSpec, n: int, cfg: PlannerConfig, pos: np.ndarr
         bad.add("zmin")
     if (spec.sep_sign * (p[:, 1] - spec.sep_bound) < 0).any():
         bad.add("sep")
-    av = np.abs(v)
-    if (av[:, 0] > cfg.v_max[0]).any():
-        bad.add("vx")
-    if (av[:, 1] > cfg.v_max[1]).any():
-        bad.add("vy")
-    if (av[:, 2] > cfg.v_z0 + cfg.v_z_slope * z).any():
-        bad.add("vzl")
-    if (av[:, 2] > cfg.v_max[2]).any():
-        bad.add("vzc")
     if spec.halfplane is not None and (p @ spec.halfplane > spec.halfplane @ spec.xf).any():
         bad.add("half")
     return bad
+
+
+def _resampled(pos: np.ndarray, n: int) -> np.ndarray:
+    """Positions ``(n + 1, 3)`` along the path ``pos`` ((n' + 1, 3)) at the same fractions of its duration."""
+    src = np.linspace(0.0, 1.0, pos.shape[0])
+    dst = np.linspace(0.0, 1.0, n + 1)
+    return np.stack([np.interp(dst, src, pos[:, ax]) for ax in range(3)], axis=1)
 
 
 def solve_phase(spec: PhaseSpec, n: int, cfg: PlannerConfig, counter: list[int]) -> np.ndarray | None:
@@ -123,6 +125,10 @@ def solve_phase(spec: PhaseSpec, n: int, cfg: PlannerConfig, counter: list[int])
     off = np.array([0.0, 0.0, cfg.ankle_height])
     accept = cfg.reach_max - 0.5 * cfg.reach_cut_margin
     amax = np.asarray(cfg.a_max)
+    limit = np.asarray(cfg.joint_speed_limit)
+    if "qd" in spec.families and n not in spec.rate_maps and spec.path is not None:
+        # the latest solution's samples, at this n's fractions of its duration
+        spec.rate_maps[n] = leg_rate_maps(_resampled(spec.path, n)[1:n], spec.hip, cfg)
     for _ in range(cfg.max_cut_rounds):
         problem, free = build_problem(spec, n, cfg, frozenset(spec.families))
         counter[0] += 1
@@ -132,10 +138,16 @@ def solve_phase(spec: PhaseSpec, n: int, cfg: PlannerConfig, counter: list[int])
         acc = np.clip(expand(x, free, n), -amax, amax)
         pos, vel = integrate(spec.x0, spec.v0, acc, cfg.dt)
         bad_fam = violated_families(spec, n, cfg, pos, vel)
+        rates = leg_rate_maps(pos[1:n], spec.hip, cfg)
+        if (np.abs(np.einsum("kij,kj->ki", rates, vel[1:n])) > limit).any():
+            bad_fam.add("qd")
+            spec.rate_maps[n] = rates  # linearise the joint speeds at this solution's samples
+            spec.path = pos
         rel = pos[1:n] + off - spec.hip
         dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
         bad = np.flatnonzero(dist > accept)
         if bad.size == 0 and not bad_fam:
+            spec.path = pos
             return acc
         spec.families |= bad_fam
         if bad.size:

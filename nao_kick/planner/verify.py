@@ -1,7 +1,7 @@
 """Verification of a finished plan on its sampled arrays, independent of how it was solved.
 
 :func:`check` re-derives every constraint from the plan's own arrays and configuration (integrator,
-rest at start and end, floor and height, lift / touch-down windows, velocity and acceleration bounds,
+rest at start and end, floor and height, lift / touch-down windows, joint-speed and acceleration bounds,
 support-foot clearance, reach, ball half-plane, impact state, strike window, CoM height).
 """
 
@@ -11,6 +11,7 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import ConstraintViolation
+from .leg import RATE_JOINTS, joint_speeds
 from .types import KickPlan
 
 
@@ -57,12 +58,12 @@ def check(plan: KickPlan) -> list[str]:
     amax = np.asarray(cfg.a_max)
     if (np.abs(acc) > amax + 1e-6).any():
         out.append(f"acceleration beyond a_max {cfg.a_max}: {np.max(np.abs(acc), axis=0).tolist()}")
-    vmax = np.asarray(cfg.v_max)
-    if (np.abs(vel) > vmax + tol).any():
-        out.append(f"velocity beyond v_max {cfg.v_max}: {np.max(np.abs(vel), axis=0).tolist()}")
-    vzb = np.minimum(cfg.v_max[2], cfg.v_z0 + cfg.v_z_slope * z)
-    if (np.abs(vel[:, 2]) > vzb + tol).any():
-        out.append("vertical velocity beyond the height-dependent bound v_z0 + v_z_slope * z")
+    moving = slice(i_l, i_t + 1)
+    rates = np.abs(joint_speeds(pos[moving], vel[moving], plan.hip_position, cfg))
+    over = rates - np.asarray(cfg.joint_speed_limit)
+    if over.max() > tol:
+        j = int(np.argmax(over.max(axis=0)))
+        out.append(f"{RATE_JOINTS[j]} at {rates[:, j].max():.4f} rad/s beyond its limit {cfg.joint_speed_limit[j]:.4f}")
     side = 1.0 if plan.kick_foot == "left" else -1.0
     gap = side * (pos[:, 1] - plan.support_position[1]) - cfg.foot_separation
     if gap.min() < -tol:

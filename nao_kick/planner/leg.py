@@ -1,0 +1,108 @@
+"""Kinematics of the kicking leg with the foot held flat: joint rates of a foot velocity.
+
+The planner keeps the kicking foot flat with zero yaw (HipYawPitch is shared with the support leg and
+stays put). Then three joints place the ankle: HipRoll rolls the leg's plane about x by ``phi``, and in
+that plane the thigh (length ``L1``) swings forward by ``alpha`` from the downward vertical and the tibia
+(``L2``) by ``beta``; the knee flexion is ``alpha - beta``. Two more joints keep the sole flat: AnklePitch
+turns at the tibia's rate ``beta'`` and AnkleRoll at ``-phi'``. With ``rel`` the ankle relative to the hip
+joint centre,
+
+``rel = R_x(phi) [L1 sin(alpha) + L2 sin(beta), 0, -(L1 cos(alpha) + L2 cos(beta))]``,
+
+and the Jacobian ``d rel / d(phi, alpha, beta)`` has the columns ``e_x x rel``, ``R_x(phi) L1 (cos alpha,
+0, sin alpha)`` and ``R_x(phi) L2 (cos beta, 0, sin beta)``. :func:`rate_map` returns, per sample, the
+linear map from the ankle's velocity [m/s] to the rates of the motors that a foot velocity asks for
+(:data:`RATE_JOINTS`); the planner bounds each by the motor's no-load speed times a fraction (a motor at
+its no-load speed has no torque left). The knee points forward (the NAO's knee flexes only one way).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .config import PlannerConfig
+
+#: The motors whose rates :func:`rate_map` returns, in row order: HipRoll (with AnkleRoll at the same
+#: rate), HipPitch, KneePitch, AnklePitch.
+RATE_JOINTS = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch")
+
+
+def leg_angles(rel: np.ndarray, thigh: float, tibia: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Inverse kinematics of the flat-foot leg: ``(phi, alpha, beta)`` [rad] of ankle positions ``rel``.
+
+    Args:
+        rel: Ankle relative to the hip joint centre [m], (m, 3).
+        thigh: Hip-to-knee length ``L1`` [m].
+        tibia: Knee-to-ankle length ``L2`` [m].
+
+    Returns:
+        Leg roll, thigh angle and tibia angle [rad], each (m,). A point beyond the stretched leg is
+        given the stretched leg's angles (the reach limit keeps the planner's points inside).
+
+    """
+    rel = np.atleast_2d(rel)
+    phi = np.arctan2(rel[:, 1], -rel[:, 2])
+    sz = np.hypot(rel[:, 1], rel[:, 2])  # downward extent in the rolled leg plane
+    r = np.hypot(rel[:, 0], sz)
+    line = np.arctan2(rel[:, 0], sz)  # forward angle of the hip-ankle line
+    cos_g = np.clip((thigh**2 + r**2 - tibia**2) / (2.0 * thigh * r), -1.0, 1.0)
+    cos_k = np.clip((r**2 - thigh**2 - tibia**2) / (2.0 * thigh * tibia), -1.0, 1.0)
+    alpha = line + np.arccos(cos_g)
+    beta = alpha - np.arccos(cos_k)
+    return phi, alpha, beta
+
+
+def ankle_position(phi: np.ndarray, alpha: np.ndarray, beta: np.ndarray, thigh: float, tibia: float) -> np.ndarray:
+    """Forward kinematics: the ankle relative to the hip [m], (m, 3), of leg angles [rad], each (m,)."""
+    sx = thigh * np.sin(alpha) + tibia * np.sin(beta)
+    sz = -(thigh * np.cos(alpha) + tibia * np.cos(beta))
+    return np.stack([sx, -np.sin(phi) * sz, np.cos(phi) * sz], axis=1)
+
+
+def rate_map(rel: np.ndarray, thigh: float, tibia: float) -> np.ndarray:
+    """Per sample, the map from the ankle's velocity to the motor rates of :data:`RATE_JOINTS`.
+
+    Args:
+        rel: Ankle relative to the hip joint centre [m], (m, 3).
+        thigh: Hip-to-knee length [m].
+        tibia: Knee-to-ankle length [m].
+
+    Returns:
+        ``B`` (m, 4, 3): ``B[k] @ v`` are the rates [rad/s] of HipRoll, HipPitch, KneePitch and AnklePitch
+        (signed; AnkleRoll turns at minus the HipRoll rate) for the ankle velocity ``v`` [m/s] at sample
+        ``k`` (the sole moves with the ankle, the foot being flat).
+
+    """
+    rel = np.atleast_2d(np.asarray(rel, dtype=float))
+    phi, alpha, beta = leg_angles(rel, thigh, tibia)
+    c, s = np.cos(phi), np.sin(phi)
+    m = rel.shape[0]
+    jac = np.empty((m, 3, 3))
+    jac[:, :, 0] = np.stack([np.zeros(m), -rel[:, 2], rel[:, 1]], axis=1)  # e_x x rel
+    for col, (length, ang) in ((1, (thigh, alpha)), (2, (tibia, beta))):
+        u, w = length * np.cos(ang), length * np.sin(ang)  # (u, 0, w) rolled about x
+        jac[:, :, col] = np.stack([u, -s * w, c * w], axis=1)
+    inv = np.linalg.inv(jac)  # rows: phi', alpha', beta'
+    out = np.empty((m, 4, 3))
+    out[:, 0] = inv[:, 0]  # HipRoll = phi'
+    out[:, 1] = -inv[:, 1]  # HipPitch = -alpha' (negative pitch swings the thigh forward)
+    out[:, 2] = inv[:, 1] - inv[:, 2]  # KneePitch = alpha' - beta' (flexion)
+    out[:, 3] = inv[:, 2]  # AnklePitch = beta' (keeps the sole flat)
+    return out
+
+
+def leg_rate_maps(pos: np.ndarray, hip: np.ndarray, cfg: PlannerConfig) -> np.ndarray:
+    """The leg's rate maps ``(m, 4, 3)`` at sole positions ``pos`` [m], (m, 3), for hip ``hip`` [m], (3,).
+
+    A sample beyond ``reach_max`` (an intermediate solution before its reach cuts) is taken at the reach
+    along the same ray, where the Jacobian is regular.
+    """
+    rel = pos + np.array([0.0, 0.0, cfg.ankle_height]) - hip
+    dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+    rel = rel * np.minimum(1.0, cfg.reach_max / np.maximum(dist, 1e-12))[:, None]
+    return rate_map(rel, cfg.thigh_length, cfg.tibia_length)
+
+
+def joint_speeds(pos: np.ndarray, vel: np.ndarray, hip: np.ndarray, cfg: PlannerConfig) -> np.ndarray:
+    """Motor rates [rad/s], (m, 4), of the foot's samples ``pos, vel`` ((m, 3) each), see :mod:`.leg`."""
+    return np.einsum("kij,kj->ki", leg_rate_maps(pos, hip, cfg), vel)

@@ -18,10 +18,12 @@ KneePitch, AnklePitch; the foot kept flat) stay within ``joint_speed_fraction`` 
 (``dcmotor`` ``nominal`` in the robot file: 4.53 rad/s roll, 6.96 rad/s pitch). A DC motor's torque falls
 linearly to zero at its no-load speed, so a joint planned at the full no-load speed would have no torque left
 to hold the swinging leg against gravity (0.61 N m at the hip with the leg swung 30 deg, 14 % of the hip
-pitch motor's 4.25 N m stall torque) or to follow the plan's accelerations: the default fraction 0.85 keeps
-15 % of the stall torque at the plan's fastest instant. Where the leg is fast (the whole leg swung from the
-hip with the knee and ankle turning with it) the foot reaches ``0.19 m * 0.85 * 6.96 rad/s = 1.12 m/s``
-forward; along the leg's axis near the stretched knee it is slow, as on the robot.
+pitch motor's 4.25 N m stall torque) or to follow the plan's accelerations. The leg-alone model is
+conservative, though: in MuJoCo's whole-body kick the pelvis and torso take 20-50 % of the motion off the
+kicking leg's pitch motors (the ankle at 3.5 rad/s where the model says 4.4 at a 0.9 m/s kick's impact), so
+the default fraction is 1.0 and the servos keep that margin. Where the leg is fast (swung from the hip
+with the knee and ankle turning with it) the foot reaches ``0.19 m * 6.96 rad/s = 1.3 m/s`` forward; where
+the knee must stretch (the sole well ahead of the hip, near the floor) it is slow, as on the robot.
 
 Acceleration (simulator torque limits: pitch joints 3.023 N m, roll 3.348 N m).  Lumped swing leg
 (thigh 0.38968 kg, tibia 0.30142 kg, ankle-pitch link 0.13416 kg, foot 0.17184 kg: 0.997 kg, CoM

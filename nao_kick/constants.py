@@ -89,6 +89,16 @@ SOLE_OUTLINE: dict[str, tuple[tuple[float, float], tuple[float, float]]] = {
 COUPLED_JOINTS: tuple[str, str] = _coupled_joints()
 #: Ball radius [m] (the scene's ``ball`` geom).
 BALL_RADIUS: float = _numbers(_element(_SCENE, "geom", "ball").attrib["size"])[0]
+#: Ball mass [kg] (the ``ball`` body's inertial).
+BALL_MASS: float = float(_element(_SCENE, "body", "ball").find("inertial").attrib["mass"])
+#: Ball moment of inertia about its centre [kg m^2] (the inertial's first diagonal entry; a sphere's are equal).
+BALL_INERTIA: float = _numbers(_element(_SCENE, "body", "ball").find("inertial").attrib["diaginertia"])[0]
+#: Ball-turf friction ``(sliding [-], torsional [m], rolling [m])``: the ball geom's, which has contact priority
+#: over the floor, so MuJoCo uses its coefficients for the ball's floor contacts.
+BALL_FRICTION: tuple[float, float, float] = _numbers(_element(_SCENE, "geom", "ball").attrib["friction"])
+#: Half the size ``(x, y)`` [m] of the field patch (the ``floor`` plane, centred on the world origin): the SPL
+#: carpet's total size 10.4 m x 7.4 m (field lines plus the border strip).
+FIELD_HALF_SIZE: tuple[float, float] = _numbers(_element(_SCENE, "geom", "floor").attrib["size"])[:2]
 #: Gravitational acceleration [m/s^2] (magnitude, along -z).
 GRAVITY: float = _gravity()
 

@@ -11,13 +11,13 @@ import argparse
 import json
 import sys
 
-from nao_kick_cli import viewer
+from nao_kick_cli import to_point, viewer
 
 EXIT_OK = 0
 EXIT_INVALID = 2
 EXIT_INFEASIBLE = 3
 
-_PLAN_EPILOG = """\
+_PLAN_EPILOG = f"""\
 Kick frame: origin on the floor midway between the two sole points at the start of the kick,
 x forward, y left, z up.  Units: m, m/s.
 
@@ -28,7 +28,7 @@ x forward, y left, z up.  Units: m, m/s.
 --velocity VX VY VZ: kick velocity (direction = kick direction, norm = speed); with --ball the ball's
   velocity as it leaves the foot (the foot strikes at velocity / ball_speed_gain), with --foot-target the
   foot's velocity at impact.
-
+{to_point.TO_HELP}
 Exit status: 0 feasible, 3 infeasible (with --json a JSON object with feasible=false and reason
 is still printed), 2 invalid arguments.
 """
@@ -44,8 +44,8 @@ def _vec3(text: str) -> float:
     return v
 
 
-def _add_request_args(p: argparse.ArgumentParser) -> None:
-    """The kick request's arguments, shared by ``plan`` and ``kick``."""
+def _add_request_args(p: argparse.ArgumentParser, to: bool = False) -> None:
+    """The kick request's arguments, shared by ``plan``, ``kick`` (``to``: ``--to`` as well) and ``view``."""
     tgt = p.add_mutually_exclusive_group(required=True)
     tgt.add_argument("--ball", nargs=3, type=_vec3, metavar=("X", "Y", "Z"), help="ball centre [m]")
     tgt.add_argument(
@@ -55,14 +55,11 @@ def _add_request_args(p: argparse.ArgumentParser) -> None:
         metavar=("DX", "DY", "DZ"),
         help="thesis form: sole displacement at impact [m] (see below)",
     )
-    p.add_argument(
-        "--velocity",
-        nargs=3,
-        type=_vec3,
-        metavar=("VX", "VY", "VZ"),
-        required=True,
-        help="kick velocity [m/s] (--ball: the ball's; --foot-target: the foot's at impact)",
-    )
+    if to:
+        to_point.add_velocity_args(p, _vec3)
+    else:
+        p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
+                       help=to_point.VELOCITY_HELP)  # fmt: skip
     p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
 
 
@@ -75,7 +72,7 @@ def _add_plan_parser(subparsers) -> None:
         epilog=_PLAN_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    _add_request_args(p)
+    _add_request_args(p, to=True)
     p.add_argument("--solver", choices=("daqp", "proxqp", "osqp"), default=None, help="QP backend")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", default=None, help="save position/velocity plots (PNG)")
@@ -117,7 +114,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     try:
         cfg = PlannerConfig() if args.solver is None else PlannerConfig(solver=args.solver)
-        req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity, foot=args.foot)
+        req = KickRequest(
+            ball=args.ball, foot_target=args.foot_target, velocity=to_point.velocity(args), foot=args.foot
+        )
         plan = plan_kick(req, cfg)
     except InvalidRequest as exc:
         if args.json:
@@ -138,9 +137,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         return EXIT_INFEASIBLE
     if args.plot:
         _plot(plan, args.plot)
+    extra = {} if args.to is None else to_point.plan_fields(args.ball, args.to, plan.kick_velocity)
     if args.json:
-        print(json.dumps(plan.to_json_dict()))
+        print(json.dumps({**plan.to_json_dict(), **extra}))
     else:
+        if extra:
+            print(f"target {extra['target_point']} m: predicted rest {extra['predicted_rest_point']} m")
         print(
             f"kick foot: {plan.kick_foot}  impact after lift-off: {plan.impact_time_s:.2f} s  "
             f"return: {plan.return_time_s:.2f} s  duration: {plan.duration_s:.2f} s"
@@ -181,7 +183,7 @@ def _add_kick_parser(subparsers) -> None:
         epilog=_KICK_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    _add_request_args(p)
+    _add_request_args(p, to=True)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument(
         "--plot",
@@ -312,7 +314,9 @@ def _cmd_kick(args: argparse.Namespace) -> int:
             print(f"nao-kick kick: --policy {args.policy}: {problem}", file=sys.stderr)
             return EXIT_INVALID
     try:
-        req = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity, foot=args.foot)
+        req = KickRequest(
+            ball=args.ball, foot_target=args.foot_target, velocity=to_point.velocity(args), foot=args.foot
+        )
         if args.policy is None:
             result, sim = run_kick(req, video=args.video)
         else:
@@ -340,6 +344,8 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         from nao_kick_env.joint_plot import plot_joints
 
         plot_joints(sim, args.plot_joints)
+    if args.to is not None:  # last: the ball rolls on to rest
+        result.update(to_point.kick_fields(sim, args.ball, args.to, req.velocity, result))
     if args.json:
         print(json.dumps(result))
     else:

@@ -18,7 +18,8 @@ measured (``nao_kick.outcome``: fall, direction and speed error, success).
 A share "kicked without a fall" or "successful" is a share of all the requests: the planned share times the
 share among the kicked (the two are the same count when every plan is kicked). The direction and speed
 error percentiles are over the kicked, a ball never touched counting as 90 deg and 100 %
-(``nao_kick.outcome.capped_errors``). Writes ``DIR/coverage.json`` (every request and its result, the
+(``nao_kick.outcome.capped_errors``); so does a plan that the simulation, planning again from the measured
+stance, refuses (its limit is reported apart). Writes ``DIR/coverage.json`` (every request and its result, the
 summary) and, in ``--figures`` (default ``DIR``), ``coverage_polar.png`` and ``coverage_top.png``.
 """
 
@@ -97,14 +98,16 @@ def plan_case(case: dict, config: PlannerConfig) -> dict:
 def kick_record(record: dict, sim) -> None:
     """Kick a planned record in MuJoCo (``sim``: a reused ``KickSimulation``) and add its outcome to it.
 
-    The simulation plans again from the measured stance; a refusal there is kept as ``kick_limit``.
+    The simulation plans again from the measured stance; a refusal there is kept as ``kick_limit`` and counts
+    as a kick that never touched the ball (no fall, no success, the capped errors).
     """
     from nao_kick_env.runner import run_kick
 
     try:
         result, sim = run_kick(request_of(record), sim=sim)
     except PlannerError as exc:
-        record |= {"kicked": False, "kick_limit": getattr(exc, "limit", "verification")}
+        record |= {"kicked": True, "kick_limit": getattr(exc, "limit", "verification"), "fell": False}
+        record |= {"ball_touched": False, "direction_error_deg": 90.0, "speed_error_pct": 100.0, "success": False}
         return
     outcome = sim.metrics.outcome(sim)
     direction, speed = capped_errors(outcome)
@@ -112,6 +115,8 @@ def kick_record(record: dict, sim) -> None:
         "kicked": True,
         "fell": bool(outcome.fell),
         "ball_touched": bool(outcome.touched),
+        "ball_speed_mps": outcome.ball_speed,
+        "ball_direction_deg": outcome.ball_direction_deg,
         "direction_error_deg": direction,
         "speed_error_pct": 100.0 * speed,
         "success": bool(outcome.success()),
@@ -129,7 +134,7 @@ def counts(records: list[dict]) -> dict:
         "requests": len(records),
         "planned": sum(r["planned"] for r in records),
         "kicked": sum(r["kicked"] for r in records),
-        "no_fall": sum(r["kicked"] and not r["fell"] for r in records),
+        "no_fall": sum(r["kicked"] and not r["fell"] and not r.get("kick_limit") for r in records),
         "success": sum(r["kicked"] and r["success"] for r in records),
     }
     n = c["requests"]

@@ -47,7 +47,8 @@ def test_planned_and_refused_add_up_to_the_requests(small_run):
     assert 2 < planned < len(records)  # refusals, plans and plans not kicked: the checks below check something
     assert planned + sum(summary["refusals"].values()) == len(records)
     assert all((r["limit"] is None) == r["planned"] for r in records)
-    assert sum(r["kicked"] for r in records) + sum(summary["kick_refusals"].values()) == 2
+    assert sum(r["kicked"] for r in records) == 2
+    assert sum(summary["kick_refusals"].values()) == sum(bool(r.get("kick_limit")) for r in records)
     assert (out / "coverage_polar.png").stat().st_size > 0 and (out / "coverage_top.png").stat().st_size > 0
 
 
@@ -68,7 +69,7 @@ def test_the_printed_shares_are_the_counts_in_the_json(small_run):
     n = len(records)
     planned = sum(r["planned"] for r in records)
     kicked = [r for r in records if r["kicked"]]
-    no_fall = sum(not r["fell"] for r in kicked)
+    no_fall = sum(not r["fell"] and not r.get("kick_limit") for r in kicked)
     success = sum(r["success"] for r in kicked)
     share = r"([\d.]+) % \((\d+)\)"
     row = re.search(rf"^\| all \| (\d+) \| {share} \| (\d+) \| {share} \| {share} \|$", printed, re.M)

@@ -146,6 +146,9 @@ def counts(records: list[dict]) -> dict:
             shares[key] = shares["planned"] * c[key] / c["kicked"] if c["kicked"] else None
     c["share"] = shares
     c["planned_ci95"] = wilson(c["planned"], n)
+    every = c["kicked"] == c["planned"]  # every plan kicked: the shares are plain rates with Wilson intervals
+    c["no_fall_ci95"] = wilson(c["no_fall"], n) if every else None
+    c["success_ci95"] = wilson(c["success"], n) if every else None
     return c
 
 
@@ -230,19 +233,23 @@ def table(summary: dict, load: dict) -> str:
 
 
 def acceptance(summary: dict) -> str:
-    """One line: each acceptance figure of :data:`ACCEPTANCE` against its bound, ``ok`` or ``FAIL``."""
+    """One line: each acceptance figure of :data:`ACCEPTANCE` against its bound, ``ok`` or ``FAIL``.
+
+    The shares carry their Wilson 95 % interval where every plan was kicked.
+    """
     a, d, s = ACCEPTANCE, summary["direction_error_p95_deg"], summary["speed_error_p95_pct"]
+    every, within = summary["all"], summary["within_45"]
     checks = [
-        ("kicked without a fall", summary["all"]["share"]["no_fall"], a["all"], ">="),
-        ("same within +-45 deg", summary["within_45"]["share"]["no_fall"], a["within_45"], ">="),
-        ("direction p95 [deg]", d, a["direction_p95_deg"], "<="),
-        ("speed p95 [%]", s, a["speed_p95_pct"], "<="),
-        ("median planning [ms]", summary["plan_time_ms"]["median"], a["plan_ms"], "<="),
+        ("kicked without a fall", every["share"]["no_fall"], every["no_fall_ci95"], a["all"], ">="),
+        ("same within +-45 deg", within["share"]["no_fall"], within["no_fall_ci95"], a["within_45"], ">="),
+        ("direction p95 [deg]", d, None, a["direction_p95_deg"], "<="),
+        ("speed p95 [%]", s, None, a["speed_p95_pct"], "<="),
+        ("median planning [ms]", summary["plan_time_ms"]["median"], None, a["plan_ms"], "<="),
     ]
     out = []
-    for name, value, bound, op in checks:
+    for name, value, ci, bound, op in checks:
         ok = value is not None and (value >= bound if op == ">=" else value <= bound)
-        shown = "-" if value is None else f"{value:.3g}"
+        shown = "-" if value is None else f"{value:.3g}" + ("" if ci is None else f" [{ci[0]:.3f}, {ci[1]:.3f}]")
         out.append(f"{name} {shown} {op} {bound:g} {'ok' if ok else 'FAIL'}")
     return "; ".join(out)
 

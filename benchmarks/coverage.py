@@ -350,7 +350,8 @@ def main(argv: list[str] | None = None) -> int:
     print(table(summary, load))
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
-        data = {"command": " ".join(sys.argv), "label": label, "workspace": WORKSPACE, "load": load}
+        command = " ".join(["benchmarks/coverage.py", *(sys.argv[1:] if argv is None else argv)])
+        data = {"command": command, "label": label, "workspace": WORKSPACE, "load": load}
         data |= {"summary": summary, "records": records}
         (args.out / "coverage.json").write_text(json.dumps(data, indent=1))
         print(f"\nwrote {args.out / 'coverage.json'}")

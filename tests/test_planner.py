@@ -9,7 +9,7 @@ ANKLE = 0.04519
 R_MAX = 0.195
 Z_CLEAR = 0.005
 Z_MAX = 0.100
-SEP = 0.086
+MARGIN = 0.010  # minimum gap between the feet's outlines [m]
 #: Leg lengths (thigh, tibia) [m] and the motors' no-load speeds [rad/s] (fact sheet: roll 4.53, pitch 6.96).
 THIGH, TIBIA = 0.100, 0.1029
 NO_LOAD = {"roll": 4.52589, "pitch": 6.96264}
@@ -33,6 +33,24 @@ def natural_ball(foot: str, angle_deg: float, lateral: float | None = None, forw
     ball = imp + np.array([0.071, s * 0.005, 0.0]) + 0.093 * d
     ball[2] = 0.05
     return ball, d
+
+
+def outline_points(side: float, step: float = 0.001) -> np.ndarray:
+    """Points ``(m, 2)`` along a foot's plan-view outline about its sole point (fact sheet: 162 x 86 mm sole,
+    heel 48 mm behind the sole point, a toe half-disc of radius 43 mm centred 71 mm ahead, 5 mm outward)."""
+    inner, outer = -0.038, 0.048
+    xs = np.arange(-0.048, 0.071 + 1e-9, step)
+    ys = np.arange(inner, outer + 1e-9, step)
+    arc = np.linspace(-np.pi / 2, np.pi / 2, int(np.pi * 0.043 / step) + 1)
+    pts = np.concatenate(
+        [
+            np.stack([xs, np.full_like(xs, inner)], axis=1),
+            np.stack([xs, np.full_like(xs, outer)], axis=1),
+            np.stack([np.full_like(ys, -0.048), ys], axis=1),
+            np.stack([0.071 + 0.043 * np.cos(arc), 0.005 + 0.043 * np.sin(arc)], axis=1),
+        ]
+    )
+    return pts * np.array([1.0, side])
 
 
 def leg_angles_by_trigonometry(rel: np.ndarray) -> np.ndarray:
@@ -95,27 +113,27 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     np.testing.assert_allclose(a[it - K_LIFT : it, :2], 0.0, atol=tol)
     assert np.all(np.abs(a) <= A_MAX + 1e-6)
     assert_joint_rates_within_no_load(plan)
-    # support-foot clearance: inner edges 0.038 + 0.038 + 0.010 apart
-    ys = plan.support_position[1]
-    if plan.kick_foot == "right":
-        assert np.all(x[:, 1] <= ys - SEP + tol)
-    else:
-        assert np.all(x[:, 1] >= ys + SEP - tol)
+    # support-foot clearance: the outlines, drawn as points 1 mm apart, at least foot_margin apart
+    s = 1.0 if plan.kick_foot == "left" else -1.0
+    kick_pts, sup_pts = outline_points(s), outline_points(-s)
+    rel = x[:, :2] - plan.support_position[:2]
+    near = np.flatnonzero(np.linalg.norm(rel, axis=1) < 0.35)
+    for k in near:
+        d = np.linalg.norm((kick_pts + rel[k])[:, None, :] - sup_pts[None, :, :], axis=2).min()
+        assert d >= MARGIN - tol, (k, d)
     # reach
     hip = np.array([0.0, 0.05 if plan.kick_foot == "left" else -0.05, 0.232])
     reach = np.linalg.norm(x + np.array([0, 0, ANKLE]) - hip, axis=1)
     assert reach.max() <= R_MAX + tol
     assert abs(plan.max_reach_m - reach.max()) < 1e-9
-    # ball: nothing of the foot beyond the contact plane before impact, and the toe cylinder
-    # (radius 0.043) never intersects the ball (radius 0.05) before impact
+    # ball: the foot's outline (points 1 mm apart) stays out of the ball's disc (radius 0.05) before the
+    # impact, and at the impact the toe cylinder (radius 0.043) touches it
     if plan.ball is not None:
-        d = plan.kick_direction
-        s = 1.0 if plan.kick_foot == "left" else -1.0
-        toe = x[:ii, :2] + np.array([0.071, s * 0.005])
-        plane = plan.ball[:2] @ d[:2] - 0.05
-        assert np.all(toe @ d[:2] + 0.043 <= plane + tol)
-        dist = np.linalg.norm(toe - plan.ball[:2], axis=1)
-        assert np.all(dist >= 0.093 - tol)
+        for k in range(ii):
+            dist = np.linalg.norm(kick_pts + x[k, :2] - plan.ball[:2], axis=1).min()
+            assert dist >= 0.05 - 1e-4, (k, dist)  # the points' chords lie up to 0.1 mm inside the toe arc
+        toe = x[ii, :2] + np.array([0.071, s * 0.005])
+        assert abs(np.linalg.norm(toe - plan.ball[:2]) - 0.093) < 1e-6
     # CoM
     assert np.ptp(plan.com_position[:, 2]) < 1e-12
     assert np.all(plan.support[:il] == "double") and np.all(plan.support[it:] == "double")
@@ -224,7 +242,7 @@ def test_plan_fields_and_timeline():
     assert plan.com_position[0, 2] == pytest.approx(0.26)
     # metrics
     assert plan.min_floor_clearance_m >= Z_CLEAR - 1e-6
-    assert plan.min_foot_separation_m >= SEP - 1e-6
+    assert plan.min_foot_gap_m >= MARGIN - 1e-6
     assert plan.max_acceleration_mps2 <= 12.0 + 1e-6
     d_json = plan.to_json_dict()
     json.dumps(d_json)
@@ -248,9 +266,9 @@ def test_minimum_time_is_minimal():
         fixed_xy="start",
         clear_from=cfg.k_lift,
         clear_to_end=0,
-        halfplane=None,
-        sep_sign=-1.0,
-        sep_bound=0.05 - cfg.foot_separation,
+        ball=None,
+        side=-1.0,
+        support=np.array([0.0, 0.05, 0.0]),
         hip=plan.hip_position,
         cuts=[],
     )
@@ -317,7 +335,7 @@ def test_measured_soles_com_start_and_hip_shift():
     np.testing.assert_allclose(plan.com_position[0], [0.005, 0.001, 0.25])
     np.testing.assert_allclose(plan.com_position[plan.lift_index], [-0.01 + 0.02, -0.052 - 0.0034, 0.25])
     assert plan.support_foot == "right"
-    assert np.all(plan.position[:, 1] >= -0.052 + SEP - 1e-6)
+    assert plan.min_foot_gap_m >= MARGIN - 1e-6  # measured from the given support sole
     np.testing.assert_allclose(plan.impact_position, [0.04, 0.055, 0.005], atol=1e-6)
 
 
@@ -344,12 +362,12 @@ def test_strike_window_covers_the_configured_distance(speed):
 
 
 def test_strike_window_shrinks_where_the_full_one_is_infeasible():
-    """An inward 45 deg kick at 1 m/s has no room for the full window: it is planned with a smaller one,
-    and the feasible set is the one without a window."""
+    """An inward 45 deg kick at 1 m/s, 2 cm inside the foot, has no room for the full window: it is planned
+    with a smaller one, and the feasible set is the one without a window."""
     from nao_kick.planner.kick import search_phases
     from nao_kick.planner.phases import prepare
 
-    ball, d = natural_ball("right", 45.0, lateral=0.035)
+    ball, d = natural_ball("right", 45.0, lateral=0.02)
     req = KickRequest(ball=ball, velocity=1.0 * d, foot="right")
     cfg = PlannerConfig()
     with pytest.raises(InfeasibleRequest) as exc:

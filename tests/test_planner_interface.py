@@ -51,7 +51,7 @@ def test_zero_velocity_ball_form_invalid():
     [
         (dict(velocity=(1.6, 0.0, 0.0)), "joint_speed", "no-load speed"),
         (dict(ball=(0.5, -0.055, 0.05)), "reach", "reach"),
-        (dict(ball=(0.05, -0.055, 0.05)), "ball_behind_foot", "behind"),
+        (dict(ball=(0.05, -0.055, 0.05)), "ball_on_kicking_foot", "overlaps the kicking foot"),
         (dict(ball=(-0.3, -0.055, 0.05), velocity=(-1.0, 0, 0)), "max_kick_angle_deg", "deg"),
         (dict(velocity=(0.5, 0.0, 0.3)), "max_vz_fraction", "max_vz_fraction"),
         (dict(ball=(0.2, -0.055, 0.02)), "min_clearance", "clearance"),

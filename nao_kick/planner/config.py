@@ -144,7 +144,7 @@ class PlannerConfig:
         strike_height: Contact height above the sole at impact [m] (sole z = ball z - this).
         max_kick_angle_deg: Max |angle| of the kick direction from +x [deg] (ball form).
         max_vz_fraction: Max ``|v_z| / |v_xy|`` of the requested impact velocity (ball form).
-        foot_margin: Min lateral gap between the inner edges of the two feet [m].
+        foot_margin: Min gap between the two feet's plan-view outlines [m] (:mod:`.outline`).
         hip_left: Hip joint centre (HipRoll/HipPitch) of the left leg [m], (3,).
         hip_right: Hip joint centre of the right leg [m], (3,).
         hip_shift_y: Lateral shift of the kicking hip toward the support foot during single support [m].
@@ -200,7 +200,7 @@ class PlannerConfig:
     foot_inner_half_width: float = FOOT_Y_INNER
     ball_radius: float = BALL_RADIUS
     strike_height: float = 0.030
-    max_kick_angle_deg: float = 60.0
+    max_kick_angle_deg: float = 90.0
     max_vz_fraction: float = 0.25
     foot_margin: float = 0.010
     hip_left: tuple[float, float, float] = (0.0, 0.050, 0.232)

@@ -1,12 +1,6 @@
 """Geometry of the kick foot: which foot kicks, where its sole must be to strike, and the foot outline.
 
-Collision model of the support foot (replaces the thesis's 105 mm lateral rule): both feet are flat with
-equal yaw, so their outlines (rectangle + toe half-disc, y in ``[-foot_inner_half_width, toe_y_offset +
-toe_radius]`` for the left foot in its own frame, mirrored for the right) cannot overlap whenever the
-lateral gap between the inner edges is at least ``foot_margin``. For a right kicking foot this is the
-linear constraint ``y_kick <= y_support - (2 foot_inner_half_width + foot_margin)`` at every sample
-(mirrored for the left foot, :attr:`PlannerConfig.foot_separation`). It is conservative: it ignores that
-the feet may be separated in x or z.
+The support foot's clearance is that of the two feet's outlines (:mod:`.outline`).
 """
 
 from __future__ import annotations

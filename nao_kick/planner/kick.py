@@ -8,6 +8,7 @@ minimum-jerk profiles at constant height.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from functools import lru_cache
 from types import SimpleNamespace
@@ -16,7 +17,10 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import InfeasibleRequest
+from .geometry import choose_foot
 from .integrator import integrate
+from .leg import joint_speeds
+from .outline import outline_gap
 from .phases import DEFAULT_CONFIG, WINDOW_SCALES, prepare, return_spec
 from .search import search_min_steps
 from .types import KickPlan, KickRequest
@@ -68,6 +72,61 @@ def search_phases(ctx: SimpleNamespace, counter: list) -> tuple:
 
 
 def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan:
+    """Plan the whole kick (see :func:`plan_one_foot`); ``foot="auto"`` with a ball plans both feet.
+
+    With ``foot="auto"`` and a ball, each foot is planned; the feasible one kicks, and of two feasible ones
+    the one whose plan asks the lower peak share of its motors' no-load speed (the more margin left to the
+    servos, so the closer the kick follows the plan), the shorter kick on a tie. ``plan.foot_choice`` says
+    which and why.
+
+    Raises:
+        InvalidRequest, InfeasibleRequest, ConstraintViolation: as :func:`plan_one_foot`; with ``"auto"``
+            the refusal of the foot whose toe is laterally closer to the ball, its message naming both.
+
+    """
+    if request.foot != "auto":
+        return plan_one_foot(request, config)
+    if request.ball is None:
+        plan = plan_one_foot(request, config)
+        object.__setattr__(plan, "foot_choice", f"{plan.kick_foot}: the side the foot target (or velocity) points to")
+        return plan
+    t_start = time.perf_counter()
+    cfg = DEFAULT_CONFIG if config is None else config
+    left = request.left_sole if request.left_sole is not None else getattr(cfg, "left_sole", None)
+    right = request.right_sole if request.right_sole is not None else getattr(cfg, "right_sole", None)
+    if left is None or right is None:  # not a PlannerConfig: let the single-foot planner say so
+        return plan_one_foot(request, config)
+    first = choose_foot(request, cfg, np.asarray(left, dtype=float), np.asarray(right, dtype=float))
+    plans: dict[str, KickPlan] = {}
+    refused: dict[str, InfeasibleRequest] = {}
+    for foot in (first, "right" if first == "left" else "left"):
+        try:
+            plans[foot] = plan_one_foot(dataclasses.replace(request, foot=foot), config)
+        except InfeasibleRequest as exc:
+            refused[foot] = exc
+    if not plans:
+        exc = refused[first]
+        other = "right" if first == "left" else "left"
+        raise InfeasibleRequest(
+            exc.limit, f"{first} foot: {exc}; {other} foot: {refused[other]}", exc.value, exc.bound
+        ) from exc
+    if len(plans) == 1:
+        (foot, plan), (bad, exc) = next(iter(plans.items())), next(iter(refused.items()))
+        why = f"{foot}: the {bad} foot is refused ({exc.limit}: {exc})"
+    else:
+        foot = min(plans, key=lambda f: (round(plans[f].max_joint_speed_ratio, 3), plans[f].duration_s))
+        other = "right" if foot == "left" else "left"
+        why = (
+            f"{foot}: both feet can; it asks {plans[foot].max_joint_speed_ratio:.0%} of its motors' no-load "
+            f"speed, the {other} foot {plans[other].max_joint_speed_ratio:.0%}"
+        )
+    plan = plans[foot]
+    object.__setattr__(plan, "foot_choice", why)
+    object.__setattr__(plan, "solve_time_ms", (time.perf_counter() - t_start) * 1e3)
+    return plan
+
+
+def plan_one_foot(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan:
     """Plan the whole kick: CoM shift, lift-off, wind-up/swing, impact, return, touch-down, shift back.
 
     Args:
@@ -184,10 +243,13 @@ def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> Kick
         hip_position=hip,
         min_floor_clearance_m=float(np.min(pos[lifted, 2])),
         min_foot_separation_m=float(np.min(sepd)),
-        min_foot_gap_m=float(np.min(sepd) - 2 * cfg.foot_inner_half_width),
+        min_foot_gap_m=float(np.min(outline_gap(pos[:, :2] - s0[None, :2], cfg, 1.0 if foot == "left" else -1.0))),
         max_reach_m=float(np.max(reach)),
         max_acceleration_mps2=float(np.max(np.abs(acc))),
         max_speed_mps=float(np.max(np.linalg.norm(velo, axis=1))),
+        max_joint_speed_ratio=float(
+            np.max(np.abs(joint_speeds(pos, velo, hip, cfg)) / np.asarray(cfg.joint_speed_max))
+        ),
         solver=cfg.solver,
         qp_solves=counter[0],
         config=cfg,

@@ -78,17 +78,16 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
         d = np.array([vel[0] / vxy, vel[1] / vxy, 0.0])
         check_direction(cfg, d, vel, vxy)
         target, strike = strike_geometry(ball, d, side, cfg)
-        check_ball(cfg, ball, d, target, p0, s0, side)
+        check_ball(cfg, ball, p0, s0, side)
     else:
         target = p0 + np.array([0.0, 0.0, cfg.min_clearance]) + np.asarray(request.foot_target, dtype=float)
         if vxy > 1e-9:
             d = np.array([vel[0] / vxy, vel[1] / vxy, 0.0])
 
     # ---- pre-checks on the boundary states (clear messages naming the limit) ----
-    sep_bound = s0[1] + side * cfg.foot_separation
     r_cut = cfg.reach_max - cfg.reach_cut_margin
-    check_start(cfg, p0, s0, side, sep_bound, hip, off)
-    check_point(cfg, "impact", target, vel, s0, side, sep_bound, hip, off, r_cut)
+    check_start(cfg, p0, s0, side, hip, off)
+    check_point(cfg, "impact", target, vel, s0, side, hip, off, r_cut)
 
     # ---- strike window / follow-through: steps at the impact velocity before / after the contact ----
     speed = float(np.linalg.norm(vel))
@@ -100,7 +99,7 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
     post = target + vel * (k_post * cfg.dt)
     for what, pt, k in (("strike window start", pre, k_pre), ("follow-through end", post, k_post)):
         if k:  # the window is a straight line at constant velocity: its ends bound it
-            check_point(cfg, what, pt, vel, s0, side, sep_bound, hip, off, r_cut, limit="strike_window")
+            check_point(cfg, what, pt, vel, s0, side, hip, off, r_cut, limit="strike_window")
 
     zero = np.zeros(3)
     spec1 = PhaseSpec(
@@ -111,9 +110,9 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
         fixed_xy="start",
         clear_from=cfg.k_lift,
         clear_to_end=0,
-        halfplane=d if ball is not None else None,
-        sep_sign=side,
-        sep_bound=sep_bound,
+        ball=ball,
+        side=side,
+        support=s0,
         hip=hip,
         cuts=[],
     )
@@ -130,7 +129,6 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
         strike=strike,
         ball=ball,
         target=target,
-        sep_bound=sep_bound,
         off=off,
         spec1=spec1,
         window=(k_pre, k_post),
@@ -158,12 +156,12 @@ def return_spec(ctx_spec1: PhaseSpec, cfg: PlannerConfig, start: np.ndarray) -> 
         fixed_xy="end",
         clear_from=0,
         clear_to_end=cfg.k_lift,
-        halfplane=None,
-        sep_sign=s1.sep_sign,
-        sep_bound=s1.sep_bound,
+        ball=None,
+        side=s1.side,
+        support=s1.support,
         hip=s1.hip,
         cuts=list(s1.cuts),
-        families=set(s1.families) - {"half"},
+        families=set(s1.families) - {"ball"},
     )
 
 

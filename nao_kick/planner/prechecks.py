@@ -14,13 +14,14 @@ from .config import PlannerConfig
 from .errors import InfeasibleRequest
 from .geometry import outline_distance
 from .leg import RATE_JOINTS, joint_speeds
+from .outline import ball_gap, outline_gap
 
 
 def check_start(
-    cfg: PlannerConfig, p0: np.ndarray, s0: np.ndarray, side: float, sep_bound: float, hip: np.ndarray, off: np.ndarray
+    cfg: PlannerConfig, p0: np.ndarray, s0: np.ndarray, side: float, hip: np.ndarray, off: np.ndarray
 ) -> None:
     """Pre-check the kicking sole's start: support-foot clearance and reach."""
-    check_clearance_and_reach(cfg, "start", p0, s0, side, sep_bound, hip, off, cfg.reach_max)
+    check_clearance_and_reach(cfg, "start", p0, s0, side, hip, off, cfg.reach_max)
 
 
 def check_clearance_and_reach(
@@ -29,24 +30,25 @@ def check_clearance_and_reach(
     pt: np.ndarray,
     s0: np.ndarray,
     side: float,
-    sep_bound: float,
     hip: np.ndarray,
     off: np.ndarray,
     reach: float,
     limit: str | None = None,
 ) -> None:
-    """Pre-check that a sole point keeps clear of the support foot and lies within ``reach`` [m] of the hip.
+    """Pre-check a sole point: its foot outline clear of the support foot's, within ``reach`` [m] of the hip.
 
     Raises :class:`InfeasibleRequest` naming ``"support_foot_clearance"`` or ``"reach"`` (or ``limit`` for both),
     its message starting with ``what``.
     """
-    if side * (pt[1] - sep_bound) < -1e-12:
+    gap = float(outline_gap((pt[:2] - s0[:2])[None, :], cfg, side)[0])
+    if gap < cfg.foot_margin - 1e-12:
         raise InfeasibleRequest(
             limit or "support_foot_clearance",
-            f"{what} sole y = {pt[1]:.4f} m is within {cfg.foot_separation:.3f} m (centre-to-centre) of the "
-            f"support foot at y = {s0[1]:.4f} m",
-            abs(float(pt[1] - s0[1])),
-            cfg.foot_separation,
+            f"{what}: the kicking foot's outline at sole ({pt[0]:.4f}, {pt[1]:.4f}) m comes within {gap:.4f} m "
+            f"of the support foot's (sole at ({s0[0]:.4f}, {s0[1]:.4f}) m), less than foot_margin "
+            f"{cfg.foot_margin:.3f} m",
+            gap,
+            cfg.foot_margin,
         )
     dist = float(np.linalg.norm(pt + off - hip))
     if dist > reach:
@@ -65,7 +67,6 @@ def check_point(
     vel: np.ndarray,
     s0: np.ndarray,
     side: float,
-    sep_bound: float,
     hip: np.ndarray,
     off: np.ndarray,
     r_cut: float,
@@ -94,7 +95,7 @@ def check_point(
         raise fail(
             "max_height", f"sole height {z:.4f} m exceeds max foot height {cfg.max_height:.3f} m", z, cfg.max_height
         )
-    check_clearance_and_reach(cfg, what, pt, s0, side, sep_bound, hip, off, r_cut, limit)
+    check_clearance_and_reach(cfg, what, pt, s0, side, hip, off, r_cut, limit)
     check_joint_speed(cfg, what, pt, vel, hip, limit)
 
 
@@ -148,42 +149,35 @@ def check_direction(cfg: PlannerConfig, d: np.ndarray, vel: np.ndarray, vxy: flo
         )
 
 
-def check_ball(
-    cfg: PlannerConfig,
-    ball: np.ndarray,
-    d: np.ndarray,
-    target: np.ndarray,
-    p0: np.ndarray,
-    s0: np.ndarray,
-    side: float,
-) -> None:
-    """Pre-check a ball's place: not on the support foot, and ahead of the kicking toe along ``d``.
+def check_ball(cfg: PlannerConfig, ball: np.ndarray, p0: np.ndarray, s0: np.ndarray, side: float) -> None:
+    """Pre-check a ball's place: on neither foot's outline (where it is low enough to touch a foot).
+
+    The ball may lie anywhere else: the kick phase's ``"ball"`` rows keep the foot's outline out of it until
+    the impact, so the foot goes around it where it must.
 
     Args:
         cfg: Planner configuration.
         ball: Ball centre [m], (3,).
-        d: Unit horizontal kick direction, (3,).
-        target: Sole position at impact [m], (3,).
         p0: Kicking sole start [m], (3,).
         s0: Support sole [m], (3,).
         side: ``+1`` for the left kicking foot, ``-1`` for the right.
 
     """
-    if ball[2] - cfg.ball_radius < cfg.ankle_height:
-        gap_sup = outline_distance(ball[:2] - s0[:2], cfg, -side) - cfg.ball_radius
-        if gap_sup < 0:
-            raise InfeasibleRequest(
-                "ball_on_support_foot",
-                f"the ball overlaps the support foot's outline by {-gap_sup:.3f} m",
-                -gap_sup,
-                0.0,
-            )
-    gap = float(d @ (target - p0))
+    if ball[2] - cfg.ball_radius >= cfg.ankle_height:
+        return
+    gap_sup = outline_distance(ball[:2] - s0[:2], cfg, -side) - cfg.ball_radius
+    if gap_sup < 0:
+        raise InfeasibleRequest(
+            "ball_on_support_foot",
+            f"the ball overlaps the support foot's outline by {-gap_sup:.3f} m",
+            -gap_sup,
+            0.0,
+        )
+    gap = float(ball_gap((ball[:2] - p0[:2])[None, :], cfg, side)[0])
     if gap < 0:
         raise InfeasibleRequest(
-            "ball_behind_foot",
-            f"the ball is behind (or overlapping) the toe along the kick direction: the toe would "
-            f"have to move {gap:.3f} m backwards to reach the strike position",
-            gap,
+            "ball_on_kicking_foot",
+            f"the ball overlaps the kicking foot's outline at its start by {-gap:.3f} m",
+            -gap,
             0.0,
         )

@@ -22,9 +22,11 @@ import qpsolvers
 from .config import PlannerConfig
 from .errors import PlannerError
 from .integrator import integrator_maps
+from .outline import separation_offset, support_function
 
-#: Constraint families of a phase QP (rows at every sample; "half" = ball half-plane, "qd" = joint speeds).
-FAMILIES = ("zmax", "zmin", "sep", "half", "qd")
+#: Constraint families of a phase QP (rows at samples): floor and height, "clear" = the support foot's
+#: outline, "ball" = the ball before the impact, "qd" = the leg motors' speeds.
+FAMILIES = ("zmax", "zmin", "clear", "ball", "qd")
 #: Families that the lazy search starts with; the others are added when a solution violates them.
 INITIAL_FAMILIES = frozenset({"zmin"})
 
@@ -42,14 +44,17 @@ class PhaseSpec:
             ``"end"``: the last ``k_lift`` steps do (touch-down).
         clear_from: First sample index with ``z >= min_clearance``.
         clear_to_end: ``z >= min_clearance`` holds up to sample ``N - clear_to_end``.
-        halfplane: Unit normal ``d`` (3,) of the ball half-plane ``d . x[k] <= d . xf`` for samples
-            before the end, or ``None``.
-        sep_sign: ``+1``: ``y >= sep_bound`` (left kick foot); ``-1``: ``y <= sep_bound`` (right).
-        sep_bound: Lateral bound of the sole point [m].
+        ball: The ball's centre [m], (3,), which the foot's outline must not enter before the phase's end, or
+            ``None``.
+        side: ``+1`` for the left kicking foot, ``-1`` for the right.
+        support: The support sole point [m], (3,).
         hip: Hip joint centre [m], (3,).
         cuts: Unit normals of the learned reach cuts (shared across ``N`` in the search).
         rate_maps: Per number of steps ``n``, the leg's rate maps ``(n-1, 4, 3)`` at samples ``1 .. n-1``
             of a previous solution (:func:`.leg.rate_map`): the joint-speed rows' linearisation.
+        normals: Per ``(family, n)`` (``"clear"``: the support foot, ``"ball"``), the separating directions
+            ``(n-1, 2)`` of that family's rows at samples ``1 .. n-1`` (NaN: no row at that sample), see
+            :mod:`.outline`.
         path: Sole positions ``(n' + 1, 3)`` of the latest solution (any ``n'``), or ``None``: where a new
             ``n``'s joint-speed rows are first linearised.
         families: Constraint families included in the QP (lazy constraint generation: the others
@@ -64,12 +69,13 @@ class PhaseSpec:
     fixed_xy: str
     clear_from: int
     clear_to_end: int
-    halfplane: np.ndarray | None
-    sep_sign: float
-    sep_bound: float
+    ball: np.ndarray | None
+    side: float
+    support: np.ndarray
     hip: np.ndarray
     cuts: list = field(default_factory=list)
     rate_maps: dict = field(default_factory=dict)
+    normals: dict = field(default_factory=dict)
     path: np.ndarray | None = None
     families: set = field(default_factory=lambda: set(INITIAL_FAMILIES))
 
@@ -90,17 +96,16 @@ def _cost(n: int, jerk_weight: float, k_lift: int, fixed_xy: str) -> tuple[np.nd
     return p, free
 
 
-def _row_families(mxa, sep_sign):
+def _row_families(mxa):
     """(family, (axis, matrix)) of the static rows, in the order of their right-hand sides in ``build_problem``."""
     return [
         ("zmax", (2, mxa[2])),  # z <= max_height
         ("zmin", (2, -mxa[2])),  # z >= floor / clearance
-        ("sep", (1, -sep_sign * mxa[1])),  # lateral support-foot clearance
     ]
 
 
 @lru_cache(maxsize=2048)
-def _static_rows(n: int, fixed_xy: str, sep_sign: float, cfg: PlannerConfig, fams: frozenset) -> tuple:
+def _static_rows(n: int, fixed_xy: str, cfg: PlannerConfig, fams: frozenset) -> tuple:
     """Constant (state-independent) part of the inequality matrix of one phase, cached per ``n``.
 
     Returns:
@@ -119,7 +124,7 @@ def _static_rows(n: int, fixed_xy: str, sep_sign: float, cfg: PlannerConfig, fam
     mxa = (mx_r[:, jxy], mx_r[:, jxy], mx_r)
     mva = (mv_r[:, jxy], mv_r[:, jxy], mv_r)
     m = n - 1
-    spec_rows = [r for f, r in _row_families(mxa, sep_sign) if f in fams]
+    spec_rows = [r for f, r in _row_families(mxa) if f in fams]
     g = np.zeros((m * len(spec_rows), nf))
     for i, (ax, mat) in enumerate(spec_rows):
         g[i * m : (i + 1) * m, cols[ax]] = mat
@@ -158,9 +163,12 @@ def build_problem(
     """Build the condensed QP of one phase with ``n`` steps.
 
     Rows (every sample ``k = 1 .. n-1``): ``z <= max_height``; ``z >= 0`` (``>= min_clearance`` in the
-    lifted interval); lateral support-foot clearance; ``|v_x| <= v_max[0]``, ``|v_y| <= v_max[1]``;
-    ``|v_z| <= v_z0 + v_z_slope z`` and ``|v_z| <= v_max[2]``; the ball half-plane (kick phase, ball
-    form); the learned reach cuts ``n_i . (x + ankle_offset - hip) <= reach_max - reach_cut_margin``.
+    lifted interval); the support foot's outline, ``n_k . (x[k] - support) >= offset(n_k) + foot_margin``
+    and the ball's, ``n_k . (ball - x[k]) >= h_K(n_k) + ball_radius`` (kick phase, ball form), with the
+    directions of ``spec.normals``; the joint
+    speeds ``|B[k] v[k]| <= (1 - joint_speed_margin) joint_speed_limit`` with the rate maps of
+    ``spec.rate_maps[n]``; the learned reach cuts
+    ``n_i . (x + ankle_offset - hip) <= reach_max - reach_cut_margin``.
     Equalities: terminal position and velocity.  Box: ``|a| <= a_max`` per axis.  All rows are
     unit-normalised and tightened by ``qp_margin``.
 
@@ -185,7 +193,7 @@ def build_problem(
     dt = cfg.dt
     p, free = _cost(n, cfg.jerk_weight, k_lift, spec.fixed_xy)
     fams = frozenset(FAMILIES) if families is None else frozenset(families)
-    g_st, keep, norms, mxa, mva, nxy = _static_rows(n, spec.fixed_xy, float(spec.sep_sign), cfg, fams)
+    g_st, keep, norms, mxa, mva, nxy = _static_rows(n, spec.fixed_xy, cfg, fams)
     nf = free.size
     m = n - 1
     ks = np.arange(1, n) * dt
@@ -200,8 +208,6 @@ def build_problem(
         kidx = np.arange(1, n)
         zlow = np.where((kidx >= spec.clear_from) & (kidx <= n - spec.clear_to_end), cfg.min_clearance, 0.0)
         parts.append(cz - zlow)
-    if "sep" in fams:
-        parts.append(spec.sep_sign * (c[:, 1] - spec.sep_bound))
     h_all = (np.concatenate(parts) if parts else np.zeros(0)) - eps
     if np.any(h_all[~keep] < -1e-9):
         # a constraint on a sample that the free variables cannot move is violated
@@ -212,9 +218,6 @@ def build_problem(
     gs = [g_st]
     hs = [h_st]
     dyn = []
-    if spec.halfplane is not None and "half" in fams:
-        d = spec.halfplane
-        dyn.append((d, float(d @ spec.xf) - c[:, :2] @ d[:2] - eps))
     if spec.cuts:
         rel = c + np.array([0.0, 0.0, cfg.ankle_height]) - spec.hip[None, :]
         r_cut = cfg.reach_max - cfg.reach_cut_margin
@@ -238,6 +241,11 @@ def build_problem(
         h = h[ok] / np.maximum(rn[ok], 1e-300)
         gs.append(g)
         hs.append(h)
+    for fam in ("clear", "ball"):
+        if fam in fams and (fam, n) in spec.normals:
+            g_cl, h_cl = _separation_rows(spec, fam, spec.normals[(fam, n)], c, mxa, nxy, cfg, eps)
+            gs.append(g_cl)
+            hs.append(h_cl)
     if "qd" in fams and n in spec.rate_maps:
         g_qd, h_qd = _joint_speed_rows(spec.rate_maps[n], mva, v0, cfg, eps)
         gs.append(g_qd)
@@ -250,6 +258,53 @@ def build_problem(
     b_eq = np.concatenate([spec.xf - spec.x0 - n * dt * spec.v0, spec.vf - spec.v0]) / scale
     problem = qpsolvers.Problem(P=p.copy(), q=np.zeros(nf), G=g, h=h, A=a_eq.copy(), b=b_eq, lb=lb.copy(), ub=ub.copy())
     return problem, free
+
+
+def _separation_rows(
+    spec: PhaseSpec,
+    family: str,
+    normals: np.ndarray,
+    c: np.ndarray,
+    mxa: tuple,
+    nxy: int,
+    cfg: PlannerConfig,
+    eps: float,
+) -> tuple:
+    """Separating-direction rows at the samples with a normal (:mod:`.outline`).
+
+    ``"clear"``: ``n_k . (x[k] - support) >= h_S(n_k) + h_K(-n_k) + foot_margin`` (``n_k`` from the support
+    foot towards the kicking foot); ``"ball"``: ``n_k . (ball - x[k]) >= h_K(n_k) + ball_radius`` (``n_k``
+    from the kicking foot towards the ball).
+
+    Args:
+        spec: The phase (side, support sole, ball).
+        family: ``"clear"`` or ``"ball"``.
+        normals: Separating directions ``(m, 2)`` per sample ``1 .. n-1``, NaN where there is no row.
+        c: Free-motion positions ``(m, 3)``.
+        mxa: Per-axis position maps restricted to the free columns.
+        nxy: Number of free columns per horizontal axis.
+        cfg: Planner configuration.
+        eps: Tightening of every row.
+
+    """
+    rows = np.flatnonzero(np.isfinite(normals[:, 0]))
+    nk = normals[rows]
+    if family == "clear":
+        sign, point = 1.0, spec.support
+        offset = separation_offset(nk, cfg, spec.side) + cfg.foot_margin
+    else:
+        sign, point = -1.0, spec.ball
+        offset = support_function(nk, cfg, spec.side) + cfg.ball_radius
+    g = np.zeros((rows.size, mxa[0].shape[1] + mxa[1].shape[1] + mxa[2].shape[1]))
+    g[:, :nxy] = -sign * nk[:, :1] * mxa[0][rows]
+    g[:, nxy : 2 * nxy] = -sign * nk[:, 1:] * mxa[1][rows]
+    h = sign * np.einsum("ij,ij->i", nk, c[rows, :2] - point[None, :2]) - offset
+    rn = np.sqrt(np.einsum("ij,ij->i", g, g))
+    ok = rn >= 1e-12
+    if np.any(h[~ok] < -1e-9):
+        # a sample the free variables cannot move is inside the obstacle: infeasible
+        return np.vstack([g[ok] / rn[ok, None], np.zeros((1, g.shape[1]))]), np.concatenate([h[ok] / rn[ok], [-1.0]])
+    return g[ok] / rn[ok, None], h[ok] / rn[ok] - eps
 
 
 def _joint_speed_rows(rate: np.ndarray, mva: tuple, v0: np.ndarray, cfg: PlannerConfig, eps: float) -> tuple:

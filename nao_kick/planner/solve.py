@@ -21,6 +21,7 @@ import qpsolvers
 from .config import PlannerConfig
 from .integrator import integrate
 from .leg import leg_rate_maps
+from .outline import ball_gap, ball_normals, best_normals, outline_gap
 from .qp import PhaseSpec, build_problem, expand
 
 
@@ -88,11 +89,33 @@ def violated_families(spec: PhaseSpec, n: int, cfg: PlannerConfig, pos: np.ndarr
         bad.add("zmax")
     if (z < zlow).any():
         bad.add("zmin")
-    if (spec.sep_sign * (p[:, 1] - spec.sep_bound) < 0).any():
-        bad.add("sep")
-    if spec.halfplane is not None and (p @ spec.halfplane > spec.halfplane @ spec.xf).any():
-        bad.add("half")
+    if (outline_gap(p[:, :2] - spec.support[None, :2], cfg, spec.side) < cfg.foot_margin - 1e-9).any():
+        bad.add("clear")
+    if spec.ball is not None and (ball_gap(spec.ball[None, :2] - p[:, :2], cfg, spec.side) < -1e-9).any():
+        bad.add("ball")
     return bad
+
+
+#: Samples closer than this to the support foot's clearance [m] get a row when the rows are re-taken.
+CLEAR_BAND = 0.02
+
+
+def _update_normals(spec: PhaseSpec, family: str, n: int, pos: np.ndarray, cfg: PlannerConfig) -> None:
+    """Re-take a separation family's directions at samples ``pos`` ((n-1, 3)) near its obstacle."""
+    if family == "clear":
+        q = pos[:, :2] - spec.support[None, :2]
+        normals, _ = best_normals(q, cfg, spec.side)
+        near = outline_gap(q, cfg, spec.side) < cfg.foot_margin + CLEAR_BAND
+    else:
+        q = spec.ball[None, :2] - pos[:, :2]
+        normals, _ = ball_normals(q, cfg, spec.side)
+        near = ball_gap(q, cfg, spec.side) < CLEAR_BAND
+    prev = spec.normals.get((family, n))
+    if prev is not None:
+        near |= np.isfinite(prev[:, 0])
+    new = np.full((q.shape[0], 2), np.nan)
+    new[near] = normals[near]
+    spec.normals[(family, n)] = new
 
 
 def _resampled(pos: np.ndarray, n: int) -> np.ndarray:
@@ -126,9 +149,13 @@ def solve_phase(spec: PhaseSpec, n: int, cfg: PlannerConfig, counter: list[int])
     accept = cfg.reach_max - 0.5 * cfg.reach_cut_margin
     amax = np.asarray(cfg.a_max)
     limit = np.asarray(cfg.joint_speed_limit)
-    if "qd" in spec.families and n not in spec.rate_maps and spec.path is not None:
-        # the latest solution's samples, at this n's fractions of its duration
-        spec.rate_maps[n] = leg_rate_maps(_resampled(spec.path, n)[1:n], spec.hip, cfg)
+    if spec.path is not None and ({"qd", "clear", "ball"} & spec.families):
+        guess = _resampled(spec.path, n)[1:n]  # the latest solution's samples at this n's fractions of its time
+        if "qd" in spec.families and n not in spec.rate_maps:
+            spec.rate_maps[n] = leg_rate_maps(guess, spec.hip, cfg)
+        for fam in ("clear", "ball"):
+            if fam in spec.families and (fam, n) not in spec.normals:
+                _update_normals(spec, fam, n, guess, cfg)
     for _ in range(cfg.max_cut_rounds):
         problem, free = build_problem(spec, n, cfg, frozenset(spec.families))
         counter[0] += 1
@@ -143,6 +170,10 @@ def solve_phase(spec: PhaseSpec, n: int, cfg: PlannerConfig, counter: list[int])
             bad_fam.add("qd")
             spec.rate_maps[n] = rates  # linearise the joint speeds at this solution's samples
             spec.path = pos
+        for fam in ("clear", "ball"):
+            if fam in bad_fam:
+                _update_normals(spec, fam, n, pos[1:n], cfg)
+                spec.path = pos
         rel = pos[1:n] + off - spec.hip
         dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
         bad = np.flatnonzero(dist > accept)

@@ -50,7 +50,9 @@ class KickRequest:
             Ball form: the ball's velocity as it leaves the foot; the foot strikes at
             ``velocity / PlannerConfig.ball_speed_gain`` (the impact model).  foot_target form: the
             kicking foot's velocity at impact.
-        foot: ``"left"``, ``"right"`` or ``"auto"`` (ball form: the foot whose toe is laterally
+        foot: ``"left"``, ``"right"`` or ``"auto"`` (ball form: both feet are planned and the feasible one
+            kicks, of two the one with the lower peak joint-speed ratio; ``plan.foot_choice`` says why;
+            foot_target form and the preference order of the ball form: the foot whose toe is laterally
             closer to the ball; foot_target form: sign of the target y, then of the velocity y,
             right on a tie).
         left_sole: Measured start position of the left sole point [m], (3,), or ``None`` for the
@@ -144,13 +146,17 @@ class KickPlan:
             before the touch-down window) [m].
         min_foot_separation_m: Min centre-to-centre lateral distance of the two sole points over the
             timeline [m]; the inner-edge gap is this minus ``2 * foot_inner_half_width``.
-        min_foot_gap_m: Min lateral gap between the inner edges of the feet [m].
+        min_foot_gap_m: Min distance between the feet's plan-view outlines [m] (:mod:`.outline`).
         max_reach_m: Max hip-to-ankle distance over the samples [m].
         max_acceleration_mps2: Max per-axis |acceleration| of the foot [m/s^2].
         max_speed_mps: Max foot speed (norm) [m/s].
+        max_joint_speed_ratio: Max over the samples and the leg motors of the planned rate over the motor's
+            no-load speed [-].
         solver: qpsolvers backend used.
         qp_solves: Number of QPs solved (search + cutting planes).
         config: The :class:`PlannerConfig` used.
+        foot_choice: Why this foot kicks: ``"requested"``, or for ``foot="auto"`` the comparison of the
+            feet (a refused foot with its limit, or both feasible with their joint-speed ratios).
 
     """
 
@@ -190,9 +196,11 @@ class KickPlan:
     max_reach_m: float
     max_acceleration_mps2: float
     max_speed_mps: float
+    max_joint_speed_ratio: float
     solver: str
     qp_solves: int
     config: Any = field(repr=False)
+    foot_choice: str = "requested"
 
     @property
     def dt(self) -> float:

@@ -2,7 +2,7 @@
 
 :func:`check` re-derives every constraint from the plan's own arrays and configuration (integrator,
 rest at start and end, floor and height, lift / touch-down windows, joint-speed and acceleration bounds,
-support-foot clearance, reach, ball half-plane, impact state, strike window, CoM height).
+support-foot outline clearance, reach, the ball before the impact, impact state, strike window, CoM height).
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import numpy as np
 from .config import PlannerConfig
 from .errors import ConstraintViolation
 from .leg import RATE_JOINTS, joint_speeds
+from .outline import ball_gap, outline_gap
 from .types import KickPlan
 
 
@@ -65,18 +66,17 @@ def check(plan: KickPlan) -> list[str]:
         j = int(np.argmax(over.max(axis=0)))
         out.append(f"{RATE_JOINTS[j]} at {rates[:, j].max():.4f} rad/s beyond its limit {cfg.joint_speed_limit[j]:.4f}")
     side = 1.0 if plan.kick_foot == "left" else -1.0
-    gap = side * (pos[:, 1] - plan.support_position[1]) - cfg.foot_separation
-    if gap.min() < -tol:
-        out.append(f"support-foot clearance violated by {-gap.min():.6f} m")
+    gap = outline_gap(pos[:, :2] - plan.support_position[None, :2], cfg, side)
+    if gap.min() < cfg.foot_margin - tol:
+        out.append(f"the feet's outlines {gap.min():.6f} m apart, less than foot_margin {cfg.foot_margin}")
     rel = pos + np.array([0.0, 0.0, cfg.ankle_height]) - plan.hip_position
     reach = np.linalg.norm(rel, axis=1)
     if reach.max() > cfg.reach_max + tol:
         out.append(f"hip-to-ankle distance {reach.max():.6f} m beyond reach_max {cfg.reach_max}")
-    if plan.ball is not None and plan.kick_direction is not None:
-        d = plan.kick_direction
-        hp = pos[:i_i] @ d - plan.target_position @ d
-        if hp.max() > tol:
-            out.append(f"foot passes the ball contact plane before impact by {hp.max():.6f} m")
+    if plan.ball is not None:
+        bgap = ball_gap(plan.ball[None, :2] - pos[:i_i, :2], cfg, side)
+        if bgap.min() < -tol:
+            out.append(f"the foot's outline enters the ball before the impact by {-bgap.min():.6f} m")
     if np.abs(pos[i_i] - plan.target_position).max() > 1e-6:
         out.append(f"impact position {pos[i_i].tolist()} != target {plan.target_position.tolist()}")
     if np.abs(vel[i_i] - plan.target_velocity).max() > 1e-6:

@@ -6,7 +6,16 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from test_planner import check_plan_independently, natural_ball
+from test_planner import (
+    ANKLE,
+    MARGIN,
+    NO_LOAD,
+    R_MAX,
+    check_plan_independently,
+    leg_angles_by_trigonometry,
+    natural_ball,
+    outline_points,
+)
 
 from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerError, plan_kick
 
@@ -126,3 +135,62 @@ def test_near_boundary_distance_is_feasible(foot, angle, speed):
     plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot=foot))
     check_plan_independently(plan)
     _assert_meets_request(plan, plan.target_position, speed * d)
+
+
+def _impact_sole(ball: np.ndarray, d: np.ndarray, s: float) -> np.ndarray:
+    """The sole point at impact, from the toe geometry (fact sheet: toe cylinder of radius 0.043 m whose axis
+    is 0.071 m ahead of and 0.005 m outward of the sole point, the ball of radius 0.05 m met 0.03 m above
+    the sole)."""
+    toe = ball[:2] - 0.093 * d[:2]
+    return np.array([toe[0] - 0.071, toe[1] - s * 0.005, ball[2] - 0.03])
+
+
+def _refusal_is_real(exc: InfeasibleRequest, ball: np.ndarray, speed: float, d: np.ndarray, foot: str) -> bool:
+    """Whether the limit that ``exc`` names is violated, recomputed apart from the planner."""
+    s = 1.0 if foot == "left" else -1.0
+    start = np.array([0.0, s * 0.05, 0.0])
+    support = np.array([0.0, -s * 0.05])
+    imp = _impact_sole(ball, d, s)
+    hip = np.array([0.0, s * 0.05, 0.232])
+    if exc.limit == "reach":
+        return np.linalg.norm(imp + [0, 0, ANKLE] - hip) > R_MAX - 0.0005 - 1e-9
+    if exc.limit == "support_foot_clearance":
+        pts, sup = outline_points(s), outline_points(-s)
+        gap = np.linalg.norm((pts + imp[:2])[:, None] - (sup + support)[None], axis=2).min()
+        return gap < MARGIN + 1e-3  # the points are 1 mm apart
+    if exc.limit == "joint_speed":
+        v = speed * d / 1.26  # the foot's velocity at impact (impact gain 1.26)
+        rel = imp + [0, 0, ANKLE] - hip
+        h = 1e-6
+        rates = (leg_angles_by_trigonometry((rel + h * v)[None]) - leg_angles_by_trigonometry((rel - h * v)[None])) / (
+            2 * h
+        )
+        limits = np.array([NO_LOAD["roll"], NO_LOAD["pitch"], NO_LOAD["pitch"], NO_LOAD["pitch"]])
+        return bool((np.abs(rates[0]) > limits * (1 - 1e-6)).any())
+    if exc.limit in ("ball_on_kicking_foot", "ball_on_support_foot"):
+        sole = start[:2] if exc.limit == "ball_on_kicking_foot" else support
+        pts = outline_points(s if exc.limit == "ball_on_kicking_foot" else -s) + sole
+        inside = abs(ball[1] - sole[1]) < 0.043 and -0.048 < ball[0] - sole[0] < 0.114
+        return inside or np.linalg.norm(pts - ball[:2], axis=1).min() < 0.05 + 1e-3
+    return exc.limit == "min_time_search"  # the search's own verdict: no other recomputation exists
+
+
+@settings(**SETTINGS)
+@given(
+    foot=feet,
+    x=st.floats(0.17, 0.26),
+    y=st.floats(-0.10, 0.10),
+    angle=st.floats(-90.0, 90.0),
+    speed=st.floats(0.3, 1.0),
+)
+def test_workspace_request_gives_a_valid_plan_or_a_real_refusal(foot, x, y, angle, speed):
+    """Over the workspace (ball centre x 0.17-0.26 m, y -0.10-0.10 m, -90..90 deg, 0.3-1.0 m/s): every plan
+    satisfies every constraint at every sample, and every refusal names a limit that is violated."""
+    d = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle)), 0.0])
+    ball = np.array([x, y, 0.05])
+    try:
+        plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot=foot))
+    except InfeasibleRequest as exc:
+        assert _refusal_is_real(exc, ball, speed, d, foot), str(exc)
+        return
+    check_plan_independently(plan)

@@ -40,6 +40,27 @@ def choose_foot(req: KickRequest, cfg: PlannerConfig, left: np.ndarray, right: n
     return "right"
 
 
+#: Strike surfaces of the foot's outline, by the contact normal's angle from the foot's forward axis
+#: towards its outer side: the toe's front (within +-45 deg), its outer side and the outer edge (beyond
+#: +45 deg), its inner side and the inner edge (beyond -45 deg).
+SURFACES = ("toe", "outer edge", "inner edge")
+SURFACE_SPLIT_DEG = 45.0
+
+
+def strike_surface(d: np.ndarray, side: float) -> str:
+    """The strike surface that meets the ball for a kick along ``d`` (3,) with the foot on ``side`` (+1 left).
+
+    With the foot flat and without yaw, the contact normal is the kick direction, so ``d`` alone decides
+    the surface: the toe disc's arc for directions within +-90 deg, the straight edges at +-90 deg.
+    """
+    outward = math.degrees(math.atan2(side * d[1], d[0]))
+    if outward > SURFACE_SPLIT_DEG:
+        return "outer edge"
+    if outward < -SURFACE_SPLIT_DEG:
+        return "inner edge"
+    return "toe"
+
+
 def strike_geometry(ball: np.ndarray, d: np.ndarray, side: float, cfg: PlannerConfig) -> tuple[np.ndarray, np.ndarray]:
     """Sole position at impact and the contact point on the ball, for a kick along ``d``.
 

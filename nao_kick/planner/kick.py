@@ -17,7 +17,7 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import InfeasibleRequest
-from .geometry import choose_foot
+from .geometry import choose_foot, strike_surface
 from .integrator import integrate
 from .leg import joint_speeds
 from .outline import outline_gap
@@ -237,6 +237,7 @@ def plan_one_foot(request: KickRequest, config: PlannerConfig | None = None) -> 
         kick_velocity=ctx.kick_vel,
         strike_point=strike,
         kick_direction=d,
+        surface=strike_surface(d, 1.0 if foot == "left" else -1.0) if ball is not None else None,
         ball=ball,
         start_position=p0,
         support_position=s0,

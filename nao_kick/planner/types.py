@@ -155,6 +155,7 @@ class KickPlan:
         solver: qpsolvers backend used.
         qp_solves: Number of QPs solved (search + cutting planes).
         config: The :class:`PlannerConfig` used.
+        surface: The strike surface (:data:`~.geometry.SURFACES`) for a ball, ``None`` for a foot target.
         foot_choice: Why this foot kicks: ``"requested"``, or for ``foot="auto"`` the comparison of the
             feet (a refused foot with its limit, or both feasible with their joint-speed ratios).
 
@@ -200,6 +201,7 @@ class KickPlan:
     solver: str
     qp_solves: int
     config: Any = field(repr=False)
+    surface: str | None = None
     foot_choice: str = "requested"
 
     @property

@@ -85,14 +85,15 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "episodes.json").write_text(json.dumps(slim, indent=1))
     meta = {"episodes": args.episodes, "seed": args.seed, "policy": args.policy, "wall_s": wall,
             "workers": args.workers}  # fmt: skip
-    write_report(args.out, results, paired_res, episodes, meta)
+    write_report(args.out, results, paired_res, [e for e in episodes if not e.get("refused")], meta)
     if args.video is not None:
         render_video(args.video, args.policy, seeds[0])
     for c in args.conditions:
         for k in controllers:
             r = results[c][k]
             print(
-                f"{c:>10} {k:>11}: success {format_value(r['success_rate'])}, falls {format_value(r['fall_rate'])}, "
+                f"{c:>10} {k:>11}: refused {r['refused']}/{r['requests']} {r['refusals']}, "
+                f"success {format_value(r['success_rate'])}, falls {format_value(r['fall_rate'])}, "
                 f"dir err {format_value(r['direction_error_deg_mean'])} deg, "
                 f"speed err {format_value(r['speed_error_pct_mean'])} %"
             )

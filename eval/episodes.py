@@ -44,7 +44,7 @@ def env_config(condition: str, policy_dir: str | None):
     """
     from dataclasses import replace
 
-    from nao_kick_env.config import EnvConfig, RandomizationConfig
+    from nao_kick_env.config import EnvConfig, RandomizationConfig, TaskConfig
 
     base = EnvConfig()
     if policy_dir is not None:
@@ -54,9 +54,10 @@ def env_config(condition: str, policy_dir: str | None):
         if env_dict is not None:
             base = EnvConfig.from_dict(env_dict)
     # The condition decides the model: every randomized episode gets the default mismatch, whatever the run
-    # trained on (its fraction of mismatched episodes, its own ranges).
+    # trained on (its fraction of mismatched episodes, its own ranges). The benchmark decides the tasks: the
+    # whole workspace, a refused request counted as such (max_retries 0), whatever the run trained on.
     return replace(base, randomize=condition == "randomized", randomize_probability=1.0,
-                   randomization=RandomizationConfig())  # fmt: skip
+                   randomization=RandomizationConfig(), task=TaskConfig(max_retries=0))  # fmt: skip
 
 
 def make_env(condition: str, policy_dir: str | None = None):
@@ -87,9 +88,25 @@ def make_policy(controller: str, policy_dir: str | None, n_actions: int):
     return load_policy(policy_dir)
 
 
+def refusal(seed: int, exc) -> dict:
+    """The record of an episode whose request the planner refused: its limit, and no kick."""
+    nan = float("nan")
+    return {"seed": seed, "refused": True, "limit": exc.limit, "reason": str(exc), "return": 0.0, "fell": False,
+            "ball_touched": False, "success": False, "direction_error_deg": nan, "speed_error_pct": nan,
+            "requested_direction_deg": None, "requested_speed_mps": None, "ball_direction_deg": None,
+            "ball_speed_mps": None, "foot_tracking_rmse_m": nan, "controller_failure": False,
+            "max_speed_over_no_load": None, "kick_foot": None, "mean_sq_action": 0.0, "steps": 0,
+            "trace": []}  # fmt: skip
+
+
 def run_episode(env, policy, seed: int) -> dict:
-    """Run one episode; return its figures (and the foot trace for plots)."""
-    obs, info = env.reset(seed=seed)
+    """Run one episode; return its figures (and the foot trace for plots), or its refusal (:func:`refusal`)."""
+    from nao_kick.planner import InfeasibleRequest
+
+    try:
+        obs, info = env.reset(seed=seed)
+    except InfeasibleRequest as exc:
+        return refusal(seed, exc)
     done = False
     ret = 0.0
     residual = []
@@ -109,6 +126,8 @@ def run_episode(env, policy, seed: int) -> dict:
     success = outcome.success()
     return {
         "seed": seed,
+        "refused": False,
+        "limit": None,
         "return": ret,
         "fell": fell,
         "ball_touched": bool(m.get("ball_touched", False)),
@@ -153,14 +172,24 @@ def worker(job: tuple[str, str, str | None, list[int]]) -> list[dict]:
 
 
 def render_video(path: Path, policy_dir: str | None, seed: int) -> None:
-    """Render one held-out kick (residual policy if given, else model-based) to a video (``.mp4`` or ``.gif``)."""
+    """Render one held-out kick (residual policy if given, else model-based) to a video (``.mp4`` or ``.gif``).
+
+    The kick is that of the first episode seed from ``seed`` on whose request the planner accepts.
+    """
     from nao_kick_env.render import FrameRecorder
 
     env = make_env("nominal", policy_dir)
     controller = "residual" if policy_dir else "model_based"
     policy = make_policy(controller, policy_dir, env.action_space.shape[0])
     sim = env.unwrapped.sim
-    obs, _ = env.reset(seed=seed)
+    from nao_kick.planner import InfeasibleRequest
+
+    for s in range(seed, seed + 1000):  # the first of the seeds from ``seed`` on whose request is planned
+        try:
+            obs, _ = env.reset(seed=s)
+            break
+        except InfeasibleRequest:
+            continue
     sim.recorder = FrameRecorder(sim.model)
     done = False
     while not done:

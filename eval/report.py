@@ -61,18 +61,20 @@ def headline_table(results: dict, paired: dict | None = None) -> str:
         paired: ``paired.json``: ``{condition: {field: {"mean", "ci95", "significant"}}}`` (optional).
 
     Returns:
-        A table with one row per condition and controller: success and fall rates, mean direction and
+        A table with one row per condition and controller: the requests the planner refused (of all), and over
+        the kicked ones the success and fall rates, mean direction and
         speed error (mean [95 % CI]), mean foot tracking rmse [mm] and controller failures; with ``paired``
         (where not empty) a blank line and a second table of the paired differences residual - model-based,
         the mean in bold where the interval excludes zero. Ends with a newline.
 
     """
-    head = ("condition", "controller", "success", "falls", "direction error [deg]", "speed error [%]",
+    head = ("condition", "controller", "refused", "success", "falls", "direction error [deg]", "speed error [%]",
             "foot tracking rmse [mm]", "controller failures")  # fmt: skip
     lines = [_row(head), _row(["---"] * len(head))]
     for condition, cells in results.items():
         for controller, r in cells.items():
-            lines.append(_row([condition, LABELS.get(controller, controller), _interval(r["success_rate"], 3),
+            refused = f"{r.get('refused', 0)} / {r.get('requests', r['episodes'])}"
+            lines.append(_row([condition, LABELS.get(controller, controller), refused, _interval(r["success_rate"], 3),
                                _interval(r["fall_rate"], 3), _interval(r["direction_error_deg_mean"], 2),
                                _interval(r["speed_error_pct_mean"], 2),
                                f"{r['foot_tracking_rmse_m']['mean'] * 1e3:.2f}",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections import Counter
 
 import numpy as np
 
@@ -32,9 +33,22 @@ def bootstrap_ci(x: np.ndarray, stat, rng: np.random.Generator, n: int = BOOTSTR
 
 
 def summarize(eps: list[dict], rng: np.random.Generator) -> dict:
-    """The metrics of one (condition, controller) cell."""
+    """The metrics of one (condition, controller) cell.
+
+    A request the planner refused (``e["refused"]``) is counted apart (``requests``, ``refused``,
+    ``refusal_rate``, ``refusals`` by limit, ``kicked_without_fall_rate`` over all requests); every other
+    metric is over the kicked episodes (``episodes``).
+    """
+    requests = len(eps)
+    limits = Counter(e.get("limit") for e in eps if e.get("refused"))
+    eps = [e for e in eps if not e.get("refused")]
     n = len(eps)
-    out: dict = {"episodes": n}
+    out: dict = {"requests": requests, "episodes": n, "refused": requests - n, "refusals": dict(limits)}
+    out["refusal_rate"] = {"mean": (requests - n) / requests if requests else float("nan"),
+                           "ci95": wilson(requests - n, requests)}  # fmt: skip
+    standing = sum(not e["fell"] for e in eps)
+    out["kicked_without_fall_rate"] = {"mean": standing / requests if requests else float("nan"),
+                                       "ci95": wilson(standing, requests)}  # fmt: skip
     for key, field in (("success_rate", "success"), ("fall_rate", "fell"), ("ball_touched_rate", "ball_touched")):
         k = sum(e[field] for e in eps)
         out[key] = {"mean": k / n if n else float("nan"), "ci95": wilson(k, n)}
@@ -46,15 +60,16 @@ def summarize(eps: list[dict], rng: np.random.Generator) -> dict:
         out[f"{name}_p95"] = {"mean": float(np.percentile(x, 95)) if len(x) else float("nan"),
                               "ci95": bootstrap_ci(x, lambda v: np.percentile(v, 95), rng)}  # fmt: skip
     x = np.array([e["foot_tracking_rmse_m"] for e in eps], dtype=float)
-    out["foot_tracking_rmse_m"] = {"mean": float(np.mean(x)), "ci95": bootstrap_ci(x, np.mean, rng)}
+    out["foot_tracking_rmse_m"] = {"mean": float(np.mean(x)) if n else float("nan"),
+                                   "ci95": bootstrap_ci(x, np.mean, rng)}  # fmt: skip
     out["controller_failures"] = int(sum(e["controller_failure"] for e in eps))
     return out
 
 
 def paired(base: list[dict], res: list[dict], rng: np.random.Generator) -> dict:
-    """Paired differences (residual - model-based) over the same episodes, with bootstrap intervals."""
-    by_seed = {e["seed"]: e for e in base}
-    pairs = [(by_seed[e["seed"]], e) for e in res if e["seed"] in by_seed]
+    """Paired differences (residual - model-based) over the same kicked episodes, with bootstrap intervals."""
+    by_seed = {e["seed"]: e for e in base if not e.get("refused")}
+    pairs = [(by_seed[e["seed"]], e) for e in res if e["seed"] in by_seed and not e.get("refused")]
     out = {"episodes": len(pairs)}
     for field in ("direction_error_deg", "speed_error_pct", "foot_tracking_rmse_m"):
         d = np.array([r[field] - b[field] for b, r in pairs], dtype=float)

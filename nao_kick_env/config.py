@@ -14,52 +14,71 @@ from nao_kick.controller import ControllerConfig
 from nao_kick.planner import PlannerConfig
 from nao_kick.validate import config_from_dict
 
-#: Feet the task sampler may choose.
-FOOT_OPTIONS = ("left", "right", "both")
+#: Feet the task sampler may ask for ("both": left or right with probability 1/2 each; "auto": the planner's
+#: choice, :func:`nao_kick.planner.plan_kick`).
+FOOT_OPTIONS = ("left", "right", "both", "auto")
+#: Where the sampler puts the ball: uniformly over the workspace, or at a natural place for the foot.
+PLACEMENTS = ("workspace", "natural")
 
 
 @dataclass(frozen=True)
 class TaskConfig:
     """Ranges of the sampled kick task (kick frame: origin between the soles, x forward, y left).
 
-    The sampler draws the foot, the kick direction and the speed, then puts the ball at a natural
+    ``placement="workspace"`` (the default) draws the request uniformly over the workspace the kick must
+    cover: the ball centre ``x ~ U(ball_x)``, ``y ~ U(ball_y)``, the direction ``~ U(direction_deg)``, the ball
+    speed ``~ U(speed)``, the foot as ``foot`` says (default ``"auto"``: the planner's choice).
+
+    ``placement="natural"`` draws the foot, the kick direction and the speed, then puts the ball at a natural
     position for that foot and direction: ``x ~ U(ball_x)`` and ``y`` = the foot's sole ``y`` plus a
     lateral offset that grows linearly with the angle (``inward_offset`` at ``+max`` inward angle, where the
     ball must sit inside the foot so the toe meets it on its centre line; ``outward_offset`` at the maximum
     outward angle), plus ``U(ball_y_jitter)``.  Outward kicks are slower: the speed's upper bound falls
     linearly from ``speed[1]`` at 0 deg to ``outward_speed_at_max`` at ``direction_deg`` outward.
 
+    A request the planner refuses is drawn again, up to ``max_retries`` times; with ``max_retries=0`` the
+    environment's reset raises the planner's :class:`~nao_kick.planner.InfeasibleRequest` (the benchmark
+    counts it as a refusal).
+
     Attributes:
-        foot: ``"left"``, ``"right"`` or ``"both"`` (each with probability 1/2).
-        direction_deg: Range of the kick direction from +x [deg] (+ = to the left).
-        speed: Range of the requested foot speed at impact [m/s].
+        placement: ``"workspace"`` or ``"natural"`` (:data:`PLACEMENTS`).
+        foot: ``"left"``, ``"right"``, ``"both"`` (each with probability 1/2) or ``"auto"`` (workspace only).
+        direction_deg: Range of the kick direction from +x [deg] (+ = to the left), within +-90.
+        speed: Range of the requested ball speed as it leaves the foot [m/s].
         ball_x: Range of the ball centre's x [m].
+        ball_y: Range of the ball centre's y [m] (workspace placement).
         inward_offset: Lateral ball offset from the sole point towards the other foot at a 45 deg inward
             kick [m] (scaled linearly with the angle / 45 deg).
         outward_offset: Lateral ball offset away from the other foot at a 45 deg outward kick [m].
         ball_y_jitter: Extra lateral ball offset range [m].
-        outward_speed_at_max: Speed cap at a 45 deg outward kick [m/s].
-        max_retries: Resampling attempts when the planner reports an infeasible request.
+        outward_speed_at_max: Speed cap at a 45 deg outward kick [m/s] (natural placement).
+        max_retries: Draws again after a refused request (0: the refusal is raised).
 
     """
 
-    foot: str = "both"
-    direction_deg: tuple[float, float] = (-45.0, 45.0)
+    placement: str = "workspace"
+    foot: str = "auto"
+    direction_deg: tuple[float, float] = (-90.0, 90.0)
     speed: tuple[float, float] = (0.3, 1.0)
-    ball_x: tuple[float, float] = (0.19, 0.23)
+    ball_x: tuple[float, float] = (0.17, 0.26)
+    ball_y: tuple[float, float] = (-0.10, 0.10)
     inward_offset: float = 0.035
     outward_offset: float = 0.065
     ball_y_jitter: tuple[float, float] = (-0.005, 0.005)
     outward_speed_at_max: float = 0.55
-    max_retries: int = 20
+    max_retries: int = 100
 
     def __post_init__(self) -> None:
+        check.choice("TaskConfig", "placement", self.placement, PLACEMENTS)
         check.choice("TaskConfig", "foot", self.foot, FOOT_OPTIONS)
-        check.interval("TaskConfig", "direction_deg", self.direction_deg, -60.0, 60.0)
+        if self.placement == "natural" and self.foot == "auto":
+            raise ValueError("TaskConfig.foot: 'auto' needs placement 'workspace' (a natural place is a foot's)")
+        check.interval("TaskConfig", "direction_deg", self.direction_deg, -90.0, 90.0)
         check.interval("TaskConfig", "speed", self.speed, 0.0, 2.0)
         if self.speed[0] <= 0:
             raise ValueError(f"TaskConfig.speed: low {self.speed[0]} must be > 0")
         check.interval("TaskConfig", "ball_x", self.ball_x, 0.0, 0.5)
+        check.interval("TaskConfig", "ball_y", self.ball_y, -0.5, 0.5)
         check.interval("TaskConfig", "ball_y_jitter", self.ball_y_jitter, -0.05, 0.05)
         for name in ("inward_offset", "outward_offset", "outward_speed_at_max"):
             check.number("TaskConfig", name, getattr(self, name), lo=0.0)

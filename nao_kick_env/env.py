@@ -110,7 +110,8 @@ class NaoKickEnv(gym.Env):
     The ``stand`` keyframe, settled for ``runner.settle_time`` (0.2 s) under the controller; then a kick is
     sampled (foot, direction in +-45 deg, speed 0.3-1.0 m/s, a natural ball position for them, see
     :class:`TaskConfig`) and planned from the measured state. Infeasible draws are resampled (bounded by
-    ``task.max_retries``; ``info["sample_retries"]``). With ``randomize``, a model mismatch is drawn first
+    ``task.max_retries``; ``info["sample_retries"]``; with ``max_retries=0`` the reset raises the planner's
+    ``InfeasibleRequest``). With ``randomize``, a model mismatch is drawn first
     (link masses and CoMs, friction, servo strength and stiffness, latency, sensor noise, ball position;
     :mod:`nao_kick_env.mismatch`), and a push if ``push.probability`` > 0.
 
@@ -232,6 +233,8 @@ class NaoKickEnv(gym.Env):
             except InfeasibleRequest as exc:
                 if given is not None:
                     raise ValueError(f"options['request']: infeasible: {exc}") from exc
+                if cfg.task.max_retries == 0:
+                    raise  # a refusal to count (the benchmark), not to draw again
                 if retries >= cfg.task.max_retries:
                     raise RuntimeError(
                         f"task sampler: no feasible request after {retries + 1} draws (last: {exc})"

@@ -1,7 +1,7 @@
-"""The kick tasks the environment asks for: a kicking foot, a ball velocity and a natural ball position.
+"""The kick tasks the environment asks for: a ball position, a ball velocity and a kicking foot.
 
 :func:`sample_request` draws one request from :class:`~nao_kick_env.config.TaskConfig`'s ranges with the
-generator passed in.
+generator passed in: uniformly over the workspace, or at a natural ball position for a foot.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from nao_kick_env.config import TaskConfig
 
 
 def sample_request(rng: np.random.Generator, task: TaskConfig, planner: PlannerConfig) -> KickRequest:
-    """Draw a kick request from the task ranges (foot, direction, speed, then a natural ball position).
+    """Draw a kick request from the task ranges (``task.placement``: over the workspace, or natural).
 
     Args:
         rng: Random generator (the environment's ``np_random``).
@@ -26,6 +26,8 @@ def sample_request(rng: np.random.Generator, task: TaskConfig, planner: PlannerC
         The request (ball form, kick frame).
 
     """
+    if task.placement == "workspace":
+        return _workspace_request(rng, task, planner)
     foot = task.foot if task.foot != "both" else ("left", "right")[int(rng.integers(2))]
     out = 1.0 if foot == "left" else -1.0  # sign of the outward lateral direction
     theta = float(rng.uniform(*task.direction_deg))
@@ -42,6 +44,20 @@ def sample_request(rng: np.random.Generator, task: TaskConfig, planner: PlannerC
     x = float(rng.uniform(*task.ball_x))
     y += float(rng.uniform(*task.ball_y_jitter))
     rad = math.radians(theta)
+    return KickRequest(
+        ball=(x, y, planner.ball_radius),
+        velocity=(speed * math.cos(rad), speed * math.sin(rad), 0.0),
+        foot=foot,
+    )
+
+
+def _workspace_request(rng: np.random.Generator, task: TaskConfig, planner: PlannerConfig) -> KickRequest:
+    """A request drawn uniformly over the workspace: ball x, y, direction, speed, then the foot."""
+    x = float(rng.uniform(*task.ball_x))
+    y = float(rng.uniform(*task.ball_y))
+    rad = math.radians(float(rng.uniform(*task.direction_deg)))
+    speed = float(rng.uniform(*task.speed))
+    foot = task.foot if task.foot != "both" else ("left", "right")[int(rng.integers(2))]
     return KickRequest(
         ball=(x, y, planner.ball_radius),
         velocity=(speed * math.cos(rad), speed * math.sin(rad), 0.0),

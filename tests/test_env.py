@@ -213,9 +213,10 @@ def test_controller_failure_aborts_the_episode(env, monkeypatch):
         env.step(np.zeros(11))
 
 
-def test_sampler_is_structured_and_mostly_feasible():
+def test_natural_sampler_is_structured_and_mostly_feasible():
     rng = np.random.default_rng(1)
-    task, pc = TaskConfig(), PlannerConfig()
+    task = TaskConfig(placement="natural", foot="both", direction_deg=(-45, 45), ball_x=(0.19, 0.23))
+    pc = PlannerConfig()
     ok = 0
     for _ in range(60):
         req = sample_request(rng, task, pc)
@@ -228,16 +229,41 @@ def test_sampler_is_structured_and_mostly_feasible():
             ok += 1
         except InfeasibleRequest:
             pass
-    assert ok >= 54  # >= 90 % (measured 97.7 % over 600 draws, see the report)
+    assert ok >= 54  # >= 90 %
+
+
+def test_workspace_sampler_is_uniform_over_the_workspace():
+    """The default task draws the ball, the direction and the speed uniformly over the workspace, foot auto."""
+    rng = np.random.default_rng(2)
+    task, pc = TaskConfig(), PlannerConfig()
+    reqs = [sample_request(rng, task, pc) for _ in range(4000)]
+    ball = np.array([r.ball for r in reqs])
+    vel = np.array([r.velocity for r in reqs])
+    ang = np.degrees(np.arctan2(vel[:, 1], vel[:, 0]))
+    speed = np.linalg.norm(vel, axis=1)
+    assert all(r.foot == "auto" for r in reqs)
+    for x, (lo, hi) in ((ball[:, 0], (0.17, 0.26)), (ball[:, 1], (-0.10, 0.10)), (ang, (-90, 90)), (speed, (0.3, 1.0))):
+        assert lo <= x.min() and x.max() <= hi
+        counts, _ = np.histogram(x, bins=5, range=(lo, hi))
+        assert counts.min() > 0.8 * len(reqs) / 5  # each fifth of the range holds its share (uniform)
+
+
+def test_a_refusal_is_raised_when_not_to_be_drawn_again():
+    """With max_retries=0 the reset raises the planner's refusal (the benchmark counts it)."""
+    hopeless = TaskConfig(foot="right", ball_y=(0.09, 0.10), direction_deg=(-90, -85), max_retries=0)
+    env = NaoKickEnv(EnvConfig(task=hopeless))
+    with pytest.raises(InfeasibleRequest):
+        env.reset(seed=0)
 
 
 def test_infeasible_draws_are_resampled_with_a_bound():
-    hopeless = TaskConfig(foot="right", direction_deg=(-45, -45), speed=(1.0, 1.0), outward_speed_at_max=1.0,
-                          max_retries=1)  # fmt: skip
+    hopeless = TaskConfig(placement="natural", foot="right", direction_deg=(-45, -45), speed=(1.0, 1.0),
+                          outward_speed_at_max=1.0, max_retries=1)  # fmt: skip
     env = NaoKickEnv(EnvConfig(task=hopeless))
     with pytest.raises(RuntimeError, match="no feasible request after 2 draws"):
         env.reset(seed=0)
-    mixed = TaskConfig(foot="right", direction_deg=(-45, -40), speed=(0.4, 1.0), outward_speed_at_max=1.0)
+    mixed = TaskConfig(placement="natural", foot="right", direction_deg=(-45, -40), speed=(0.4, 1.0),
+                       outward_speed_at_max=1.0)  # fmt: skip
     env = NaoKickEnv(EnvConfig(task=mixed))
     retries = [env.reset(seed=s)[1]["sample_retries"] for s in range(4)]
     assert any(r > 0 for r in retries)

@@ -21,6 +21,8 @@ def _cell(mean, lo, hi):
 
 def _controller(success, fall, direction, speed, tracking_m, failures):
     return {
+        "requests": 14,
+        "refused": 4,
         "episodes": 10,
         "success_rate": _cell(*success),
         "fall_rate": _cell(*fall),
@@ -56,14 +58,14 @@ PAIRED = {
 }
 
 HEADER = (
-    "| condition | controller | success | falls | direction error [deg] | speed error [%] | "
+    "| condition | controller | refused | success | falls | direction error [deg] | speed error [%] | "
     "foot tracking rmse [mm] | controller failures |\n"
-    "| --- | --- | --- | --- | --- | --- | --- | --- |\n"
+    "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
 )
 ROWS = (
-    "| nominal | model-based | 0.900 [0.600, 0.980] | 0.000 [0.000, 0.280] | 1.23 [1.00, 1.50] | "
+    "| nominal | model-based | 4 / 14 | 0.900 [0.600, 0.980] | 0.000 [0.000, 0.280] | 1.23 [1.00, 1.50] | "
     "4.00 [3.00, 5.00] | 1.66 | 0 |\n"
-    "| nominal | residual | 1.000 [0.720, 1.000] | 0.100 [0.018, 0.400] | 0.50 [0.40, 0.60] | "
+    "| nominal | residual | 4 / 14 | 1.000 [0.720, 1.000] | 0.100 [0.018, 0.400] | 0.50 [0.40, 0.60] | "
     "2.12 [1.90, 2.50] | 1.65 | 2 |\n"
 )
 PAIRED_TABLE = (

@@ -122,3 +122,16 @@ TIBIA_LENGTH: float = -_numbers(_element(_ROBOT, "body", "LAnklePitch").attrib["
 LEG_NO_LOAD_SPEED: dict[str, float] = {
     j: _no_load_speed(f"L{j}") for j in ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
 }
+
+
+def _capsule(name: str) -> tuple[float, float, float]:
+    """``(radius, top, bottom)`` of a capsule geom along its body's -z axis [m] (``fromto="0 0 -top 0 0 -bottom"``)."""
+    el = _element(_ROBOT, "geom", name)
+    x0, y0, z0, x1, y1, z1 = _numbers(el.attrib["fromto"])
+    if x0 or y0 or x1 or y1:
+        raise ValueError(f"{name}: capsule not along the body's z axis")
+    return _numbers(el.attrib["size"])[0], -z0, -z1
+
+
+#: The shin's collision capsule: radius, and its ends' distances below the knee along the tibia [m].
+SHIN_RADIUS, SHIN_TOP, SHIN_BOTTOM = _capsule("LTibia_geom")

@@ -93,3 +93,18 @@ def test_rate_map_matches_finite_differences_of_the_inverse_kinematics():
         dphi, dalpha, dbeta = (ang[0] - ang[1]) / (2 * h)
         expected = [dphi, -dalpha, dalpha - dbeta, dbeta]
         np.testing.assert_allclose(rate_map(rel[None], cfg.thigh_length, cfg.tibia_length)[0] @ v, expected, atol=1e-5)
+
+
+def test_segment_distance_matches_brute_force():
+    """The shins' closed-form segment distance against a dense sampling of both segments."""
+    from nao_kick.planner.leg import _segment_distance
+
+    rng = np.random.default_rng(4)
+    pts = rng.normal(size=(100, 4, 3))
+    pts[:10, 3] = pts[:10, 2] + 2.0 * (pts[:10, 1] - pts[:10, 0])  # parallel pairs
+    got = _segment_distance(pts[:, 0], pts[:, 1], pts[:, 2], pts[:, 3])
+    t = np.linspace(0.0, 1.0, 2001)[:, None]
+    for p, d in zip(pts, got, strict=True):
+        a, b = p[0] + t * (p[1] - p[0]), p[2] + t * (p[3] - p[2])
+        brute = np.linalg.norm(a[:, None] - b[None], axis=2).min()
+        assert d <= brute + 1e-12 and brute - d < 2e-3 * np.linalg.norm(p[1] - p[0] + p[3] - p[2]) + 1e-9

@@ -106,3 +106,50 @@ def leg_rate_maps(pos: np.ndarray, hip: np.ndarray, cfg: PlannerConfig) -> np.nd
 def joint_speeds(pos: np.ndarray, vel: np.ndarray, hip: np.ndarray, cfg: PlannerConfig) -> np.ndarray:
     """Motor rates [rad/s], (m, 4), of the foot's samples ``pos, vel`` ((m, 3) each), see :mod:`.leg`."""
     return np.einsum("kij,kj->ki", leg_rate_maps(pos, hip, cfg), vel)
+
+
+def knee_position(rel: np.ndarray, thigh: float, tibia: float) -> np.ndarray:
+    """The knee relative to the hip [m], (m, 3), of ankle positions ``rel`` (m, 3) relative to the hip."""
+    phi, alpha, _ = leg_angles(rel, thigh, tibia)
+    down = -thigh * np.cos(alpha)
+    return np.stack([thigh * np.sin(alpha), -np.sin(phi) * down, np.cos(phi) * down], axis=1)
+
+
+def _segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray) -> np.ndarray:
+    """Distance [m], (m,), between segments ``p1-q1`` and ``p2-q2`` (each (m, 3)); closest points clamped."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    den = a * e - b * b
+    s = np.where(den > 1e-15, np.clip((b * f - c * e) / np.where(den > 1e-15, den, 1.0), 0.0, 1.0), 0.0)
+    t = (b * s + f) / e
+    # t outside [0, 1]: clamp it and recompute s for that end
+    t_c = np.clip(t, 0.0, 1.0)
+    s = np.where(t != t_c, np.clip((b * t_c - c) / a, 0.0, 1.0), s)
+    return np.linalg.norm(p1 + d1 * s[:, None] - (p2 + d2 * t_c[:, None]), axis=1)
+
+
+def shin_gap(
+    kick_ankle: np.ndarray, kick_hip: np.ndarray, support_ankle: np.ndarray, support_hip: np.ndarray, cfg: PlannerConfig
+) -> np.ndarray:
+    """Distance [m], (m,), between the two shins' collision capsules (robot file) at each sample.
+
+    Args:
+        kick_ankle: The kicking ankle [m], (m, 3).
+        kick_hip: The kicking hip joint centre [m], (3,).
+        support_ankle: The support ankle [m], (3,).
+        support_hip: The support hip joint centre [m], (3,).
+        cfg: Planner configuration (leg lengths).
+
+    """
+    from nao_kick.constants import SHIN_BOTTOM, SHIN_RADIUS, SHIN_TOP
+
+    ends = []
+    for ankle, hip in ((kick_ankle, kick_hip), (np.broadcast_to(support_ankle, kick_ankle.shape), support_hip)):
+        knee = hip + knee_position(ankle - hip, cfg.thigh_length, cfg.tibia_length)
+        u = (ankle - knee) / cfg.tibia_length
+        ends.append((knee + SHIN_TOP * u, knee + SHIN_BOTTOM * u))
+    return _segment_distance(*ends[0], *ends[1]) - 2.0 * SHIN_RADIUS

@@ -2,7 +2,8 @@
 
 :func:`check` re-derives every constraint from the plan's own arrays and configuration (integrator,
 rest at start and end, floor and height, lift / touch-down windows, joint-speed and acceleration bounds,
-support-foot outline clearance, reach, the ball before the impact, impact state, strike window, CoM height).
+support-foot outline clearance, the shins' capsules, reach, the ball before the impact, impact state, strike
+window, CoM height).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import ConstraintViolation
-from .leg import RATE_JOINTS, joint_speeds
+from .leg import RATE_JOINTS, joint_speeds, shin_gap
 from .outline import ball_gap, outline_gap
 from .types import KickPlan
 
@@ -69,6 +70,11 @@ def check(plan: KickPlan) -> list[str]:
     gap = outline_gap(pos[:, :2] - plan.support_position[None, :2], cfg, side)
     if gap.min() < cfg.foot_margin - tol:
         out.append(f"the feet's outlines {gap.min():.6f} m apart, less than foot_margin {cfg.foot_margin}")
+    off = np.array([0.0, 0.0, cfg.ankle_height])
+    support_hip = np.array(cfg.hip_right if plan.kick_foot == "left" else cfg.hip_left, dtype=float)
+    shins = shin_gap(pos[moving] + off, plan.hip_position, plan.support_position + off, support_hip, cfg)
+    if shins.min() < 0.0:
+        out.append(f"the shins' capsules overlap by {-shins.min():.6f} m")
     rel = pos + np.array([0.0, 0.0, cfg.ankle_height]) - plan.hip_position
     reach = np.linalg.norm(rel, axis=1)
     if reach.max() > cfg.reach_max + tol:

@@ -130,9 +130,11 @@ def solve_phase(spec: PhaseSpec, n: int, cfg: PlannerConfig, counter: list[int])
 
     Solve the QP with the families in ``spec.families`` and the learned reach cuts, check every
     sample of the result against every constraint, add the violated families and tangent reach cuts
-    at the violating samples, and re-solve.  A relaxation that is infeasible proves the full problem
-    infeasible; an accepted solution satisfies every constraint at every sample, so the result is
-    exact (up to the reach cut margin).
+    at the violating samples, re-take the joint-speed rows and the separating directions of the outline
+    rows at the violating solution's samples, and re-solve. For the convex families a relaxation that is
+    infeasible proves the full problem infeasible; the linearised rows (joint speeds, outlines) may reject
+    an ``n`` that a better linearisation would accept. An accepted solution satisfies every constraint at
+    every sample (the reach up to the cut margin).
 
     Args:
         spec: Phase spec; learned cuts / families are added to ``spec.cuts`` / ``spec.families``.

@@ -144,16 +144,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         if extra:
             print(f"target {extra['target_point']} m: predicted rest {extra['predicted_rest_point']} m")
         print(
-            f"kick foot: {plan.kick_foot}  impact after lift-off: {plan.impact_time_s:.2f} s  "
-            f"return: {plan.return_time_s:.2f} s  duration: {plan.duration_s:.2f} s"
+            f"kick foot: {plan.kick_foot} ({plan.foot_choice}), surface: {plan.surface}  impact after lift-off: "
+            f"{plan.impact_time_s:.2f} s  return: {plan.return_time_s:.2f} s  duration: {plan.duration_s:.2f} s"
         )
         print(
             f"impact position: {[round(float(v), 4) for v in plan.impact_position]} m  "
             f"velocity: {[round(float(v), 4) for v in plan.impact_velocity]} m/s"
         )
         print(
-            f"min floor clearance {plan.min_floor_clearance_m:.4f} m, min foot separation "
-            f"{plan.min_foot_separation_m:.4f} m, max reach {plan.max_reach_m:.4f} m, max |a| "
+            f"min floor clearance {plan.min_floor_clearance_m:.4f} m, min gap to the support foot "
+            f"{plan.min_foot_gap_m:.4f} m, max reach {plan.max_reach_m:.4f} m, max |a| "
             f"{plan.max_acceleration_mps2:.2f} m/s^2, solve {plan.solve_time_ms:.2f} ms ({plan.solver})"
         )
     return EXIT_OK

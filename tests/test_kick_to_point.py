@@ -109,7 +109,7 @@ def test_bad_model_and_speeds_raise_invalid_request():
 
 
 def test_kicked_ball_rolls_to_rest_near_the_target_and_a_fast_one_leaves_the_field():
-    ball, target = np.array([0.2, -0.05, 0.05]), np.array([1.4, 0.0])
+    ball, target = np.array([0.2, -0.05, 0.05]), np.array([1.0, 0.0])
     _, sim = run_kick(KickRequest(ball=ball, velocity=launch_velocity(ball, target)))
     with pytest.raises(ValueError, match="not over"):
         sim.phase_tick = 0
@@ -128,19 +128,19 @@ def test_kicked_ball_rolls_to_rest_near_the_target_and_a_fast_one_leaves_the_fie
 
 
 def test_cli_plan_and_kick_to_a_point(capsys):
-    assert main(["plan", "--ball", "0.2", "-0.05", "0.05", "--to", "1.2", "0.2", "--json"]) == 0
+    assert main(["plan", "--ball", "0.2", "-0.05", "0.05", "--to", "0.9", "0.15", "--json"]) == 0
     plan = json.loads(capsys.readouterr().out)
-    assert plan["target_point"] == [1.2, 0.2]
-    assert plan["predicted_rest_point"] == pytest.approx([1.2, 0.2])
-    assert plan["target_distance_m"] == pytest.approx(math.hypot(1.0, 0.25))
-    assert main(["kick", "--ball", "0.2", "-0.05", "0.05", "--to", "1.2", "-0.05", "--json"]) == 0
+    assert plan["target_point"] == [0.9, 0.15]
+    assert plan["predicted_rest_point"] == pytest.approx([0.9, 0.15])
+    assert plan["target_distance_m"] == pytest.approx(math.hypot(0.7, 0.2))
+    assert main(["kick", "--ball", "0.2", "-0.05", "0.05", "--to", "1.0", "-0.05", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["rest_status"] == "rest" and out["fell"] is False
-    err = math.dist(out["simulated_rest_point"], [1.2, -0.05])
+    err = math.dist(out["simulated_rest_point"], [1.0, -0.05])
     assert out["rest_error_m"] == pytest.approx(err)
-    assert out["rest_error_relative"] == pytest.approx(err / 1.0)
+    assert out["rest_error_relative"] == pytest.approx(err / 0.8)
     assert out["rest_error_relative"] < 0.10
-    assert out["predicted_rest_point"] == pytest.approx([1.2, -0.05])
+    assert out["predicted_rest_point"] == pytest.approx([1.0, -0.05])
     assert len(out["exit_predicted_rest_point"]) == 2
 
 

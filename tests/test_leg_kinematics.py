@@ -97,12 +97,12 @@ def test_rate_map_matches_finite_differences_of_the_inverse_kinematics():
 
 def test_segment_distance_matches_brute_force():
     """The shins' closed-form segment distance against a dense sampling of both segments."""
-    from nao_kick.planner.leg import _segment_distance
+    from nao_kick.planner.leg import segment_distance
 
     rng = np.random.default_rng(4)
     pts = rng.normal(size=(100, 4, 3))
     pts[:10, 3] = pts[:10, 2] + 2.0 * (pts[:10, 1] - pts[:10, 0])  # parallel pairs
-    got = _segment_distance(pts[:, 0], pts[:, 1], pts[:, 2], pts[:, 3])
+    got = segment_distance(pts[:, 0], pts[:, 1], pts[:, 2], pts[:, 3])
     t = np.linspace(0.0, 1.0, 2001)[:, None]
     for p, d in zip(pts, got, strict=True):
         a, b = p[0] + t * (p[1] - p[0]), p[2] + t * (p[3] - p[2])

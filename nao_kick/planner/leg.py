@@ -115,7 +115,7 @@ def knee_position(rel: np.ndarray, thigh: float, tibia: float) -> np.ndarray:
     return np.stack([thigh * np.sin(alpha), -np.sin(phi) * down, np.cos(phi) * down], axis=1)
 
 
-def _segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray) -> np.ndarray:
+def segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray) -> np.ndarray:
     """Distance [m], (m,), between segments ``p1-q1`` and ``p2-q2`` (each (m, 3)); closest points clamped."""
     d1, d2, r = q1 - p1, q2 - p2, p1 - p2
     a = np.einsum("ij,ij->i", d1, d1)
@@ -152,4 +152,4 @@ def shin_gap(
         knee = hip + knee_position(ankle - hip, cfg.thigh_length, cfg.tibia_length)
         u = (ankle - knee) / cfg.tibia_length
         ends.append((knee + SHIN_TOP * u, knee + SHIN_BOTTOM * u))
-    return _segment_distance(*ends[0], *ends[1]) - 2.0 * SHIN_RADIUS
+    return segment_distance(*ends[0], *ends[1]) - 2.0 * SHIN_RADIUS

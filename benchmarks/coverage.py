@@ -13,7 +13,8 @@ is the ball centre x in [0.17, 0.26] m, y in [-0.10, 0.10] m, on the floor, the 
 (``nao_kick.planner.plan_kick``, timed); a refusal (``InfeasibleRequest``) is a result, counted by its
 ``.limit``. With ``--kick`` every planned request, with ``--kick-samples K`` a random K of them, is kicked in
 MuJoCo with the model-based kick on the nominal model (``nao_kick_env.runner.run_kick``) and its outcome
-measured (``nao_kick.outcome``: fall, direction and speed error, success).
+measured (``nao_kick.outcome``: fall, direction and speed error, success; the foot's measured and planned
+horizontal speed at the first contact, for the impact model's calibration).
 
 A share "kicked without a fall" or "successful" is a share of all the requests: the planned share times the
 share among the kicked (the two are the same count when every plan is kicked). The direction and speed
@@ -121,7 +122,14 @@ def kick_record(record: dict, sim) -> None:
         "speed_error_pct": 100.0 * speed,
         "success": bool(outcome.success()),
         "kick_foot": result["kick_foot"],
+        "foot_speed_mps": _speed(result.get("impact_velocity")),
+        "planned_foot_speed_mps": _speed(result.get("planned_impact_velocity")),
     }
+
+
+def _speed(v: list | None) -> float | None:
+    """Horizontal speed [m/s] of a velocity ``(3,)`` (``None`` stays ``None``)."""
+    return None if v is None else float(np.hypot(v[0], v[1]))
 
 
 def counts(records: list[dict]) -> dict:

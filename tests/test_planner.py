@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from nao_kick.planner.impact import impact_gain
+
 DT = 0.01
 ANKLE = 0.04519
 R_MAX = 0.195
@@ -144,8 +146,9 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     assert kp >= 0 and kq >= 0 and il < ii - kp and ii + kq < it
     np.testing.assert_allclose(v[ii - kp : ii + kq + 1], np.broadcast_to(v[ii], (kp + kq + 1, 3)), atol=1e-9)
     np.testing.assert_allclose(a[ii - kp : ii + kq], 0.0, atol=1e-9)
-    # impact model: the foot strikes at the requested (ball) velocity / ball_speed_gain
-    gain = plan.config.ball_speed_gain if plan.ball is not None else 1.0
+    # impact model: the foot strikes at the requested (ball) velocity / the impact gain
+    side = 1.0 if plan.kick_foot == "left" else -1.0
+    gain = impact_gain(plan.config, plan.kick_velocity, side) if plan.ball is not None else 1.0
     np.testing.assert_allclose(v[ii] * gain, plan.kick_velocity, atol=1e-9)
 
 
@@ -205,7 +208,8 @@ def test_natural_kicks_feasible(foot, angle, speed):
     plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot="auto" if angle == 0 else foot))
     assert plan.kick_foot == foot
     check_plan_independently(plan)
-    np.testing.assert_allclose(plan.impact_velocity, speed * d / plan.config.ball_speed_gain, atol=1e-6)
+    side = 1.0 if foot == "left" else -1.0
+    np.testing.assert_allclose(plan.impact_velocity, speed * d / impact_gain(plan.config, speed * d, side), atol=1e-6)
     np.testing.assert_allclose(plan.kick_velocity, speed * d, atol=1e-12)
     # toe cylinder axis at ball - (r_ball + r_toe) d; strike point on the ball surface along -d
     s = 1.0 if foot == "left" else -1.0

@@ -18,6 +18,7 @@ from test_planner import (
 )
 
 from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerError, plan_kick
+from nao_kick.planner.impact import impact_gain
 
 SETTINGS = dict(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 A_Y = 6.0  # planner default lateral acceleration bound [m/s^2]
@@ -30,7 +31,8 @@ def _assert_meets_request(plan, target_pos, target_vel):
     """The sole is at ``target_pos`` at impact, and the requested ``target_vel`` is met: the foot's for a
     foot_target request, the ball's (the foot's through the impact model) for a ball request."""
     ii = plan.impact_index
-    foot_vel = np.asarray(target_vel) / (plan.config.ball_speed_gain if plan.ball is not None else 1.0)
+    side = 1.0 if plan.kick_foot == "left" else -1.0
+    foot_vel = np.asarray(target_vel) / (impact_gain(plan.config, target_vel, side) if plan.ball is not None else 1.0)
     assert np.max(np.abs(plan.position[ii] - target_pos)) <= 1e-3
     assert np.max(np.abs(plan.velocity[ii] - foot_vel)) <= 1e-2
     np.testing.assert_allclose(plan.kick_velocity, target_vel, atol=1e-2)

@@ -56,6 +56,7 @@ tracking and the CoP in MuJoCo).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 from nao_kick import validate as check
@@ -74,6 +75,7 @@ from nao_kick.constants import (
 )
 
 from .errors import InvalidRequest
+from .impact import check_knots
 
 #: Default derived bounds (see module docstring).
 A_MAX_DEFAULT = (12.0, 6.0, 8.0)
@@ -92,6 +94,8 @@ _VECTORS = {
     "com_offset_left": (2, False),
     "com_offset_right": (2, False),
 }
+#: Knots of the impact model's gain table (:mod:`.impact`) and their range.
+_KNOTS = {"gain_angle_knots_deg": (-90.0, 90.0), "gain_speed_knots_mps": (0.0, math.inf)}
 _POSITIVE = (
     "dt",
     "ankle_height",
@@ -180,9 +184,17 @@ class PlannerConfig:
             [m] (0: none), as whole steps ``ceil(w / (|v| dt))``: a ball found up to this much closer than
             perceived along the kick is still met at the requested velocity. Without it the foot accelerates
             up to the contact (at up to ``a_max``), so an early contact is a slow one.
-        ball_speed_gain: Impact model: ball speed as it leaves the foot per foot speed at impact [-]. A
-            ball request's velocity is the ball's; the foot is planned to strike at ``velocity / gain``.
-            The default is calibrated for the simulated SPL ball (``python -m studies.impact_calibration``).
+        ball_speed_gain: Impact model (:mod:`.impact`): the scale of the ball's speed as it leaves the foot per
+            planned foot speed at impact [-]. A ball request's velocity is the ball's; the foot is planned to
+            strike at ``velocity / gain``, ``gain = ball_speed_gain x`` the factor of ``gain_factors`` at the
+            kick's outward angle and speed. The defaults are calibrated for the simulated SPL ball over the
+            workspace (``python -m studies.impact_tables``).
+        gain_angle_knots_deg: Outward-angle knots of the gain table [deg] (``side * angle``: + towards the
+            kicking foot's outer side), strictly increasing within [-90, 90].
+        gain_speed_knots_mps: Requested-speed knots of the gain table [m/s] (horizontal ball speed),
+            strictly increasing, >= 0.
+        gain_factors: The gain's factor [-] (> 0) at each angle knot (rows) and speed knot (columns),
+            interpolated bilinearly in between and held constant beyond the end knots.
         follow_through: The same after the contact [m]: a ball up to this much farther than perceived is
             still met at the requested velocity (without it the foot brakes from the contact on).
 
@@ -236,12 +248,21 @@ class PlannerConfig:
     strike_window: float = 0.012
     follow_through: float = 0.012
     ball_speed_gain: float = 1.26
+    gain_angle_knots_deg: tuple[float, ...] = (-60.0, -30.0, 0.0, 30.0)
+    gain_speed_knots_mps: tuple[float, ...] = (0.3, 1.0)
+    gain_factors: tuple[tuple[float, ...], ...] = ((0.891, 0.916), (0.938, 0.942), (1.001, 0.985), (1.002, 0.993))
 
     def __post_init__(self) -> None:
         err = InvalidRequest
         for f in fields(self):
             name, value = f.name, getattr(self, f.name)
-            if name in _VECTORS:
+            if name in _KNOTS:
+                n = len(value) if hasattr(value, "__len__") else -1
+                value = check.vector(_OWNER, name, value, n, error=err)
+                check_knots(_OWNER, name, value, *_KNOTS[name])
+            elif name == "gain_factors":  # after the knots (field order)
+                value = self._gain_factors(value)
+            elif name in _VECTORS:
                 n, positive = _VECTORS[name]
                 value = check.vector(_OWNER, name, value, n, positive=positive, error=err)
             elif name in ("max_steps", "max_cut_rounds"):
@@ -274,6 +295,17 @@ class PlannerConfig:
             )
         if self.k_lift < 1:
             raise err(f"{_OWNER}.lift_time: {self.lift_time} must be at least one dt ({self.dt})")
+
+    def _gain_factors(self, value) -> tuple[tuple[float, ...], ...]:
+        """``gain_factors`` validated: one row per angle knot, one positive factor per speed knot."""
+        rows, n = len(self.gain_angle_knots_deg), len(self.gain_speed_knots_mps)
+        label = f"{_OWNER}.gain_factors"
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != rows:
+            raise InvalidRequest(f"{label}: must be {rows} rows (one per angle knot), got {value!r}")
+        return tuple(
+            check.vector(_OWNER, f"gain_factors[{i}]", r, n, positive=True, error=InvalidRequest)
+            for i, r in enumerate(value)
+        )
 
     @property
     def k_lift(self) -> int:

@@ -235,6 +235,7 @@ def plan_one_foot(request: KickRequest, config: PlannerConfig | None = None) -> 
         target_position=target,
         target_velocity=vel,
         kick_velocity=ctx.kick_vel,
+        impact_gain=ctx.gain,
         strike_point=strike,
         kick_direction=d,
         surface=strike_surface(d, 1.0 if foot == "left" else -1.0) if ball is not None else None,

@@ -14,6 +14,7 @@ import numpy as np
 from .config import PlannerConfig
 from .errors import InvalidRequest
 from .geometry import choose_foot, strike_geometry
+from .impact import impact_gain
 from .prechecks import check_ball, check_direction, check_point, check_start
 from .qp import PhaseSpec
 from .types import KickRequest
@@ -36,7 +37,8 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
         window_scale: Fraction of the configured strike window and follow-through to plan with.
 
     Returns:
-        The kick's set-up: configuration, feet, start / support soles, hip, impact velocity, kick direction,
+        The kick's set-up: configuration, feet, start / support soles, hip, impact velocity, the impact
+        model's gain ``gain`` (``None`` for a foot target), kick direction,
         strike target, the kick phase's spec ``spec1``, the window steps ``(k_pre, k_post)`` and the
         follow-through's end ``post`` (where the return phase starts).
 
@@ -64,7 +66,8 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
         hip = np.array(cfg.hip_left if foot == "left" else cfg.hip_right, dtype=float)
         hip[1] -= side * cfg.hip_shift_y
     kick_vel = np.array(request.velocity, dtype=float)
-    vel = kick_vel / cfg.ball_speed_gain if request.ball is not None else kick_vel.copy()  # foot at impact
+    gain = impact_gain(cfg, kick_vel, side) if request.ball is not None else None
+    vel = kick_vel / gain if gain is not None else kick_vel.copy()  # foot at impact
     vxy = float(np.hypot(vel[0], vel[1]))
     off = np.array([0.0, 0.0, cfg.ankle_height])
 
@@ -134,6 +137,7 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
         window=(k_pre, k_post),
         post=post,
         kick_vel=kick_vel,
+        gain=gain,
     )
 
 

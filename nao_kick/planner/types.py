@@ -48,7 +48,7 @@ class KickRequest:
             thesis's z = 0 targets skim the floor at the clearance height instead of scraping it.
         velocity: Desired kick velocity [m/s], shape (3,).  Direction = kick direction, norm = speed.
             Ball form: the ball's velocity as it leaves the foot; the foot strikes at
-            ``velocity / PlannerConfig.ball_speed_gain`` (the impact model).  foot_target form: the
+            ``velocity / gain`` (the impact model, :func:`~.impact.impact_gain`).  foot_target form: the
             kicking foot's velocity at impact.
         foot: ``"left"``, ``"right"`` or ``"auto"`` (ball form: both feet are planned and the feasible one
             kicks, of two the one with the lower peak joint-speed ratio; ``plan.foot_choice`` says why;
@@ -158,6 +158,8 @@ class KickPlan:
         surface: The strike surface (:data:`~.geometry.SURFACES`) for a ball, ``None`` for a foot target.
         foot_choice: Why this foot kicks: ``"requested"``, or for ``foot="auto"`` the comparison of the
             feet (a refused foot with its limit, or both feasible with their joint-speed ratios).
+        impact_gain: The impact model's gain (:func:`~.impact.impact_gain`) for a ball: the requested ball
+            velocity over the planned foot velocity at impact [-]; ``None`` for a foot target.
 
     """
 
@@ -203,6 +205,7 @@ class KickPlan:
     config: Any = field(repr=False)
     surface: str | None = None
     foot_choice: str = "requested"
+    impact_gain: float | None = None
 
     @property
     def dt(self) -> float:

@@ -1,0 +1,87 @@
+"""The impact model: the ball's exit speed per planned foot speed, by strike direction and requested speed.
+
+A ball request gives the ball's velocity as it leaves the foot; the foot is planned to strike at
+``velocity / gain``. Measured in MuJoCo over the workspace (``python -m studies.impact_tables``), the ball
+leaves about 1.27 times faster than the foot meets it, the same ratio for every direction and speed within
+the scatter: that is the ball's contact (its restitution and the foot's mass against the ball's). What
+changes with the direction is the foot's speed at the contact against the plan: a kick across the body
+(towards the kicking foot's inner side, negative outward angles) swings the leg through the hip roll and
+the pelvis, which lag the plan more than the forward swing does, so the foot arrives up to about 12 %
+slower than planned, and more so in slow kicks across the body (their swing is short and still speeding
+up where the plan already holds the impact velocity). The gain is therefore ``ball_speed_gain`` (a straight
+kick's at the fastest speed knot) times a factor interpolated bilinearly in a small table over
+
+* the outward angle of the kick, ``side * angle`` [deg] (the kick direction from the foot's forward axis
+  towards its outer side; it also decides the strike surface, :func:`~.geometry.strike_surface`):
+  ``PlannerConfig.gain_angle_knots_deg``;
+* the requested horizontal ball speed [m/s] (the foot's speed follows from it):
+  ``PlannerConfig.gain_speed_knots_mps``;
+
+``PlannerConfig.gain_factors[i][j]`` at angle knot ``i`` and speed knot ``j``, held constant beyond the
+end knots.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .errors import InvalidRequest
+
+
+def interpolate(knots: Sequence[float], values: Sequence[float], x: float) -> float:
+    """Linear interpolation of a table at ``x``, constant beyond the end knots.
+
+    Args:
+        knots: Strictly increasing abscissae (at least one).
+        values: The table's value at each knot.
+        x: Where to evaluate.
+
+    """
+    return float(np.interp(x, knots, values))
+
+
+def outward_angle_deg(velocity: Sequence[float], side: float) -> float:
+    """The kick direction's angle [deg] from the foot's forward axis towards its outer side.
+
+    Args:
+        velocity: The requested ball velocity ``(3,)`` [m/s] (only its horizontal part counts).
+        side: ``+1`` for the left kicking foot, ``-1`` for the right.
+
+    """
+    return math.degrees(math.atan2(side * velocity[1], velocity[0]))
+
+
+def impact_gain(cfg, velocity: Sequence[float], side: float) -> float:
+    """Ball exit speed per planned foot speed at impact [-] for a requested ball ``velocity`` (3,) [m/s].
+
+    Args:
+        cfg: The :class:`~.config.PlannerConfig`.
+        velocity: Requested ball velocity ``(3,)`` [m/s].
+        side: ``+1`` for the left kicking foot, ``-1`` for the right.
+
+    Returns:
+        ``ball_speed_gain x`` the table's factor at the outward angle and the horizontal speed.
+
+    """
+    angle = outward_angle_deg(velocity, side)
+    speed = math.hypot(velocity[0], velocity[1])
+    by_angle = [interpolate(cfg.gain_speed_knots_mps, row, speed) for row in cfg.gain_factors]
+    return cfg.ball_speed_gain * interpolate(cfg.gain_angle_knots_deg, by_angle, angle)
+
+
+def check_knots(owner: str, name: str, knots: Sequence[float], lo: float, hi: float) -> None:
+    """Validate a table's knots: at least one, strictly increasing, within ``[lo, hi]``.
+
+    Raises:
+        InvalidRequest: Empty, not strictly increasing or out of range.
+
+    """
+    if len(knots) < 1:
+        raise InvalidRequest(f"{owner}.{name}: needs at least one knot")
+    if any(b <= a for a, b in zip(knots[:-1], knots[1:], strict=True)):
+        raise InvalidRequest(f"{owner}.{name}: {tuple(knots)} must be strictly increasing")
+    if knots[0] < lo or knots[-1] > hi:
+        raise InvalidRequest(f"{owner}.{name}: {tuple(knots)} must lie within [{lo}, {hi}]")

@@ -1,0 +1,113 @@
+"""The impact model: the gain table's lookup and validation, its calibration, and kicks across the body."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nao_kick.planner import InvalidRequest, KickRequest, PlannerConfig, plan_kick
+from nao_kick.planner.impact import impact_gain
+from nao_kick.validate import config_from_dict
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The calibration kicks (``benchmarks/coverage.py --samples 3000 --seed 1 --kick``, flat gain 1.26).
+CALIBRATION = ROOT / "tests" / "golden" / "impact_calibration_kicks.json"
+TABLE = PlannerConfig(
+    ball_speed_gain=1.2,
+    gain_angle_knots_deg=(-60.0, 0.0),
+    gain_speed_knots_mps=(0.3, 1.0),
+    gain_factors=((0.8, 0.9), (1.0, 1.1)),
+)
+
+
+def _velocity(angle_deg: float, speed: float, vz: float = 0.0) -> np.ndarray:
+    a = np.radians(angle_deg)
+    return np.array([speed * np.cos(a), speed * np.sin(a), vz])
+
+
+@pytest.mark.parametrize(
+    "side,angle,speed,expected",
+    [
+        (-1.0, 60.0, 0.3, 1.2 * 0.8),  # right foot, 60 deg to the left: outward -60, a knot
+        (1.0, 0.0, 1.0, 1.2 * 1.1),  # straight, a knot
+        (-1.0, 30.0, 0.65, 1.2 * 0.95),  # outward -30, midway in both: mean of the four corners
+        (1.0, -30.0, 0.65, 1.2 * 0.95),  # the left foot mirrored
+        (1.0, -80.0, 0.3, 1.2 * 0.8),  # beyond the angle knots: the end row
+        (1.0, 40.0, 2.0, 1.2 * 1.1),  # beyond both: the end cell
+        (-1.0, 15.0, 1.0, 1.2 * (0.9 + 0.75 * 0.2)),  # outward -15: 3/4 of the way to 0 at 1.0 m/s
+    ],
+)
+def test_gain_is_the_table_interpolated_bilinearly(side, angle, speed, expected):
+    assert impact_gain(TABLE, _velocity(angle, speed), side) == pytest.approx(expected, abs=1e-12)
+
+
+def test_gain_ignores_the_vertical_velocity():
+    assert impact_gain(TABLE, _velocity(20.0, 0.5, 0.2), -1.0) == impact_gain(TABLE, _velocity(20.0, 0.5), -1.0)
+
+
+def test_the_plan_strikes_at_the_request_over_the_gain():
+    """A right-foot kick across the body (45 deg left) at 0.8 m/s: the foot at impact is v / gain(-45, 0.8)."""
+    v = _velocity(45.0, 0.8)
+    plan = plan_kick(KickRequest(ball=[0.19, -0.03, 0.05], velocity=v, foot="right"), TABLE)
+    f60, f0 = 0.8 + (0.5 / 0.7) * 0.1, 1.0 + (0.5 / 0.7) * 0.1  # the two rows at 0.8 m/s
+    gain = 1.2 * (f60 + 0.25 * (f0 - f60))
+    assert plan.impact_gain == pytest.approx(gain, abs=1e-12)
+    np.testing.assert_allclose(plan.impact_velocity, v / gain, atol=1e-6)
+    np.testing.assert_allclose(plan.kick_velocity, v, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "fields,match",
+    [
+        ({"gain_angle_knots_deg": (0.0, -30.0, 10.0, 30.0)}, "gain_angle_knots_deg: .* strictly increasing"),
+        ({"gain_angle_knots_deg": (-95.0, -30.0, 0.0, 30.0)}, "gain_angle_knots_deg: .* within"),
+        ({"gain_speed_knots_mps": (-0.1, 1.0)}, "gain_speed_knots_mps: .* within"),
+        ({"gain_speed_knots_mps": ()}, "gain_speed_knots_mps: needs at least one knot"),
+        ({"gain_angle_knots_deg": (-60.0, float("nan"), 0.0, 30.0)}, "gain_angle_knots_deg: must be finite"),
+        ({"gain_factors": ((1.0, 1.0),) * 3}, "gain_factors: must be 4 rows"),
+        ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0,),)}, r"gain_factors\[3\]: must have 2 elements"),
+        ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0, 0.0),)}, r"gain_factors\[3\]: must be > 0"),
+        ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0, float("inf")),)}, r"gain_factors\[3\]: must be finite"),
+        ({"ball_speed_gain": 0.0}, "ball_speed_gain:"),
+    ],
+)
+def test_bad_tables_are_refused(fields, match):
+    with pytest.raises(InvalidRequest, match=f"PlannerConfig.{match}"):
+        PlannerConfig(**fields)
+
+
+def test_configs_without_the_table_load_with_the_calibrated_one():
+    """A run directory's planner config that sets only ``ball_speed_gain`` loads with the calibrated table."""
+    assert config_from_dict(PlannerConfig, {"ball_speed_gain": 1.26}) == PlannerConfig()
+    data = json.loads(json.dumps(dataclasses.asdict(PlannerConfig())))  # lists of lists, as in config.json
+    assert config_from_dict(PlannerConfig, data) == PlannerConfig()
+
+
+def test_the_default_table_is_the_calibration():
+    """Fitting the stored calibration kicks (MuJoCo, seed 1) on the default knots gives the default table."""
+    from studies.impact_tables import fit, kicks
+
+    fitted = fit(kicks([CALIBRATION]), PlannerConfig())
+    assert fitted["gain_factors"] == PlannerConfig().gain_factors
+
+
+def test_a_kick_across_the_body_leaves_at_the_requested_speed():
+    """Right foot, 44.5 deg to the left at 0.84 m/s: with one gain for every direction the ball leaves slow
+    (the leg swinging across the body lags its plan); with the table within 4 % of the request (MuJoCo)."""
+    from nao_kick_env.config import RunnerConfig
+    from nao_kick_env.runner import KickSimulation, run_kick
+
+    request = KickRequest(ball=[0.184, -0.036, 0.05], velocity=_velocity(44.5, 0.84), foot="right")
+    flat = dataclasses.replace(PlannerConfig(), gain_factors=((1.0, 1.0),) * 4)
+    ratio = {}
+    for name, planner in (("flat", flat), ("table", PlannerConfig())):
+        _, sim = run_kick(request, sim=KickSimulation(RunnerConfig(planner=planner)))
+        outcome = sim.metrics.outcome(sim)
+        assert outcome.touched and not outcome.fell
+        ratio[name] = outcome.ball_speed / 0.84
+    assert ratio["flat"] < 0.95
+    assert abs(ratio["table"] - 1.0) <= 0.04

@@ -14,7 +14,7 @@ is the ball centre x in [0.17, 0.26] m, y in [-0.10, 0.10] m, on the floor, the 
 ``.limit``. With ``--kick`` every planned request, with ``--kick-samples K`` a random K of them, is kicked in
 MuJoCo with the model-based kick on the nominal model (``nao_kick_env.runner.run_kick``) and its outcome
 measured (``nao_kick.outcome``: fall, direction and speed error, success; the foot's measured and planned
-horizontal speed at the first contact, for the impact model's calibration).
+horizontal speed at the first contact and the plan's strike window, for the impact model's calibration).
 
 A share "kicked without a fall" or "successful" is a share of all the requests: the planned share times the
 share among the kicked (the two are the same count when every plan is kicked). The direction and speed
@@ -124,6 +124,7 @@ def kick_record(record: dict, sim) -> None:
         "kick_foot": result["kick_foot"],
         "foot_speed_mps": _speed(result.get("impact_velocity")),
         "planned_foot_speed_mps": _speed(result.get("planned_impact_velocity")),
+        "window_steps": list(sim.plan.window_steps),
     }
 
 

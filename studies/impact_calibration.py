@@ -1,4 +1,4 @@
-"""Calibrate the planner's impact model: ball speed as it leaves the foot per foot speed at impact.
+"""Calibrate the scale of the planner's impact model on the environment's task distribution.
 
 Usage::
 
@@ -8,8 +8,10 @@ Kicks the environment's task distribution on the nominal model with ``ball_speed
 configured one) and prints, per speed bin and overall, the median ratios of the foot's measured speed at the
 first contact to the planned one (requested / G), of the ball's speed to the foot's, and of the ball's
 speed to the requested one. The gain is a fixed point: ``G * median(ball / requested)`` is the next
-estimate. Episodes are the validation resets (the benchmark's seed 99 by default,
-``eval.episodes.episode_seed``), never the benchmark's held-out seed 0.
+estimate. ``G`` scales the gain table over the kick's direction and speed (``PlannerConfig.gain_factors``,
+:mod:`nao_kick.planner.impact`), which ``studies.impact_tables`` calibrates over the whole workspace.
+Episodes are the validation resets (the benchmark's seed 99 by default, ``eval.episodes.episode_seed``),
+never the benchmark's held-out seed 0.
 """
 
 from __future__ import annotations

@@ -16,21 +16,23 @@ from the ball's contact.
 With ``--fit`` it also prints the next estimate of the gain table (:mod:`nao_kick.planner.impact`) on the
 configured knots. Each kick gives the gain it needed, ``ball speed / planned foot speed`` (a fixed point: the
 foot's and the ball's ratios change little with the gain); each cell's gain is the median of those gains
-over the kicks weighted by the cell's bilinear-interpolation weight; the factors are the cells' gains over
-the configured ``ball_speed_gain`` (the table's scale). Fit on one seed's kicks and check on
-another's.
+over the kicks with a strike window weighted by the cell's bilinear-interpolation weight; the factors are the
+cells' gains over the configured ``ball_speed_gain`` (the table's scale). ``gain_factor_no_window`` is the
+median over the kicks without a strike window of their needed gain over the table's. Fit on one seed's
+kicks and check on another's.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from nao_kick.planner import PlannerConfig
-from nao_kick.planner.impact import interpolate
+from nao_kick.planner.impact import impact_gain, interpolate
 
 #: Bin width of the outward angle [deg] and the requested-speed bins' edges [m/s] of the report.
 ANGLE_BIN_DEG = 15.0
@@ -40,7 +42,8 @@ SPEED_EDGES = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 def kicks(paths: list[Path]) -> list[dict]:
     """The kicked records of ``coverage.json`` files (or their folders) that touched the ball.
 
-    Each with ``outward_deg`` (outward angle [deg]) and ``needed_gain`` (ball / planned foot speed) added.
+    Each with ``outward_deg`` (outward angle [deg]), ``needed_gain`` (ball / planned foot speed) and
+    ``window`` (whether the plan had a strike window) added.
     """
     out = []
     for path in paths:
@@ -51,7 +54,8 @@ def kicks(paths: list[Path]) -> list[dict]:
             side = 1.0 if r["kick_foot"] == "left" else -1.0
             a = np.radians(r["direction_deg"])
             outward = float(np.degrees(np.arctan2(side * np.sin(a), np.cos(a))))
-            out.append(r | {"outward_deg": outward, "needed_gain": r["ball_speed_mps"] / r["planned_foot_speed_mps"]})
+            need = r["ball_speed_mps"] / r["planned_foot_speed_mps"]
+            out.append(r | {"outward_deg": outward, "needed_gain": need, "window": r["window_steps"][0] > 0})
     return out
 
 
@@ -113,6 +117,8 @@ def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
 
     A cell with less than ``min_weight`` of kicks takes the nearest filled cell's gain along the angle.
     """
+    bare = [r for r in rs if not r["window"]]
+    rs = [r for r in rs if r["window"]]
     wa = _weights(cfg.gain_angle_knots_deg, np.array([r["outward_deg"] for r in rs]))
     ws = _weights(cfg.gain_speed_knots_mps, np.array([r["speed_mps"] for r in rs]))
     need = np.array([r["needed_gain"] for r in rs])
@@ -128,9 +134,26 @@ def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
         for i in np.flatnonzero(np.isnan(gain[:, j])):
             gain[i, j] = gain[filled[np.argmin(abs(filled - i))], j] if len(filled) else cfg.ball_speed_gain
     g0 = cfg.ball_speed_gain
+    factors = tuple(tuple(round(float(v / g0), 3) for v in r) for r in gain)
+    table = replace(cfg, gain_factors=factors)
+    sides = [1.0 if r["kick_foot"] == "left" else -1.0 for r in bare]
+    vs = [
+        [
+            r["speed_mps"] * np.cos(np.radians(r["direction_deg"])),
+            r["speed_mps"] * np.sin(np.radians(r["direction_deg"])),
+        ]
+        for r in bare
+    ]
+    no_window = (
+        np.median([r["needed_gain"] / impact_gain(table, v, s) for r, v, s in zip(bare, vs, sides, strict=True)])
+        if bare
+        else 1.0
+    )
     return {
         "straight_fast_gain": round(interpolate(cfg.gain_angle_knots_deg, gain[:, -1], 0.0), 3),
-        "gain_factors": tuple(tuple(round(float(v / g0), 3) for v in r) for r in gain),
+        "gain_factors": factors,
+        "gain_factor_no_window": round(float(no_window), 3),
+        "kicks_without_window": len(bare),
         "cell_weights": (wa.T @ ws).round(1).tolist(),
     }
 

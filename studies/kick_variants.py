@@ -42,8 +42,8 @@ VARIANTS = {
     "servo_damping": "+ servo damping kept",
     "shipped": "servo targets on the reference state (shipped)",
 }
-#: The impact gain (``ball_speed_gain``) calibrated for servo targets on the measured state alone
-#: (``measured_blend`` 1; ``studies.impact_calibration``).
+#: The impact gain (``ball_speed_gain``, the same for every direction and speed) calibrated for servo targets
+#: on the measured state alone (``measured_blend`` 1; ``studies.impact_calibration``).
 GAIN_MEASURED_TARGETS = 1.14
 
 
@@ -56,7 +56,8 @@ def variant_config(name: str, condition: str):
     planner, controller = cfg.runner.planner, cfg.runner.controller
     if parts < 4:  # servo targets on the measured state alone
         controller = replace(controller, measured_blend=1.0, measured_blend_support=1.0)
-        planner = replace(planner, ball_speed_gain=GAIN_MEASURED_TARGETS)
+        flat = tuple((1.0,) * len(planner.gain_speed_knots_mps) for _ in planner.gain_angle_knots_deg)
+        planner = replace(planner, ball_speed_gain=GAIN_MEASURED_TARGETS, gain_factors=flat, gain_factor_no_window=1.0)
     if parts < 3:  # servo damping fully cancelled
         controller = replace(controller, damping_compensation=1.0)
     if parts < 2:  # no impact model

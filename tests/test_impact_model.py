@@ -60,6 +60,19 @@ def test_the_plan_strikes_at_the_request_over_the_gain():
     np.testing.assert_allclose(plan.kick_velocity, v, atol=1e-12)
 
 
+def test_a_plan_without_strike_window_takes_the_no_window_factor():
+    """Only the last of the window scales (none) applies ``gain_factor_no_window``."""
+    from nao_kick.planner.phases import prepare
+
+    cfg = dataclasses.replace(TABLE, gain_factor_no_window=0.9)
+    request = KickRequest(ball=[0.19, -0.03, 0.05], velocity=_velocity(10.0, 0.5), foot="right")
+    with_window = impact_gain(cfg, request.velocity, -1.0)
+    assert prepare(request, cfg, 1.0).gain == pytest.approx(with_window, abs=1e-12)
+    assert prepare(request, cfg, 0.5).gain == pytest.approx(with_window, abs=1e-12)
+    assert prepare(request, cfg, 0.0).gain == pytest.approx(0.9 * with_window, abs=1e-12)
+    np.testing.assert_allclose(prepare(request, cfg, 0.0).vel, np.asarray(request.velocity) / (0.9 * with_window))
+
+
 @pytest.mark.parametrize(
     "fields,match",
     [
@@ -73,6 +86,7 @@ def test_the_plan_strikes_at_the_request_over_the_gain():
         ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0, 0.0),)}, r"gain_factors\[3\]: must be > 0"),
         ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0, float("inf")),)}, r"gain_factors\[3\]: must be finite"),
         ({"ball_speed_gain": 0.0}, "ball_speed_gain:"),
+        ({"gain_factor_no_window": 0.0}, "gain_factor_no_window:"),
     ],
 )
 def test_bad_tables_are_refused(fields, match):
@@ -93,6 +107,7 @@ def test_the_default_table_is_the_calibration():
 
     fitted = fit(kicks([CALIBRATION]), PlannerConfig())
     assert fitted["gain_factors"] == PlannerConfig().gain_factors
+    assert fitted["gain_factor_no_window"] == PlannerConfig().gain_factor_no_window
 
 
 def test_a_kick_across_the_body_leaves_at_the_requested_speed():
@@ -102,7 +117,7 @@ def test_a_kick_across_the_body_leaves_at_the_requested_speed():
     from nao_kick_env.runner import KickSimulation, run_kick
 
     request = KickRequest(ball=[0.184, -0.036, 0.05], velocity=_velocity(44.5, 0.84), foot="right")
-    flat = dataclasses.replace(PlannerConfig(), gain_factors=((1.0, 1.0),) * 4)
+    flat = dataclasses.replace(PlannerConfig(), gain_factors=((1.0, 1.0),) * 4, gain_factor_no_window=1.0)
     ratio = {}
     for name, planner in (("flat", flat), ("table", PlannerConfig())):
         _, sim = run_kick(request, sim=KickSimulation(RunnerConfig(planner=planner)))

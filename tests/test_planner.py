@@ -148,7 +148,8 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     np.testing.assert_allclose(a[ii - kp : ii + kq], 0.0, atol=1e-9)
     # impact model: the foot strikes at the requested (ball) velocity / the impact gain
     side = 1.0 if plan.kick_foot == "left" else -1.0
-    gain = impact_gain(plan.config, plan.kick_velocity, side) if plan.ball is not None else 1.0
+    window = plan.window_steps[0] > 0
+    gain = impact_gain(plan.config, plan.kick_velocity, side, window) if plan.ball is not None else 1.0
     np.testing.assert_allclose(v[ii] * gain, plan.kick_velocity, atol=1e-9)
 
 
@@ -209,7 +210,9 @@ def test_natural_kicks_feasible(foot, angle, speed):
     assert plan.kick_foot == foot
     check_plan_independently(plan)
     side = 1.0 if foot == "left" else -1.0
-    np.testing.assert_allclose(plan.impact_velocity, speed * d / impact_gain(plan.config, speed * d, side), atol=1e-6)
+    np.testing.assert_allclose(
+        plan.impact_velocity, speed * d / impact_gain(plan.config, speed * d, side, plan.window_steps[0] > 0), atol=1e-6
+    )
     np.testing.assert_allclose(plan.kick_velocity, speed * d, atol=1e-12)
     # toe cylinder axis at ball - (r_ball + r_toe) d; strike point on the ball surface along -d
     s = 1.0 if foot == "left" else -1.0

@@ -113,6 +113,7 @@ _POSITIVE = (
     "shift_back_time",
     "lift_time",
     "ball_speed_gain",
+    "gain_factor_no_window",
 )
 _NON_NEGATIVE = (
     "foot_margin",
@@ -195,6 +196,9 @@ class PlannerConfig:
             strictly increasing, >= 0.
         gain_factors: The gain's factor [-] (> 0) at each angle knot (rows) and speed knot (columns),
             interpolated bilinearly in between and held constant beyond the end knots.
+        gain_factor_no_window: The gain's factor [-] (> 0) for a kick planned without a strike window (where
+            the full and the half window are infeasible, or ``strike_window`` is 0): the foot then speeds up
+            until the planned contact, and as it lags its plan it meets the ball still slower.
         follow_through: The same after the contact [m]: a ball up to this much farther than perceived is
             still met at the requested velocity (without it the foot brakes from the contact on).
 
@@ -250,7 +254,8 @@ class PlannerConfig:
     ball_speed_gain: float = 1.26
     gain_angle_knots_deg: tuple[float, ...] = (-60.0, -30.0, 0.0, 30.0)
     gain_speed_knots_mps: tuple[float, ...] = (0.3, 1.0)
-    gain_factors: tuple[tuple[float, ...], ...] = ((0.891, 0.916), (0.938, 0.942), (1.001, 0.985), (1.002, 0.993))
+    gain_factors: tuple[tuple[float, ...], ...] = ((0.91, 0.927), (0.948, 0.948), (1.005, 0.988), (1.018, 1.002))
+    gain_factor_no_window: float = 0.892
 
     def __post_init__(self) -> None:
         err = InvalidRequest

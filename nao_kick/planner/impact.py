@@ -18,7 +18,9 @@ kick's at the fastest speed knot) times a factor interpolated bilinearly in a sm
   ``PlannerConfig.gain_speed_knots_mps``;
 
 ``PlannerConfig.gain_factors[i][j]`` at angle knot ``i`` and speed knot ``j``, held constant beyond the
-end knots.
+end knots. A kick planned without a strike window (:data:`~.phases.WINDOW_SCALES`: where the full and the
+half window are infeasible) needs more: its foot still speeds up at the planned contact, and as the foot
+lags its plan it meets the ball at a speed the plan had before the contact (``gain_factor_no_window``).
 """
 
 from __future__ import annotations
@@ -54,22 +56,25 @@ def outward_angle_deg(velocity: Sequence[float], side: float) -> float:
     return math.degrees(math.atan2(side * velocity[1], velocity[0]))
 
 
-def impact_gain(cfg, velocity: Sequence[float], side: float) -> float:
+def impact_gain(cfg, velocity: Sequence[float], side: float, window: bool = True) -> float:
     """Ball exit speed per planned foot speed at impact [-] for a requested ball ``velocity`` (3,) [m/s].
 
     Args:
         cfg: The :class:`~.config.PlannerConfig`.
         velocity: Requested ball velocity ``(3,)`` [m/s].
         side: ``+1`` for the left kicking foot, ``-1`` for the right.
+        window: Whether the plan has a strike window (else ``gain_factor_no_window`` applies).
 
     Returns:
-        ``ball_speed_gain x`` the table's factor at the outward angle and the horizontal speed.
+        ``ball_speed_gain x`` the table's factor at the outward angle and the horizontal speed (``x
+        gain_factor_no_window`` without a strike window).
 
     """
     angle = outward_angle_deg(velocity, side)
     speed = math.hypot(velocity[0], velocity[1])
     by_angle = [interpolate(cfg.gain_speed_knots_mps, row, speed) for row in cfg.gain_factors]
-    return cfg.ball_speed_gain * interpolate(cfg.gain_angle_knots_deg, by_angle, angle)
+    factor = interpolate(cfg.gain_angle_knots_deg, by_angle, angle)
+    return cfg.ball_speed_gain * factor * (1.0 if window else cfg.gain_factor_no_window)
 
 
 def check_knots(owner: str, name: str, knots: Sequence[float], lo: float, hi: float) -> None:

@@ -66,7 +66,7 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
         hip = np.array(cfg.hip_left if foot == "left" else cfg.hip_right, dtype=float)
         hip[1] -= side * cfg.hip_shift_y
     kick_vel = np.array(request.velocity, dtype=float)
-    gain = impact_gain(cfg, kick_vel, side) if request.ball is not None else None
+    gain = impact_gain(cfg, kick_vel, side, window_scale * cfg.strike_window > 0) if request.ball is not None else None
     vel = kick_vel / gain if gain is not None else kick_vel.copy()  # foot at impact
     vxy = float(np.hypot(vel[0], vel[1]))
     off = np.array([0.0, 0.0, cfg.ankle_height])

@@ -376,7 +376,7 @@ def test_strike_window_shrinks_where_the_full_one_is_infeasible():
 
     ball, d = natural_ball("right", 45.0, lateral=0.02)
     req = KickRequest(ball=ball, velocity=1.0 * d, foot="right")
-    cfg = PlannerConfig()
+    cfg = PlannerConfig(gain_factors=((1.0, 1.0),) * 4, gain_factor_no_window=1.0)  # one gain: the same foot speed
     with pytest.raises(InfeasibleRequest) as exc:
         search_phases(prepare(req, cfg, 1.0), [0])
     assert exc.value.limit in ("strike_window", "min_time_search")
@@ -384,5 +384,7 @@ def test_strike_window_shrinks_where_the_full_one_is_infeasible():
     plan = plan_kick(req, cfg)
     check_plan_independently(plan)
     assert sum(plan.window_steps) < sum(full)
-    none = PlannerConfig(strike_window=0.0, follow_through=0.0)
+    none = PlannerConfig(
+        strike_window=0.0, follow_through=0.0, gain_factors=cfg.gain_factors, gain_factor_no_window=1.0
+    )
     assert plan_kick(req, none).window_steps == (0, 0)

@@ -26,7 +26,7 @@ x forward, y left, z up.  Units: m, m/s.
   the point straight above its start at the lift clearance height (min_clearance = 0.005 m), i.e.
   impact = start_sole + (0, 0, 0.005) + (DX, DY, DZ); z = 0 therefore skims the floor at 5 mm.
 --velocity VX VY VZ: kick velocity (direction = kick direction, norm = speed); with --ball the ball's
-  velocity as it leaves the foot (the foot strikes at velocity / ball_speed_gain), with --foot-target the
+  velocity as it leaves the foot (the foot strikes at velocity / the impact gain), with --foot-target the
   foot's velocity at impact.
 {to_point.TO_HELP}
 Exit status: 0 feasible, 3 infeasible (with --json a JSON object with feasible=false and reason

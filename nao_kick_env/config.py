@@ -71,7 +71,7 @@ class RewardScales:
     """Scales of the named reward terms (reward = sum of term x scale; each term is in ``info``).
 
     The defaults weigh the kick's outcome (ball speed and direction) above following the plan: the planner's
-    impact model (one calibrated ``ball_speed_gain``) is right on average only, and a mismatched robot lags
+    impact model (a gain calibrated per direction and speed) is right on average only, and a mismatched robot lags
     the plan, so closing the speed gap *requires* leaving the plan near impact; a residual that does so must
     gain return, not lose it to the tracking term (``tests/test_env.py::test_reward_prefers_outcome``).
 

@@ -55,8 +55,14 @@ def kicks(paths: list[Path]) -> list[dict]:
             a = np.radians(r["direction_deg"])
             outward = float(np.degrees(np.arctan2(side * np.sin(a), np.cos(a))))
             need = r["ball_speed_mps"] / r["planned_foot_speed_mps"]
-            out.append(r | {"outward_deg": outward, "needed_gain": need, "window": r["window_steps"][0] > 0})
+            out.append(r | {"outward_deg": outward, "needed_gain": need, "window": _window(r)})
     return out
+
+
+def _window(record: dict) -> bool | None:
+    """Whether the kick's plan had a strike window (``None``: not recorded)."""
+    steps = record.get("window_steps")
+    return None if steps is None else steps[0] > 0
 
 
 def row(name: str, rs: list[dict]) -> str:
@@ -72,10 +78,10 @@ def row(name: str, rs: list[dict]) -> str:
 
 
 def report(rs: list[dict]) -> str:
-    """The Markdown tables of the speed error per surface, outward-angle bin, speed bin and overall."""
+    """The Markdown tables of the speed error per surface, outward-angle bin, speed bin, window and overall."""
     head = "| kicks | speed error median [%] | p95 [%] | ball / requested | foot / planned | ball / foot |"
     lines = []
-    titles = ("kicking foot, surface", "outward angle [deg]", "requested speed [m/s]")
+    titles = ("kicking foot, surface", "outward angle [deg]", "requested speed [m/s]", "strike window")
     groups: list[tuple[str, dict]] = [(t, {}) for t in titles]
     for r in rs:
         groups[0][1].setdefault(f"{r['kick_foot']} {r.get('surface') or 'toe'}", []).append(r)
@@ -83,6 +89,7 @@ def report(rs: list[dict]) -> str:
         groups[1][1].setdefault(lo, []).append(r)
         i = int(np.clip(np.searchsorted(SPEED_EDGES, r["speed_mps"], side="right") - 1, 0, len(SPEED_EDGES) - 2))
         groups[2][1].setdefault(i, []).append(r)
+        groups[3][1].setdefault({True: "with", False: "without", None: "not recorded"}[r["window"]], []).append(r)
     for title, bins in groups:
         lines += [f"| {title} {head}", "| --- " * 7 + "|"]
         for key in sorted(bins):
@@ -117,8 +124,8 @@ def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
 
     A cell with less than ``min_weight`` of kicks takes the nearest filled cell's gain along the angle.
     """
-    bare = [r for r in rs if not r["window"]]
-    rs = [r for r in rs if r["window"]]
+    bare = [r for r in rs if r["window"] is False]
+    rs = [r for r in rs if r["window"] is not False]
     wa = _weights(cfg.gain_angle_knots_deg, np.array([r["outward_deg"] for r in rs]))
     ws = _weights(cfg.gain_speed_knots_mps, np.array([r["speed_mps"] for r in rs]))
     need = np.array([r["needed_gain"] for r in rs])

@@ -110,19 +110,27 @@ def test_the_default_table_is_the_calibration():
     assert fitted["gain_factor_no_window"] == PlannerConfig().gain_factor_no_window
 
 
-def test_a_kick_across_the_body_leaves_at_the_requested_speed():
-    """Right foot, 44.5 deg to the left at 0.84 m/s: with one gain for every direction the ball leaves slow
-    (the leg swinging across the body lags its plan); with the table within 4 % of the request (MuJoCo)."""
+@pytest.mark.parametrize(
+    "ball,angle,speed,window",
+    [
+        ((0.184, -0.036), 44.5, 0.84, True),  # across the body: the leg lags its plan
+        ((0.216, -0.077), -20.4, 0.58, False),  # outward, no room for a strike window
+    ],
+)
+def test_kicks_that_left_slow_leave_at_the_requested_speed(ball, angle, speed, window):
+    """Right-foot kicks that leave slow with one gain for every kick (MuJoCo): 44.5 deg across the body, and
+    one planned without a strike window; with the calibrated model within 4 % of the request."""
     from nao_kick_env.config import RunnerConfig
     from nao_kick_env.runner import KickSimulation, run_kick
 
-    request = KickRequest(ball=[0.184, -0.036, 0.05], velocity=_velocity(44.5, 0.84), foot="right")
+    request = KickRequest(ball=[*ball, 0.05], velocity=_velocity(angle, speed), foot="right")
     flat = dataclasses.replace(PlannerConfig(), gain_factors=((1.0, 1.0),) * 4, gain_factor_no_window=1.0)
     ratio = {}
-    for name, planner in (("flat", flat), ("table", PlannerConfig())):
-        _, sim = run_kick(request, sim=KickSimulation(RunnerConfig(planner=planner)))
+    for name, planner in (("one gain", flat), ("calibrated", PlannerConfig())):
+        result, sim = run_kick(request, sim=KickSimulation(RunnerConfig(planner=planner)))
+        assert (sim.plan.window_steps[0] > 0) == window
         outcome = sim.metrics.outcome(sim)
         assert outcome.touched and not outcome.fell
-        ratio[name] = outcome.ball_speed / 0.84
-    assert ratio["flat"] < 0.95
-    assert abs(ratio["table"] - 1.0) <= 0.04
+        ratio[name] = outcome.ball_speed / speed
+    assert ratio["one gain"] < 0.95
+    assert abs(ratio["calibrated"] - 1.0) <= 0.04

@@ -198,7 +198,8 @@ class PlannerConfig:
             interpolated bilinearly in between and held constant beyond the end knots.
         gain_factor_no_window: The gain's factor [-] (> 0) for a kick planned without a strike window (where
             the full and the half window are infeasible, or ``strike_window`` is 0): the foot then speeds up
-            until the planned contact, and as it lags its plan it meets the ball still slower.
+            until the planned contact, meets the ball slower as it lags its plan, and brakes through the
+            contact.
         follow_through: The same after the contact [m]: a ball up to this much farther than perceived is
             still met at the requested velocity (without it the foot brakes from the contact on).
 

@@ -18,9 +18,10 @@ kick's at the fastest speed knot) times a factor interpolated bilinearly in a sm
   ``PlannerConfig.gain_speed_knots_mps``;
 
 ``PlannerConfig.gain_factors[i][j]`` at angle knot ``i`` and speed knot ``j``, held constant beyond the
-end knots. A kick planned without a strike window (:data:`~.phases.WINDOW_SCALES`: where the full and the
-half window are infeasible) needs more: its foot still speeds up at the planned contact, and as the foot
-lags its plan it meets the ball at a speed the plan had before the contact (``gain_factor_no_window``).
+end knots. A kick planned without a strike window and follow-through (:data:`~.phases.WINDOW_SCALES`:
+where the full and the half window are infeasible) needs a faster foot (``gain_factor_no_window``): the
+foot still speeds up at the planned contact and, lagging its plan, meets the ball at a speed the plan had
+before it; and it brakes from the contact on, so the ball leaves only about 1.18 times the foot's speed.
 """
 
 from __future__ import annotations

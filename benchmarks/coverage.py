@@ -5,6 +5,7 @@ Usage::
     python benchmarks/coverage.py [--nx 4 --ny 5 --nd 13 --ns 4]             # a grid, planning only
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick --out DIR  # uniform draws, every plan kicked
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick-samples 300 --out DIR
+    python benchmarks/coverage.py --samples 2000 --seed 0 --kick --one-gain 1.26 --out DIR  # one impact gain
     python benchmarks/coverage.py --redraw DIR                               # the figures again from DIR
 
 The workspace (kick frame: origin on the floor between the soles, x forward, y left; soles at y = +-0.05 m)
@@ -32,6 +33,7 @@ import os
 import sys
 import time
 from collections import Counter
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -316,10 +318,11 @@ def run(cases: list[dict], kick: int | None, rng: np.random.Generator, config: P
     load["after planning"] = os.getloadavg()
     planned = [i for i, r in enumerate(records) if r["planned"]]
     if kick != 0 and planned:
+        from nao_kick_env.config import RunnerConfig
         from nao_kick_env.runner import KickSimulation
 
         chosen = planned if kick is None or kick >= len(planned) else sorted(rng.choice(planned, kick, replace=False))
-        sim = KickSimulation()
+        sim = KickSimulation(RunnerConfig(planner=config))
         for i in chosen:
             kick_record(records[int(i)], sim)
         load["after kicking"] = os.getloadavg()
@@ -336,6 +339,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--foot", choices=("left", "right", "auto"), default="auto")
     ap.add_argument("--kick", action="store_true", help="kick every planned request in MuJoCo")
     ap.add_argument("--kick-samples", type=int, default=None, metavar="K", help="kick K random planned requests")
+    ap.add_argument(
+        "--one-gain",
+        type=float,
+        default=None,
+        metavar="G",
+        help="plan with one impact gain G for every kick (the gain table flat) instead of the calibrated model",
+    )
     ap.add_argument("--out", type=Path, default=None, help="write coverage.json (and the figures) here")
     ap.add_argument("--figures", type=Path, default=None, help="write the PNGs here (default: --out)")
     ap.add_argument("--redraw", type=Path, default=None, metavar="DIR", help="only draw DIR/coverage.json again")
@@ -353,7 +363,11 @@ def main(argv: list[str] | None = None) -> int:
         label = f"grid {args.nx} x {args.ny} x {args.nd} x {args.ns}"
     kick = None if args.kick else (args.kick_samples or 0)
     t0 = time.perf_counter()
-    records, load = run(cases, kick, rng, PlannerConfig())
+    config = PlannerConfig()
+    if args.one_gain is not None:
+        flat = tuple((1.0,) * len(config.gain_speed_knots_mps) for _ in config.gain_angle_knots_deg)
+        config = replace(config, ball_speed_gain=args.one_gain, gain_factors=flat, gain_factor_no_window=1.0)
+    records, load = run(cases, kick, rng, config)
     summary = summarize(records)
     print(f"{label}, foot {args.foot}, {time.perf_counter() - t0:.0f} s\n")
     print(table(summary, load))

@@ -73,6 +73,22 @@ def test_a_plan_without_strike_window_takes_the_no_window_factor():
     np.testing.assert_allclose(prepare(request, cfg, 0.0).vel, np.asarray(request.velocity) / (0.9 * with_window))
 
 
+def test_a_foot_too_fast_without_window_is_planned_without_the_factor():
+    """Where the faster foot of ``gain_factor_no_window`` is beyond the limits, the kick is planned without a
+    window at the table's gain (the ball then leaves slower than asked, rather than the request refused)."""
+    from nao_kick.planner import InfeasibleRequest
+    from nao_kick.planner.kick import search_phases
+    from nao_kick.planner.phases import prepare
+
+    cfg = PlannerConfig()
+    request = KickRequest(ball=[0.1843, 0.0149, 0.05], velocity=_velocity(46.54, 0.5607), foot="right")
+    with pytest.raises(InfeasibleRequest):
+        search_phases(prepare(request, cfg, 0.0, True), [0])
+    plan = plan_kick(request, cfg)
+    assert plan.window_steps == (0, 0)
+    assert plan.impact_gain == pytest.approx(impact_gain(cfg, request.velocity, -1.0), abs=1e-12)
+
+
 @pytest.mark.parametrize(
     "fields,match",
     [

@@ -146,14 +146,18 @@ def plan_one_foot(request: KickRequest, config: PlannerConfig | None = None) -> 
     counter = [0]
     cfg = DEFAULT_CONFIG if config is None else config
     windowed = isinstance(cfg, PlannerConfig) and max(cfg.strike_window, cfg.follow_through) > 0
-    for scale in WINDOW_SCALES if windowed else (0.0,):
+    tries = [(scale, True) for scale in (WINDOW_SCALES if windowed else (0.0,))]
+    if isinstance(cfg, PlannerConfig) and cfg.gain_factor_no_window < 1.0:
+        tries.append((0.0, False))  # without a window, a foot too fast for the limits: the ball leaves slower
+    for i, (scale, faster) in enumerate(tries):
         try:
-            ctx = prepare(request, config, scale)
+            ctx = prepare(request, config, scale, faster)
             r1, r2 = search_phases(ctx, counter)
             break
         except InfeasibleRequest as exc:
-            if exc.limit not in ("strike_window", "min_time_search") or scale == 0.0:
-                raise  # not the window's doing, or no window left to shrink
+            last = i == len(tries) - 1
+            if last or (scale > 0.0 and exc.limit not in ("strike_window", "min_time_search")):
+                raise  # not the window's doing, or nothing left to try
     cfg, foot, support_foot, p0, s0, hip = ctx.cfg, ctx.foot, ctx.support_foot, ctx.p0, ctx.s0, ctx.hip
     vel, d, strike, ball, target, off = ctx.vel, ctx.d, ctx.strike, ctx.ball, ctx.target, ctx.off
     dt = cfg.dt

@@ -24,17 +24,22 @@ DEFAULT_CONFIG = PlannerConfig()
 #: Fractions of the configured strike window and follow-through that :func:`~.kick.plan_kick` tries, in
 #: order: a request that is infeasible with the full window (near the reach, the support foot or the speed
 #: limits) is planned with half of it, then without (the feasible set is never smaller than without a
-#: window).
+#: window). Without a window the impact model asks for a faster foot (``gain_factor_no_window``); where
+#: that foot is infeasible the kick is planned once more without the factor (the ball then leaves slower).
 WINDOW_SCALES = (1.0, 0.5, 0.0)
 
 
-def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: float = 1.0) -> SimpleNamespace:
+def prepare(
+    request: KickRequest, config: PlannerConfig | None, window_scale: float = 1.0, no_window_gain: bool = True
+) -> SimpleNamespace:
     """Validate the request, choose the foot and strike geometry, and run the boundary pre-checks.
 
     Args:
         request: The kick request.
         config: Planner configuration (``None``: the default).
         window_scale: Fraction of the configured strike window and follow-through to plan with.
+        no_window_gain: Whether a plan without a strike window takes ``gain_factor_no_window`` (the faster
+            foot it needs); :func:`~.kick.plan_kick` plans without it where that foot is infeasible.
 
     Returns:
         The kick's set-up: configuration, feet, start / support soles, hip, impact velocity, the impact
@@ -66,7 +71,8 @@ def prepare(request: KickRequest, config: PlannerConfig | None, window_scale: fl
         hip = np.array(cfg.hip_left if foot == "left" else cfg.hip_right, dtype=float)
         hip[1] -= side * cfg.hip_shift_y
     kick_vel = np.array(request.velocity, dtype=float)
-    gain = impact_gain(cfg, kick_vel, side, window_scale * cfg.strike_window > 0) if request.ball is not None else None
+    window = window_scale * cfg.strike_window > 0 or not no_window_gain
+    gain = impact_gain(cfg, kick_vel, side, window) if request.ball is not None else None
     vel = kick_vel / gain if gain is not None else kick_vel.copy()  # foot at impact
     vxy = float(np.hypot(vel[0], vel[1]))
     off = np.array([0.0, 0.0, cfg.ankle_height])

@@ -146,11 +146,14 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     assert kp >= 0 and kq >= 0 and il < ii - kp and ii + kq < it
     np.testing.assert_allclose(v[ii - kp : ii + kq + 1], np.broadcast_to(v[ii], (kp + kq + 1, 3)), atol=1e-9)
     np.testing.assert_allclose(a[ii - kp : ii + kq], 0.0, atol=1e-9)
-    # impact model: the foot strikes at the requested (ball) velocity / the impact gain
+    # impact model: the foot strikes at the requested (ball) velocity / the impact gain; without a window the
+    # no-window factor applies, or, where that foot is infeasible, not
     side = 1.0 if plan.kick_foot == "left" else -1.0
-    window = plan.window_steps[0] > 0
-    gain = impact_gain(plan.config, plan.kick_velocity, side, window) if plan.ball is not None else 1.0
-    np.testing.assert_allclose(v[ii] * gain, plan.kick_velocity, atol=1e-9)
+    gains = [impact_gain(plan.config, plan.kick_velocity, side, True)]
+    if plan.window_steps[0] == 0:
+        gains.append(impact_gain(plan.config, plan.kick_velocity, side, False))
+    gains = gains if plan.ball is not None else [1.0]
+    assert any(np.allclose(v[ii] * g, plan.kick_velocity, rtol=0, atol=1e-9) for g in gains)
 
 
 # ------------------------------------------------------------------------------------------------

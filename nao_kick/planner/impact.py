@@ -28,10 +28,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import InvalidRequest
+
+if TYPE_CHECKING:  # config imports this module
+    from .config import PlannerConfig
 
 
 def interpolate(knots: Sequence[float], values: Sequence[float], x: float) -> float:
@@ -57,7 +61,7 @@ def outward_angle_deg(velocity: Sequence[float], side: float) -> float:
     return math.degrees(math.atan2(side * velocity[1], velocity[0]))
 
 
-def impact_gain(cfg, velocity: Sequence[float], side: float, window: bool = True) -> float:
+def impact_gain(cfg: PlannerConfig, velocity: Sequence[float], side: float, window: bool = True) -> float:
     """Ball exit speed per planned foot speed at impact [-] for a requested ball ``velocity`` (3,) [m/s].
 
     Args:

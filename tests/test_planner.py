@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from nao_kick.planner.impact import impact_gain
+
 DT = 0.01
 ANKLE = 0.04519
 R_MAX = 0.195
@@ -144,9 +146,14 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     assert kp >= 0 and kq >= 0 and il < ii - kp and ii + kq < it
     np.testing.assert_allclose(v[ii - kp : ii + kq + 1], np.broadcast_to(v[ii], (kp + kq + 1, 3)), atol=1e-9)
     np.testing.assert_allclose(a[ii - kp : ii + kq], 0.0, atol=1e-9)
-    # impact model: the foot strikes at the requested (ball) velocity / ball_speed_gain
-    gain = plan.config.ball_speed_gain if plan.ball is not None else 1.0
-    np.testing.assert_allclose(v[ii] * gain, plan.kick_velocity, atol=1e-9)
+    # impact model: the foot strikes at the requested (ball) velocity / the impact gain; without a window the
+    # no-window factor applies, or, where that foot is infeasible, not
+    side = 1.0 if plan.kick_foot == "left" else -1.0
+    gains = [impact_gain(plan.config, plan.kick_velocity, side, True)]
+    if plan.window_steps[0] == 0:
+        gains.append(impact_gain(plan.config, plan.kick_velocity, side, False))
+    gains = gains if plan.ball is not None else [1.0]
+    assert any(np.allclose(v[ii] * g, plan.kick_velocity, rtol=0, atol=1e-9) for g in gains)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -205,7 +212,10 @@ def test_natural_kicks_feasible(foot, angle, speed):
     plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot="auto" if angle == 0 else foot))
     assert plan.kick_foot == foot
     check_plan_independently(plan)
-    np.testing.assert_allclose(plan.impact_velocity, speed * d / plan.config.ball_speed_gain, atol=1e-6)
+    side = 1.0 if foot == "left" else -1.0
+    np.testing.assert_allclose(
+        plan.impact_velocity, speed * d / impact_gain(plan.config, speed * d, side, plan.window_steps[0] > 0), atol=1e-6
+    )
     np.testing.assert_allclose(plan.kick_velocity, speed * d, atol=1e-12)
     # toe cylinder axis at ball - (r_ball + r_toe) d; strike point on the ball surface along -d
     s = 1.0 if foot == "left" else -1.0
@@ -369,7 +379,7 @@ def test_strike_window_shrinks_where_the_full_one_is_infeasible():
 
     ball, d = natural_ball("right", 45.0, lateral=0.02)
     req = KickRequest(ball=ball, velocity=1.0 * d, foot="right")
-    cfg = PlannerConfig()
+    cfg = PlannerConfig(gain_factors=((1.0, 1.0),) * 4, gain_factor_no_window=1.0)  # one gain: the same foot speed
     with pytest.raises(InfeasibleRequest) as exc:
         search_phases(prepare(req, cfg, 1.0), [0])
     assert exc.value.limit in ("strike_window", "min_time_search")
@@ -377,5 +387,7 @@ def test_strike_window_shrinks_where_the_full_one_is_infeasible():
     plan = plan_kick(req, cfg)
     check_plan_independently(plan)
     assert sum(plan.window_steps) < sum(full)
-    none = PlannerConfig(strike_window=0.0, follow_through=0.0)
+    none = PlannerConfig(
+        strike_window=0.0, follow_through=0.0, gain_factors=cfg.gain_factors, gain_factor_no_window=1.0
+    )
     assert plan_kick(req, none).window_steps == (0, 0)

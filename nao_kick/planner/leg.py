@@ -82,7 +82,10 @@ def rate_map(rel: np.ndarray, thigh: float, tibia: float) -> np.ndarray:
     for col, (length, ang) in ((1, (thigh, alpha)), (2, (tibia, beta))):
         u, w = length * np.cos(ang), length * np.sin(ang)  # (u, 0, w) rolled about x
         jac[:, :, col] = np.stack([u, -s * w, c * w], axis=1)
-    inv = np.linalg.inv(jac)  # rows: phi', alpha', beta'
+    # the inverse of each 3 x 3 Jacobian from its columns: row i = (c_j x c_k) / det (cyclic i, j, k)
+    c0, c1, c2 = jac[:, :, 0], jac[:, :, 1], jac[:, :, 2]
+    inv = np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=1)
+    inv /= np.einsum("ij,ij->i", c0, inv[:, 0])[:, None, None]  # rows: phi', alpha', beta'
     out = np.empty((m, 4, 3))
     out[:, 0] = inv[:, 0]  # HipRoll = phi'
     out[:, 1] = -inv[:, 1]  # HipPitch = -alpha' (negative pitch swings the thigh forward)

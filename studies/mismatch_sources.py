@@ -65,7 +65,9 @@ def run_source(name: str, episodes: int, seed: int, policy_dir: str | None = Non
 
 
 def evaluate(eps: list[dict]) -> dict:
-    """Figures of one controller's episodes."""
+    """Figures of one controller's kicked episodes (a request the planner refused is counted apart)."""
+    refused = sum(bool(e.get("refused")) for e in eps)
+    eps = [e for e in eps if not e.get("refused")]
     ratio = np.array([e["ball_speed_mps"] / e["requested_speed_mps"] if e["ball_touched"] else np.nan for e in eps])
     return {
         "success": float(np.mean([e["success"] for e in eps])),
@@ -76,6 +78,8 @@ def evaluate(eps: list[dict]) -> dict:
         "ratio_median": float(np.nanmedian(ratio)),
         "ratio_sd": float(np.nanstd(ratio)),
         "controller_failures": int(sum(e["controller_failure"] for e in eps)),
+        "refused": refused,
+        "kicked": len(eps),
     }
 
 

@@ -88,6 +88,27 @@ def make_policy(controller: str, policy_dir: str | None, n_actions: int):
     return load_policy(policy_dir)
 
 
+def reset_first_planned(env, seed: int, tries: int = 1000) -> tuple:
+    """Reset ``env`` with the first seed from ``seed`` on whose request the planner accepts.
+
+    Returns:
+        ``(observation, info, seed)``.
+
+    Raises:
+        RuntimeError: No seed of ``tries`` gave a planned request.
+
+    """
+    from nao_kick.planner import InfeasibleRequest
+
+    for s in range(seed, seed + tries):
+        try:
+            obs, info = env.reset(seed=s)
+            return obs, info, s
+        except InfeasibleRequest:
+            continue
+    raise RuntimeError(f"no request planned for the seeds {seed}..{seed + tries - 1}")
+
+
 def refusal(seed: int, exc) -> dict:
     """The record of an episode whose request the planner refused: its limit, and no kick."""
     nan = float("nan")
@@ -182,14 +203,7 @@ def render_video(path: Path, policy_dir: str | None, seed: int) -> None:
     controller = "residual" if policy_dir else "model_based"
     policy = make_policy(controller, policy_dir, env.action_space.shape[0])
     sim = env.unwrapped.sim
-    from nao_kick.planner import InfeasibleRequest
-
-    for s in range(seed, seed + 1000):  # the first of the seeds from ``seed`` on whose request is planned
-        try:
-            obs, _ = env.reset(seed=s)
-            break
-        except InfeasibleRequest:
-            continue
+    obs, _, _ = reset_first_planned(env, seed)
     sim.recorder = FrameRecorder(sim.model)
     done = False
     while not done:

@@ -130,6 +130,8 @@ def _plot_direction_accuracy(plt, out: Path, episodes: list[dict], conds: list[s
 
 def _plot_foot_trajectory(plt, out: Path, episodes: list[dict], conds: list[str], ctrls: list[str]) -> None:
     """Planned vs achieved foot trajectory, first episode of each controller in the first condition."""
+    if not episodes:
+        return  # every request refused: no kick to draw
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     for ctrl in ctrls:
         ep = next((e for e in episodes if e["controller"] == ctrl and e["condition"] == conds[0]), None)

@@ -105,11 +105,12 @@ def test_report_cli_prints_the_shipped_results():
         r = results[condition][labels[controller]]
         columns = (("success_rate", 1.0, 3), ("fall_rate", 1.0, 3), ("direction_error_deg_mean", 1.0, 2),
                    ("speed_error_pct_mean", 1.0, 2))  # fmt: skip
-        for cell, (key, scale, decimals) in zip(cells[2:6], columns, strict=True):
+        assert cells[2] == f"{r['refused']} / {r['requests']}"
+        for cell, (key, scale, decimals) in zip(cells[3:7], columns, strict=True):
             want = [r[key]["mean"], *r[key]["ci95"]]
             for got, w in zip(_numbers(cell), want, strict=True):
                 assert abs(got - w * scale) <= 0.5 * 10**-decimals + 1e-12, (condition, controller, key)
-        assert abs(float(cells[6]) - 1e3 * r["foot_tracking_rmse_m"]["mean"]) <= 0.005 + 1e-12
-        assert int(cells[7].rstrip(" |")) == r["controller_failures"]
+        assert abs(float(cells[7]) - 1e3 * r["foot_tracking_rmse_m"]["mean"]) <= 0.005 + 1e-12
+        assert int(cells[8].rstrip(" |")) == r["controller_failures"]
         checked += 1
     assert checked == sum(len(v) for v in results.values()) == 4

@@ -117,12 +117,13 @@ def test_privileged_critic_hides_the_mismatch_from_the_actor(run_dir):
     """The actor ignores the ``privileged`` block (also with a non-zero head); the critic reads it."""
     import torch
 
+    from eval.episodes import reset_first_planned
     from policies.residual import PrivilegedCriticPolicy
 
     policy, net, env, block = _with_random_head(run_dir)
     assert isinstance(net, PrivilegedCriticPolicy)
     assert net.n_privileged == block.stop - block.start and block.stop == env.observation_space.shape[0]
-    obs, _ = env.reset(seed=2)
+    obs, _, _ = reset_first_planned(env, 2)
     for _ in range(40):  # into the kick (zero residual: the random head would throw the robot over)
         obs, *_ = env.step(np.zeros(env.action_space.shape))
     other = obs.copy()
@@ -144,6 +145,7 @@ def test_privileged_actor_oracle_reads_the_mismatch(tmp_path):
     """The diagnostic oracle (``privileged_actor``): a plain actor whose action depends on the mismatch."""
     from stable_baselines3.common.policies import ActorCriticPolicy
 
+    from eval.episodes import reset_first_planned
     from policies.residual import PrivilegedCriticPolicy
 
     out = tmp_path / "oracle"
@@ -151,7 +153,7 @@ def test_privileged_actor_oracle_reads_the_mismatch(tmp_path):
     policy, net, env, block = _with_random_head(out)
     assert isinstance(net, ActorCriticPolicy) and not isinstance(net, PrivilegedCriticPolicy)
     assert block.stop == env.observation_space.shape[0] == net.observation_space.shape[0]
-    obs, _ = env.reset(seed=2)
+    obs, _, _ = reset_first_planned(env, 2)
     other = obs.copy()
     other[block] += 3.0
     a = net.predict(policy.normalize(obs), deterministic=True)[0]
@@ -211,7 +213,7 @@ def test_benchmark_end_to_end(run_dir, tmp_path):
     from eval.benchmark import main
 
     out = tmp_path / "bench"
-    assert main(["--episodes", "2", "--seed", "3", "--out", str(out), "--policy", str(run_dir),
+    assert main(["--episodes", "6", "--seed", "3", "--out", str(out), "--policy", str(run_dir),
                  "--workers", "1", "--conditions", "nominal", "randomized"]) == 0  # fmt: skip
     results = json.loads((out / "results.json").read_text())
     assert set(results) == {"nominal", "randomized"}
@@ -230,7 +232,8 @@ def test_benchmark_end_to_end(run_dir, tmp_path):
                 "controller_failures",
             ):
                 assert key in metrics, key
-            assert metrics["episodes"] == 2
+            assert metrics["requests"] == 6 and metrics["episodes"] + metrics["refused"] == 6
+            assert sum(metrics["refusals"].values()) == metrics["refused"]
     report = (out / "report.md").read_text()
     assert "| success_rate |" in report
     for png in ("error_distributions.png", "direction_accuracy.png", "foot_trajectory.png"):

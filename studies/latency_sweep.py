@@ -49,7 +49,8 @@ def row(eps: list[dict]) -> str:
     """Table cells of one controller's episodes."""
     r = evaluate(eps)
     return (
-        f"{r['success']:.2f} | {r['speed_err_pct']:.1f} | {r['ratio_median']:.3f} | "
+        f"{r['kicked']} / {r['kicked'] + r['refused']} | {r['success']:.2f} | {r['speed_err_pct']:.1f} | "
+        f"{r['ratio_median']:.3f} | "
         f"{r['direction_err_deg']:.2f} | {r['falls']} | {r['controller_failures']}"
     )
 
@@ -66,8 +67,10 @@ def main() -> None:
     args = ap.parse_args()
     fields = {"velocity_lead": args.velocity_lead, "measured_blend": args.measured_blend}
     controller = {k: v for k, v in fields.items() if v is not None}
-    head = "success | speed error [%] | ball/requested (median) | direction [deg] | falls | QP failed"
-    print(f"| latency [ms] | controller | {head} |\n|" + " --- |" * 8)
+    head = (
+        "kicked / requests | success | speed error [%] | ball/requested (median) | direction [deg] | falls | QP failed"
+    )
+    print(f"| latency [ms] | controller | {head} |\n|" + " --- |" * 9)
     for text in args.latencies.split(","):
         lat = float(text)
         base = run(lat, args.episodes, args.seed, None, controller)

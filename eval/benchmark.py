@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.episodes import CONDITIONS, CONTROLLERS, episode_seed, render_video, worker
+from eval.episodes import CONDITIONS, CONTROLLERS, TASKS, episode_seed, render_video, worker
 from eval.report import format_value, write_report
 from eval.stats import paired, summarize
 from policies.onnx_policy import missing_policy
@@ -44,6 +44,8 @@ def main(argv: list[str] | None = None) -> int:
         help="run directory of a trained residual policy, or its exported .onnx file",
     )
     ap.add_argument("--conditions", nargs="+", choices=CONDITIONS, default=list(CONDITIONS))
+    ap.add_argument("--tasks", choices=TASKS, default="workspace",
+                    help="requests: the whole workspace, or the natural slice (either foot, +-45 deg)")  # fmt: skip
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--video", type=Path, default=None, help="also render one kick to this .mp4 or .gif")
     args = ap.parse_args(argv)
@@ -57,7 +59,8 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = [episode_seed(args.seed, i) for i in range(args.episodes)]
     chunks = max(1, args.workers)
-    jobs = [(c, k, args.policy, seeds[j::chunks]) for c in args.conditions for k in controllers for j in range(chunks)]
+    jobs = [(c, k, args.policy, seeds[j::chunks], args.tasks) for c in args.conditions for k in controllers
+            for j in range(chunks)]  # fmt: skip
     t0 = time.perf_counter()
     if args.workers > 1:
         with ProcessPoolExecutor(args.workers) as pool:
@@ -83,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "paired.json").write_text(json.dumps(paired_res, indent=2))
     slim = [{k: v for k, v in e.items() if k != "trace"} for e in episodes]
     (args.out / "episodes.json").write_text(json.dumps(slim, indent=1))
-    meta = {"episodes": args.episodes, "seed": args.seed, "policy": args.policy, "wall_s": wall,
+    meta = {"episodes": args.episodes, "seed": args.seed, "policy": args.policy, "tasks": args.tasks, "wall_s": wall,
             "workers": args.workers}  # fmt: skip
     write_report(args.out, results, paired_res, [e for e in episodes if not e.get("refused")], meta)
     if args.video is not None:

@@ -27,7 +27,25 @@ def episode_seed(seed: int, i: int) -> int:
     return 1_000_000 + 10_000 * seed + i
 
 
-def env_config(condition: str, policy_dir: str | None):
+#: The benchmark's task sets: the whole workspace (the default), or the natural slice (either foot, a natural
+#: ball place for it, +-45 deg; ``TaskConfig(placement="natural")``), the task the kick covered before the
+#: workspace.
+TASKS = ("workspace", "natural")
+
+
+def task_config(tasks: str = "workspace"):
+    """The benchmark's ``TaskConfig`` of a task set (:data:`TASKS`), a refused request raised (``max_retries=0``)."""
+    from nao_kick_env.config import TaskConfig
+
+    if tasks == "workspace":
+        return TaskConfig(max_retries=0)
+    if tasks == "natural":
+        return TaskConfig(placement="natural", foot="both", direction_deg=(-45.0, 45.0), ball_x=(0.19, 0.23),
+                          max_retries=0)  # fmt: skip
+    raise ValueError(f"tasks: {tasks!r} is not one of {TASKS}")
+
+
+def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace"):
     """The environment configuration of a benchmark condition.
 
     The policy run's own env config (its residual bound, corrected joints, rewards: a run directory, or an
@@ -37,6 +55,7 @@ def env_config(condition: str, policy_dir: str | None):
     Args:
         condition: ``"nominal"`` or ``"randomized"``.
         policy_dir: Run directory or ``.onnx`` file of the policy (``None``: none).
+        tasks: The task set (:data:`TASKS`).
 
     Returns:
         ``EnvConfig``.
@@ -44,7 +63,7 @@ def env_config(condition: str, policy_dir: str | None):
     """
     from dataclasses import replace
 
-    from nao_kick_env.config import EnvConfig, RandomizationConfig, TaskConfig
+    from nao_kick_env.config import EnvConfig, RandomizationConfig
 
     base = EnvConfig()
     if policy_dir is not None:
@@ -57,14 +76,14 @@ def env_config(condition: str, policy_dir: str | None):
     # trained on (its fraction of mismatched episodes, its own ranges). The benchmark decides the tasks: the
     # whole workspace, a refused request counted as such (max_retries 0), whatever the run trained on.
     return replace(base, randomize=condition == "randomized", randomize_probability=1.0,
-                   randomization=RandomizationConfig(), task=TaskConfig(max_retries=0))  # fmt: skip
+                   randomization=RandomizationConfig(), task=task_config(tasks))  # fmt: skip
 
 
-def make_env(condition: str, policy_dir: str | None = None):
+def make_env(condition: str, policy_dir: str | None = None, tasks: str = "workspace"):
     """The environment of a benchmark condition (``env_config``)."""
     from nao_kick_env.env import NaoKickEnv
 
-    return NaoKickEnv(env_config(condition, policy_dir))
+    return NaoKickEnv(env_config(condition, policy_dir, tasks))
 
 
 def make_policy(controller: str, policy_dir: str | None, n_actions: int):
@@ -169,19 +188,19 @@ def run_episode(env, policy, seed: int) -> dict:
     }
 
 
-def worker(job: tuple[str, str, str | None, list[int]]) -> list[dict]:
-    """Run one process's share of the benchmark: ``(condition, controller, policy_dir, seeds)``.
+def worker(job: tuple) -> list[dict]:
+    """Run one process's share of the benchmark: ``(condition, controller, policy_dir, seeds[, tasks])``.
 
     Returns:
         The episodes' figures (``run_episode``), each tagged with its condition and controller.
 
     """
-    condition, controller, policy_dir, seeds = job
+    condition, controller, policy_dir, seeds, *rest = job
     os.environ.setdefault("MUJOCO_GL", "egl")
     import torch
 
     torch.set_num_threads(1)
-    env = make_env(condition, policy_dir)
+    env = make_env(condition, policy_dir, *rest)
     policy = make_policy(controller, policy_dir, env.action_space.shape[0])
     out = []
     for s in seeds:

@@ -114,3 +114,15 @@ def test_report_cli_prints_the_shipped_results():
         assert int(cells[8].rstrip(" |")) == r["controller_failures"]
         checked += 1
     assert checked == sum(len(v) for v in results.values()) == 4
+
+
+def test_task_sets_of_the_benchmark():
+    """The benchmark's two task sets raise a refusal instead of drawing again; an unknown one is an error."""
+    from eval.episodes import task_config
+
+    ws, nat = task_config("workspace"), task_config("natural")
+    assert ws.placement == "workspace" and ws.foot == "auto" and ws.direction_deg == (-90.0, 90.0)
+    assert nat.placement == "natural" and nat.foot == "both" and nat.direction_deg == (-45.0, 45.0)
+    assert ws.max_retries == nat.max_retries == 0
+    with pytest.raises(ValueError, match="tasks"):
+        task_config("everything")

@@ -92,30 +92,30 @@ def plan_kick(request: KickRequest, config: PlannerConfig | None = None) -> Kick
         return plan
     t_start = time.perf_counter()
     cfg = DEFAULT_CONFIG if config is None else config
-    left = request.left_sole if request.left_sole is not None else getattr(cfg, "left_sole", None)
-    right = request.right_sole if request.right_sole is not None else getattr(cfg, "right_sole", None)
-    if left is None or right is None:  # not a PlannerConfig: let the single-foot planner say so
-        return plan_one_foot(request, config)
+    if not isinstance(cfg, PlannerConfig):
+        return plan_one_foot(request, config)  # which refuses it with the type it got
+    left = request.left_sole if request.left_sole is not None else cfg.left_sole
+    right = request.right_sole if request.right_sole is not None else cfg.right_sole
     first = choose_foot(request, cfg, np.asarray(left, dtype=float), np.asarray(right, dtype=float))
+    second = "right" if first == "left" else "left"
     plans: dict[str, KickPlan] = {}
     refused: dict[str, InfeasibleRequest] = {}
-    for foot in (first, "right" if first == "left" else "left"):
+    for foot in (first, second):
         try:
             plans[foot] = plan_one_foot(dataclasses.replace(request, foot=foot), config)
         except InfeasibleRequest as exc:
             refused[foot] = exc
     if not plans:
         exc = refused[first]
-        other = "right" if first == "left" else "left"
         raise InfeasibleRequest(
-            exc.limit, f"{first} foot: {exc}; {other} foot: {refused[other]}", exc.value, exc.bound
+            exc.limit, f"{first} foot: {exc}; {second} foot: {refused[second]}", exc.value, exc.bound
         ) from exc
     if len(plans) == 1:
         (foot, plan), (bad, exc) = next(iter(plans.items())), next(iter(refused.items()))
         why = f"{foot}: the {bad} foot is refused ({exc.limit}: {exc})"
     else:
         foot = min(plans, key=lambda f: (round(plans[f].max_joint_speed_ratio, 3), plans[f].duration_s))
-        other = "right" if foot == "left" else "left"
+        other = second if foot == first else first
         why = (
             f"{foot}: both feet can; it asks {plans[foot].max_joint_speed_ratio:.0%} of its motors' no-load "
             f"speed, the {other} foot {plans[other].max_joint_speed_ratio:.0%}"

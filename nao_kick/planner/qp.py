@@ -299,12 +299,7 @@ def _separation_rows(
     g[:, :nxy] = -sign * nk[:, :1] * mxa[0][rows]
     g[:, nxy : 2 * nxy] = -sign * nk[:, 1:] * mxa[1][rows]
     h = sign * np.einsum("ij,ij->i", nk, c[rows, :2] - point[None, :2]) - offset
-    rn = np.sqrt(np.einsum("ij,ij->i", g, g))
-    ok = rn >= 1e-12
-    if np.any(h[~ok] < -1e-9):
-        # a sample the free variables cannot move is inside the obstacle: infeasible
-        return np.vstack([g[ok] / rn[ok, None], np.zeros((1, g.shape[1]))]), np.concatenate([h[ok] / rn[ok], [-1.0]])
-    return g[ok] / rn[ok, None], h[ok] / rn[ok] - eps
+    return _unit_rows(g, h, eps)
 
 
 def _joint_speed_rows(rate: np.ndarray, mva: tuple, v0: np.ndarray, cfg: PlannerConfig, eps: float) -> tuple:
@@ -326,10 +321,18 @@ def _joint_speed_rows(rate: np.ndarray, mva: tuple, v0: np.ndarray, cfg: Planner
     lim_rows = np.tile(lim, m)
     g = np.vstack([g1, -g1])
     h = np.concatenate([lim_rows - free_rate, lim_rows + free_rate])
+    return _unit_rows(g, h, eps)
+
+
+def _unit_rows(g: np.ndarray, h: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows ``g x <= h`` unit-normalised and tightened by ``eps``; rows without variables are dropped.
+
+    A dropped row that is violated (``h < 0``: a sample the free variables cannot move breaks it) is replaced
+    by ``0 <= -1``, so that the QP is infeasible rather than silently relaxed.
+    """
     rn = np.sqrt(np.einsum("ij,ij->i", g, g))
     ok = rn >= 1e-12
     if np.any(h[~ok] < -1e-9):
-        # a rate the free variables cannot change is beyond its limit: make the QP infeasible
         return np.vstack([g[ok] / rn[ok, None], np.zeros((1, g.shape[1]))]), np.concatenate([h[ok] / rn[ok], [-1.0]])
     return g[ok] / rn[ok, None], h[ok] / rn[ok] - eps
 

@@ -5,10 +5,11 @@ below tolerance. :func:`solve_phase` starts from the families in the spec (the f
 sample of each solution against every family and the reach sphere, adds the violated families and
 tangent-plane reach cuts at the violating samples, and solves again. The joint-speed rows depend on the
 leg's posture: they are taken at the samples of the last solution and re-taken whenever the joint speeds
-computed exactly at the new samples exceed their limit. A relaxation that is infeasible proves the full
-problem infeasible for the convex families (floor, height, clearance, half-plane, reach); the joint-speed
-rows, linearised, may reject a feasible ``n``, which only makes the search's answer longer. An accepted
-solution satisfies every constraint at every sample.
+computed exactly at the new samples exceed their limit; so are the separating directions of the rows that
+keep the foot's outline off the support foot and the ball (:mod:`.outline`). A relaxation that is
+infeasible proves the full problem infeasible for the convex families (floor, height, reach); the
+linearised rows (joint speeds, outlines) may reject a feasible ``n``, which only makes the search's answer
+longer. An accepted solution satisfies every constraint at every sample.
 """
 
 from __future__ import annotations

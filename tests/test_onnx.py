@@ -30,18 +30,12 @@ def torch_policy():
 @pytest.fixture(scope="module")
 def recorded(torch_policy):
     """About 50 observations from nominal and randomized episodes that the torch policy steps."""
-    from eval.episodes import make_env
-    from nao_kick.planner import InfeasibleRequest
+    from eval.episodes import make_env, reset_first_planned
 
     obs_list = []
     for condition, seed in (("nominal", 3), ("randomized", 40), ("randomized", 80)):
         env = make_env(condition, str(SHIPPED))
-        for s in range(seed, seed + 40):  # the first seed whose workspace request the planner accepts
-            try:
-                obs, _ = env.reset(seed=s)
-                break
-            except InfeasibleRequest:
-                continue
+        obs, _, _ = reset_first_planned(env, seed, tries=40)
         done, k = False, 0
         while not done:
             if k % 11 == 0:

@@ -28,7 +28,7 @@ def sample_request(rng: np.random.Generator, task: TaskConfig, planner: PlannerC
     """
     if task.placement == "workspace":
         return _workspace_request(rng, task, planner)
-    foot = task.foot if task.foot != "both" else ("left", "right")[int(rng.integers(2))]
+    foot = _foot(rng, task)
     out = 1.0 if foot == "left" else -1.0  # sign of the outward lateral direction
     theta = float(rng.uniform(*task.direction_deg))
     inward = -out * theta / 45.0  # > 0: kick towards the other foot, 1 at 45 deg
@@ -57,9 +57,14 @@ def _workspace_request(rng: np.random.Generator, task: TaskConfig, planner: Plan
     y = float(rng.uniform(*task.ball_y))
     rad = math.radians(float(rng.uniform(*task.direction_deg)))
     speed = float(rng.uniform(*task.speed))
-    foot = task.foot if task.foot != "both" else ("left", "right")[int(rng.integers(2))]
+    foot = _foot(rng, task)
     return KickRequest(
         ball=(x, y, planner.ball_radius),
         velocity=(speed * math.cos(rad), speed * math.sin(rad), 0.0),
         foot=foot,
     )
+
+
+def _foot(rng: np.random.Generator, task: TaskConfig) -> str:
+    """The requested foot: ``task.foot``, or for ``"both"`` left or right with probability 1/2 (one draw)."""
+    return task.foot if task.foot != "both" else ("left", "right")[int(rng.integers(2))]

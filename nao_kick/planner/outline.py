@@ -62,9 +62,13 @@ def best_normals(q: np.ndarray, cfg: PlannerConfig, side: float) -> tuple[np.nda
         ``n . q - h_S(n) - h_K(-n)`` [m] (the gap along it; negative: overlapping along every direction).
 
     """
-    sep = q @ _DIRS.T - separation_offset(_DIRS, cfg, side)[None, :]
+    return _most_separating(q @ _DIRS.T - separation_offset(_DIRS, cfg, side)[None, :])
+
+
+def _most_separating(sep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per row of ``sep`` ((m, scanned directions) [m]) the direction with the largest value, and that value."""
     best = np.argmax(sep, axis=1)
-    return _DIRS[best], sep[np.arange(q.shape[0]), best]
+    return _DIRS[best], sep[np.arange(sep.shape[0]), best]
 
 
 def _rect_distance(q: np.ndarray, x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
@@ -105,9 +109,7 @@ def ball_normals(q: np.ndarray, cfg: PlannerConfig, side: float) -> tuple[np.nda
         ``n . q - h_K(n) - ball_radius`` [m], and that value (negative: overlapping along every direction).
 
     """
-    sep = q @ _DIRS.T - support_function(_DIRS, cfg, side)[None, :] - cfg.ball_radius
-    best = np.argmax(sep, axis=1)
-    return _DIRS[best], sep[np.arange(q.shape[0]), best]
+    return _most_separating(q @ _DIRS.T - support_function(_DIRS, cfg, side)[None, :] - cfg.ball_radius)
 
 
 def ball_gap(q: np.ndarray, cfg: PlannerConfig, side: float) -> np.ndarray:

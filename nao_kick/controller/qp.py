@@ -14,20 +14,20 @@ fixed-base variants); the kick foot's normal force ramped to zero before lift-of
 Objective: weighted least squares of the tasks (kick-foot acceleration with PD feedback, CoM, torso
 orientation, posture) plus the thesis's ``min ||q_dd||^2``.
 
-The QP is built here (an inspectable :class:`qpsolvers.Problem`) and solved in :mod:`.wbc`.
+The QP is built here (a :class:`~.problem.WbcProblem`, inspectable as a :class:`qpsolvers.Problem`) and solved in
+:mod:`.wbc`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
-import qpsolvers
 
 from nao_kick.controller.config import ControllerConfig
 from nao_kick.controller.dynamics import DynamicsTerms
+from nao_kick.controller.problem import RowLayout, TickReference, WbcProblem
 from nao_kick.robot import COUPLED_JOINTS, Robot
 
 INF = 1e9  # bound used for "unbounded" (finite for every backend)
@@ -35,94 +35,6 @@ INF = 1e9  # bound used for "unbounded" (finite for every backend)
 #: e_dot`` ([1/s^2], [1/s]), critically damped at 20 rad/s, so that a residual error decays within a few ticks.
 HIP_COUPLING_KP = 400.0
 HIP_COUPLING_KD = 40.0
-
-
-@dataclass(frozen=True)
-class TickReference:
-    """What the tasks ask for at one tick, all in world coordinates.
-
-    Attributes:
-        support: Sole frames in contact (``("l_sole", "r_sole")``, ``("r_sole",)``, ...).
-        kick_frame: Sole frame of the swinging foot, or ``None`` in double support.
-        kick_position: Desired kick sole position ``(3,)`` [m].
-        kick_velocity: ``(3,)`` [m/s].
-        kick_acceleration: ``(3,)`` [m/s^2] (the planner's, used as feed-forward).
-        kick_rotation: Desired kick sole orientation ``(3, 3)``.
-        com_position: Desired centre of mass ``(3,)`` [m].
-        com_velocity: ``(3,)`` [m/s].
-        com_acceleration: ``(3,)`` [m/s^2].
-        torso_rotation: Desired torso orientation ``(3, 3)``.
-        posture: Joint posture reference ``(24,)`` [rad] in ``robot.joint_names`` order.
-        normal_force_max: Upper bound on the normal force of each support sole [N] (``inf``: none);
-            used to unload a foot before it lifts off.
-
-    """
-
-    support: tuple[str, ...]
-    kick_frame: str | None
-    kick_position: np.ndarray
-    kick_velocity: np.ndarray
-    kick_acceleration: np.ndarray
-    kick_rotation: np.ndarray
-    com_position: np.ndarray
-    com_velocity: np.ndarray
-    com_acceleration: np.ndarray
-    torso_rotation: np.ndarray
-    posture: np.ndarray
-    normal_force_max: dict[str, float] = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class WbcProblem:
-    """One tick's QP and how to read its solution.
-
-    Attributes:
-        problem: ``min 1/2 x^T P x + q^T x  s.t.  G x <= h, A x = b, lb <= x <= ub``.
-        nv: Number of generalised accelerations.
-        support: Support sole frames, in the order of their wrenches in ``x``.
-        torque_map: ``(T, t0)`` with joint torques ``tau (24,) = T @ x + t0`` in ``robot.joint_names`` order.
-        motor_map: ``(S, s0)`` with motor torques ``(23,) = S @ x + s0`` (the coupled pair summed).
-        motor_limit: Motor torque bounds used ``(23,)`` [N m].
-        tasks: Named tasks on the accelerations ``name -> (J (k, n_v), b (k,))`` (the QP minimises the
-            weighted ``|J q_dd - b|^2``); :attr:`task_rows` widens them to all of ``x`` for diagnostics.
-
-    """
-
-    problem: qpsolvers.Problem
-    nv: int
-    support: tuple[str, ...]
-    torque_map: tuple[np.ndarray, np.ndarray]
-    motor_map: tuple[np.ndarray, np.ndarray]
-    motor_limit: np.ndarray
-    tasks: dict[str, tuple[np.ndarray, np.ndarray]]
-
-    @property
-    def n_variables(self) -> int:
-        """Number of decision variables."""
-        return self.nv + 6 * len(self.support)
-
-    @property
-    def task_rows(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Named task residuals ``name -> (A (k, n_variables), b (k,))`` with residual ``A x - b`` (diagnostics)."""
-        rows = {}
-        for name, (j, b) in self.tasks.items():
-            a = np.zeros((j.shape[0], self.n_variables))
-            a[:, : self.nv] = j
-            rows[name] = (a, b)
-        return rows
-
-    def accelerations(self, x: np.ndarray) -> np.ndarray:
-        """``q_dd`` ``(n_v,)`` of a solution."""
-        return x[: self.nv]
-
-    def wrenches(self, x: np.ndarray) -> dict[str, np.ndarray]:
-        """Support wrenches ``(6,)`` (sole axes, at the sole point) of a solution."""
-        return {c: x[self.nv + 6 * i : self.nv + 6 * i + 6] for i, c in enumerate(self.support)}
-
-    def torques(self, x: np.ndarray) -> np.ndarray:
-        """Joint torques ``(24,)`` [N m] of a solution."""
-        t, t0 = self.torque_map
-        return t @ x + t0
 
 
 def _rotation_error(desired: np.ndarray, actual: np.ndarray) -> np.ndarray:
@@ -193,6 +105,10 @@ class QPBuilder:
         self._coupling[robot.idx_v(COUPLED_JOINTS[0])] = -1.0
         self._il, self._ir = il, ir
         self._v_limit = robot.v_limit * config.velocity_limit_scale
+        self._neg_v_limit = -self._v_limit
+        self._q_lower, self._q_upper = robot.q_lower, robot.q_upper
+        self._line_rows = np.arange(len(motors))
+        self._line_step = self._motor_slope * config.dt  # the torque-speed line's fall over one tick of q_dd
         # Wrench cone rows per sole, without and with the unloading bound f_z <= fz_max (last row).
         self._cones = {side: _wrench_cone(config, side, np.inf) for side in ("left", "right")}
         self._cones_capped = {side: _wrench_cone(config, side, 0.0) for side in ("left", "right")}
@@ -200,6 +116,7 @@ class QPBuilder:
         self._diag_qdd = np.arange(nv)
         self._posture_rows = np.zeros((nv - 6, nv))  # the posture task selects the joint accelerations
         self._posture_rows[np.arange(nv - 6), self._joint_v] = 1.0
+        self._layouts: dict[tuple, RowLayout] = {}
 
     def acceleration_bounds(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint acceleration bounds ``(24,), (24,)`` [rad/s^2] that respect position and velocity limits.
@@ -208,19 +125,65 @@ class QPBuilder:
         the end of the tick. Where the state already breaks a limit the two bounds can cross; then both
         become the bound that pulls back towards the admissible set.
         """
-        h, dt = self.cfg.limit_horizon, self.cfg.dt
+        h, h2, dt = self.cfg.limit_horizon, self.cfg.limit_horizon**2, self.cfg.dt
         qj, vj = q[self._q_idx], v[self._joint_v]
-        lo = np.maximum(2 * (self.robot.q_lower - qj - vj * h) / h**2, (-self._v_limit - vj) / dt)
-        hi = np.minimum(2 * (self.robot.q_upper - qj - vj * h) / h**2, (self._v_limit - vj) / dt)
+        vh = vj * h
+        lo = np.maximum(2 * (self._q_lower - qj - vh) / h2, (self._neg_v_limit - vj) / dt)
+        hi = np.minimum(2 * (self._q_upper - qj - vh) / h2, (self._v_limit - vj) / dt)
         crossed = lo > hi
-        if np.any(crossed):
+        if crossed.any():
             mid = np.where(qj > 0.5 * (self.robot.q_lower + self.robot.q_upper), hi, lo)
             lo = np.where(crossed, mid, lo)
             hi = np.where(crossed, mid, hi)
         return lo, hi
 
+    def _layout(self, support: tuple[str, ...], capped: tuple[bool, ...]) -> RowLayout:
+        """The row layout of a support state (cached): constant rows and bounds written once.
+
+        Inequality rows: the motor limits (stall torque and torque-speed line, each bounded on both sides),
+        then each support sole's wrench cone (bounded above). Equality rows: the floating base's equations of
+        motion, each support sole's zero acceleration, the hip coupling, and in ``strict`` balance the zero
+        horizontal wrench of each sole.
+        """
+        key = (support, capped)
+        layout = self._layouts.get(key)
+        if layout is not None:
+            return layout
+        cfg, nv, nm = self.cfg, self.robot.nv, len(self.motor_names)
+        nc = len(support)
+        n = nv + 6 * nc
+        cones = []
+        if cfg.balance != "fixed":
+            for c, cap in zip(support, capped, strict=True):
+                side = "left" if c.startswith("l") else "right"
+                cones.append((self._cones_capped if cap else self._cones)[side])
+        n_ineq = 2 * nm + sum(g.shape[0] for g, _ in cones)
+        n_strict = 4 * nc if cfg.balance == "strict" else 0
+        n_eq = 6 + 6 * nc + 1 + n_strict
+        rows = np.zeros((n_ineq + n_eq, n))
+        upper = np.zeros(n + n_ineq + n_eq)
+        lower = np.full(n + n_ineq + n_eq, -1e30)
+        r = 2 * nm
+        for i, (gw, hw) in enumerate(cones):
+            rows[r : r + gw.shape[0], nv + 6 * i : nv + 6 * i + 6] = gw
+            upper[n + r : n + r + gw.shape[0]] = hw
+            r += gw.shape[0]
+        eq = n_ineq + 6 + 6 * nc
+        rows[eq, :nv] = self._coupling
+        for i in range(n_strict // 4):
+            start = nv + 6 * i
+            rows[eq + 1 + 4 * i + np.arange(4), [start, start + 1, start + 3, start + 4]] = 1.0
+        sense = np.zeros(n + n_ineq + n_eq, dtype=np.intc)
+        sense[n + n_ineq :] = 5  # equality rows (daqp's convention)
+        layout = RowLayout(n, n_ineq, 2 * nm, n_eq, rows, lower, upper, sense)
+        self._layouts[key] = layout
+        return layout
+
     def build(self, terms: DynamicsTerms, ref: TickReference) -> WbcProblem:
         """Assemble the QP of one tick.
+
+        The constraint rows are written into a copy of the support state's cached :class:`RowLayout`
+        (only the blocks that change with the state).
 
         Args:
             terms: Dynamics at the measured state.
@@ -232,39 +195,37 @@ class QPBuilder:
         """
         cfg, robot = self.cfg, self.robot
         nv = robot.nv
-        nc = len(ref.support)
-        n = nv + 6 * nc
+        support = tuple(ref.support)
+        nc = len(support)
         q, v = terms.q, terms.v
         m, hvec = terms.mass_matrix, terms.nonlinear
+        caps = tuple(math.isfinite(ref.normal_force_max.get(c, math.inf)) for c in support)
+        lay = self._layout(support, caps)
+        n, ni = lay.n, lay.n_ineq
+        rows, upper, lower = lay.rows.copy(), lay.upper.copy(), lay.lower.copy()
 
-        # Equations of motion: M q_dd + h = S^T tau + sum J_c^T w_c.
-        jc = [terms.frames[c].jacobian_local for c in ref.support]
-        eom = np.zeros((nv, n))
-        eom[:, :nv] = m
+        # Equations of motion: M q_dd + h = S^T tau + sum J_c^T w_c; joint rows in robot.joint_names order.
+        jc = [terms.frames[c].jacobian_local for c in support]
+        tau_map = np.empty((nv - 6, n))
+        tau_map[:, :nv] = m[self._joint_v]
+        eq = rows[ni:]
+        eq[:6, :nv] = m[:6]
         for i, j in enumerate(jc):
-            eom[:, nv + 6 * i : nv + 6 * i + 6] = -j.T
-        # Joint rows, in robot.joint_names order.
-        tau_map = eom[self._joint_v]
+            cols = slice(nv + 6 * i, nv + 6 * i + 6)
+            tau_map[:, cols] = -j.T[self._joint_v]
+            eq[:6, cols] = -j.T[:6]
         tau0 = hvec[self._joint_v]
-
-        a_eq = [eom[:6]]
-        b_eq = [-hvec[:6]]
+        b_eq = upper[n + ni :]
+        b_eq[:6] = -hvec[:6]
         # Support soles do not accelerate (damping of residual velocity against drift).
-        for i, c in enumerate(ref.support):
-            row = np.zeros((6, n))
-            row[:, :nv] = jc[i]
-            vel_local = jc[i] @ v
-            a_eq.append(row)
-            b_eq.append(-terms.frames[c].drift_local - cfg.contact_kd * vel_local)
-        # Coupled hip yaw-pitch: q_dd_R - q_dd_L = -kp e - kd e_dot.
-        row = np.zeros((1, n))
-        row[0, :nv] = self._coupling
+        for i, c in enumerate(support):
+            eq[6 + 6 * i : 12 + 6 * i, :nv] = jc[i]
+            b_eq[6 + 6 * i : 12 + 6 * i] = -terms.frames[c].drift_local - cfg.contact_kd * (jc[i] @ v)
+        # Coupled hip yaw-pitch: q_dd_R - q_dd_L = -kp e - kd e_dot (its row is in the layout).
         e = q[self._iq_coupled[0]] - q[self._iq_coupled[1]]
         ed = self._coupling @ v
-        a_eq.append(row)
-        b_eq.append(np.array([-HIP_COUPLING_KP * e - HIP_COUPLING_KD * ed]))
+        b_eq[6 + 6 * nc] = -HIP_COUPLING_KP * e - HIP_COUPLING_KD * ed
 
-        g_in, h_in = [], []
         # Motor torque limits: the stall torque, and the torque-speed line at the velocity of now and of the
         # end of the tick (w + q_dd dt, linear in q_dd).
         s_map = self._motor_select @ tau_map
@@ -272,35 +233,25 @@ class QPBuilder:
         w = v[self._motor_v]
         line_up = self._motor_limit - self._motor_slope * w  # the line at w: the most torque along w
         line_down = self._motor_limit + self._motor_slope * w  # the most torque against w (of -tau)
-        line = np.zeros((len(w), n))
-        line[np.arange(len(w)), self._motor_v] = self._motor_slope * cfg.dt
-        g_in += [s_map, -s_map, s_map + line, -s_map - line]
-        h_in += [
-            np.minimum(self._motor_limit, line_up) - s0, np.minimum(self._motor_limit, line_down) + s0,
-            line_up - s0, line_down + s0,
-        ]  # fmt: skip
-        # Support wrenches.
-        for i, c in enumerate(ref.support):
-            side = "left" if c.startswith("l") else "right"
-            sl = slice(nv + 6 * i, nv + 6 * i + 6)
+        nm = len(w)
+        rows[:nm] = s_map
+        lined = rows[nm : 2 * nm]
+        lined[:] = s_map
+        lined[self._line_rows, self._motor_v] += self._line_step
+        upper[n : n + nm] = np.minimum(self._motor_limit, line_up) - s0
+        lower[n : n + nm] = -(np.minimum(self._motor_limit, line_down) + s0)
+        upper[n + nm : n + 2 * nm] = line_up - s0
+        lower[n + nm : n + 2 * nm] = -(line_down + s0)
+        # Support wrenches: the cones are in the layout; an unloading foot's cap f_z <= fz_max is the last
+        # row of its cone.
+        r = n + 2 * nm
+        for c, cap in zip(support, caps, strict=True):
             if cfg.balance == "fixed":
-                continue
-            fz_max = ref.normal_force_max.get(c, math.inf)
-            if math.isfinite(fz_max):  # unloading before lift-off: f_z <= fz_max
-                gw, hw = self._cones_capped[side]
-                hw = hw.copy()
-                hw[-1] = fz_max
-            else:
-                gw, hw = self._cones[side]
-            rows = np.zeros((gw.shape[0], n))
-            rows[:, sl] = gw
-            g_in.append(rows)
-            h_in.append(hw)
-            if cfg.balance == "strict":
-                row = np.zeros((4, n))
-                row[[0, 1, 2, 3], [sl.start, sl.start + 1, sl.start + 3, sl.start + 4]] = 1.0
-                a_eq.append(row)
-                b_eq.append(np.zeros(4))
+                break
+            k = self._cones_capped["left"][0].shape[0] if cap else self._cones["left"][0].shape[0]
+            if cap:
+                upper[r + k - 1] = ref.normal_force_max[c]
+            r += k
 
         # Tasks (weighted least squares) on q_dd: name -> (J (k, n_v), b (k,), weight).
         tasks: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
@@ -346,24 +297,17 @@ class QPBuilder:
         task_list = {name: (a, b) for name, (a, b, _) in tasks.items()}
         task_list["posture"] = (self._posture_rows, post)
         lo, hi = self.acceleration_bounds(q, v)
-        lb = np.full(n, -INF)
-        ub = np.full(n, INF)
-        lb[self._joint_v] = lo
-        ub[self._joint_v] = hi
-        problem = qpsolvers.Problem(
-            P=p,
-            q=lin,
-            G=np.vstack(g_in),
-            h=np.concatenate(h_in),
-            A=np.vstack(a_eq),
-            b=np.concatenate(b_eq),
-            lb=lb,
-            ub=ub,
-        )
+        lower[:n] = -INF
+        upper[:n] = INF
+        lower[self._joint_v] = lo
+        upper[self._joint_v] = hi
         return WbcProblem(
-            problem=problem,
+            cost=(p, lin),
+            constraints=(rows, lower, upper, lay.sense),
+            n_ineq=ni,
+            n_two_sided=lay.n_two_sided,
             nv=nv,
-            support=tuple(ref.support),
+            support=support,
             torque_map=(tau_map, tau0),
             motor_map=(s_map, s0),
             motor_limit=self._motor_limit,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+import daqp
 import numpy as np
 import qpsolvers
 
@@ -95,15 +96,25 @@ class WholeBodyController:
         return q, v
 
     def solve(self, wbc: WbcProblem) -> np.ndarray:
-        """Solve a built QP; raise :class:`QPFailure` unless a finite solution was found."""
+        """Solve a built QP; raise :class:`QPFailure` unless a finite solution was found.
+
+        daqp (the default) takes the problem's dense layout as it is; any other backend goes through
+        qpsolvers with :attr:`WbcProblem.problem`.
+        """
         solver = self.config.solver
         try:
-            solution = qpsolvers.solve_problem(wbc.problem, solver=solver)
+            if solver == "daqp":
+                (p, c), (rows, lower, upper, sense) = wbc.cost, wbc.constraints
+                x, _, exitflag, _ = daqp.solve(p, c, rows, upper, lower, sense)
+                found = exitflag > 0
+            else:
+                solution = qpsolvers.solve_problem(wbc.problem, solver=solver)
+                x, found = solution.x, solution.found
         except Exception as exc:  # a backend error is a failure of this tick, reported as such
             raise QPFailure(solver, f"{type(exc).__name__}: {exc}") from exc
-        if not solution.found or solution.x is None:
+        if not found or x is None:
             raise QPFailure(solver, "no solution found (infeasible or not converged)")
-        x = np.asarray(solution.x)
+        x = np.asarray(x)
         if not np.isfinite(x).all():
             raise QPFailure(solver, "non-finite solution")
         return x

@@ -8,6 +8,7 @@ import sys
 import numpy as np
 import pinocchio as pin
 import pytest
+import qpsolvers
 
 from nao_kick.constants import GRAVITY
 from nao_kick.controller import ControllerConfig, QPFailure, TickReference, WholeBodyController
@@ -312,3 +313,36 @@ def test_servo_reference_blends_the_measurement_with_the_commanded_motion(robot,
     for name in ("measured_blend", "measured_blend_support"):
         with pytest.raises(ValueError, match=f"ControllerConfig.{name}:"):
             ControllerConfig(**{name: 0.0})
+
+
+def test_dense_layout_and_qpsolvers_problem_pose_the_same_qp(robot, controller):
+    """daqp on the dense layout and another solver (proxqp) on the one-sided qpsolvers problem agree, and the
+    solution satisfies every row of the layout: the motor limits two-sided, the cones and the equalities."""
+    rng = np.random.default_rng(3)
+    q = keyframe_configuration(robot)
+    v = rng.normal(scale=0.3, size=robot.nv)
+    v[:6] = 0
+    terms = controller.evaluate(q, v)
+    cases = [
+        _stand_reference(robot, terms),
+        _stand_reference(robot, terms, normal_force_max={"r_sole": 5.0}),
+        _stand_reference(robot, terms, support=("l_sole",), kick="r_sole"),
+    ]
+    for ref in cases:
+        wbc = controller.builder.build(terms, ref)
+        x = controller.solve(wbc)
+        (rows, lower, upper, sense) = wbc.constraints
+        n, ni, nt = wbc.n_variables, wbc.n_ineq, wbc.n_two_sided
+        assert rows.shape == (len(upper) - n, n) and lower.shape == upper.shape == sense.shape
+        cx = np.concatenate([x, rows @ x])
+        eq = sense == 5
+        assert np.all(cx[~eq] <= upper[~eq] + 1e-7) and np.all(cx[~eq] >= lower[~eq] - 1e-7)
+        np.testing.assert_allclose(cx[eq], upper[eq], atol=1e-7)
+        assert np.all(lower[n + nt : n + ni] == -1e30) and eq.sum() == len(upper) - n - ni
+        p = wbc.problem
+        assert p.G.shape[0] == 2 * nt + (ni - nt)  # each two-sided row as a + and a - row
+        sol = qpsolvers.solve_problem(p, solver="proxqp", eps_abs=1e-10, eps_rel=0.0)
+        assert sol.found
+        np.testing.assert_allclose(sol.x, x, atol=1e-5 * (1 + np.abs(x).max()))
+        if ref.normal_force_max:
+            assert wbc.wrenches(x)["r_sole"][2] <= 5.0 + 1e-7  # the unloading cap is the cone's last row

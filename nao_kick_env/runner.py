@@ -29,6 +29,10 @@ from nao_kick_env.sim import StateMap
 SIDES = ("left", "right")
 #: Where the ball waits while the robot settles [m, world].
 _BALL_PARKED = np.array([5.0, 3.0, 0.05])
+#: Bound on how fast the ball and a foot or shin can close on each other [m/s] (the ball leaves a kick below
+#: 3 m/s, a swinging or falling foot stays below 5 m/s): a ball farther than ``impact_margin`` plus one tick
+#: of this at a tick's start cannot come within the margin during that tick.
+MAX_CLOSING_SPEED = 10.0
 
 
 class KickSimulation:
@@ -287,12 +291,13 @@ class KickSimulation:
         ctrl = targets[self.actuator_joint_index]
         torso_force = self.data.xfrc_applied[self._torso]
         self.data.ctrl[:] = ctrl  # the actuators read it from their history, ``latency`` later
+        maybe_near = self._ball_gap() < self.config.impact_margin + MAX_CLOSING_SPEED * self.dt
         for i in range(self.substeps):
             if self.push is not None and self.phase_tick >= 0:
                 t = (self.phase_tick * self.substeps + i) * self.model.opt.timestep
                 start, duration, force = self.push
                 torso_force[:3] = force if start <= t < start + duration else 0.0
-            self._physics_step()
+            self._physics_step(maybe_near)
         # mj_step leaves the poses and body velocities of the state before its integration (one timestep
         # old, or one fine step old after an impact subdivision): bring them to the current state so that
         # what is read now (sole pose and velocity, the observation) is of one instant. The dynamics are
@@ -306,6 +311,13 @@ class KickSimulation:
         self.tick += 1
         self.phase_tick += 1
 
+    def _ball_gap(self) -> float:
+        """Lower bound on the distance between the ball and any foot or shin geom [m] (bounding spheres)."""
+        xpos = self.data.geom_xpos
+        return float(
+            np.min(np.linalg.norm(xpos[self._striker_geoms] - xpos[self.contacts.ball], axis=1) - self._striker_rbound)
+        )
+
     def _ball_near_striker(self) -> bool:
         """Whether the ball is within ``impact_margin`` of a foot or shin geom (geom poses of the last step)."""
         margin = self.config.impact_margin
@@ -318,10 +330,16 @@ class KickSimulation:
                 return True
         return False
 
-    def _physics_step(self) -> None:
-        """Advance one MuJoCo timestep, in ``impact_substeps`` equal steps while the ball is near the feet."""
+    def _physics_step(self, maybe_near: bool = True) -> None:
+        """Advance one MuJoCo timestep, in ``impact_substeps`` equal steps while the ball is near the feet.
+
+        Args:
+            maybe_near: Whether the ball can be near a foot or shin in this tick at all (``False``: it was
+                farther at the tick's start than it can close within the tick, so no geom distance is needed).
+
+        """
         k = self.config.impact_substeps
-        if k == 1 or not self._ball_near_striker():
+        if k == 1 or not maybe_near or not self._ball_near_striker():
             mujoco.mj_step(self.model, self.data)
             self.metrics.on_timestep(self)
             return

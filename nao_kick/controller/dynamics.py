@@ -102,10 +102,10 @@ class DynamicsEvaluator:
         com_vel = data.vcom[0].copy()
         pin.updateFramePlacements(model, data)
         jac = {}
-        for name, fid in self._frames.items():
+        for name, fid in self._frames.items():  # getFrameJacobian returns arrays of their own
             jl = pin.getFrameJacobian(model, data, fid, LOCAL)
             jw = pin.getFrameJacobian(model, data, fid, WORLD_ALIGNED)
-            jac[name] = (data.oMf[fid].copy(), jl.copy(), jw.copy())
+            jac[name] = (data.oMf[fid].copy(), jl, jw)
         # Drift terms: accelerations with q_dd = 0.
         pin.forwardKinematics(model, data, q, v, self._zero)
         pin.centerOfMass(model, data, q, v, self._zero)

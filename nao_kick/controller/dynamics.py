@@ -82,7 +82,6 @@ class DynamicsEvaluator:
         self.data = robot.model.createData()
         self._frames = {name: robot.frame_id(name) for name in frames}
         self._zero = np.zeros(robot.nv)
-        self._lower = np.tril_indices(robot.nv, -1)
 
     def __call__(self, q: np.ndarray, v: np.ndarray) -> DynamicsTerms:
         """Compute all terms at ``(q, v)``.
@@ -94,8 +93,8 @@ class DynamicsEvaluator:
         """
         model, data = self.robot.model, self.data
         pin.computeAllTerms(model, data, q, v)
-        mass = data.M.copy()  # Pinocchio fills the upper triangle: mirror it
-        mass[self._lower] = mass.T[self._lower]
+        mass = np.triu(data.M)  # Pinocchio fills the upper triangle: mirror it
+        mass += np.triu(data.M, 1).T
         nle = data.nle.copy()
         com_jac = data.Jcom.copy()
         com = data.com[0].copy()

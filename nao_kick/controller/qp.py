@@ -37,6 +37,13 @@ HIP_COUPLING_KP = 400.0
 HIP_COUPLING_KD = 40.0
 
 
+def index_view(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice where its entries are consecutive (a view instead of a gather), else as it is."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
+
+
 def _rotation_error(desired: np.ndarray, actual: np.ndarray) -> np.ndarray:
     """Rotation vector ``(3,)`` (world axes) taking ``actual`` to ``desired``."""
     return pin.log3(desired @ actual.T)
@@ -85,8 +92,9 @@ class QPBuilder:
         self.robot = robot
         self.cfg = config
         nv = robot.nv
-        self._joint_v = np.array([robot.idx_v(n) for n in robot.joint_names])
-        self._q_idx = np.array([robot.idx_q(n) for n in robot.joint_names])
+        # The joints' entries of v and q (slices where contiguous, as in the robot file: views, no gathers).
+        self._joint_v = index_view(np.array([robot.idx_v(n) for n in robot.joint_names]))
+        self._q_idx = index_view(np.array([robot.idx_q(n) for n in robot.joint_names]))
         names = list(robot.joint_names)
         il, ir = names.index(COUPLED_JOINTS[0]), names.index(COUPLED_JOINTS[1])
         motors = [n for n in names if n != COUPLED_JOINTS[1]]
@@ -113,9 +121,9 @@ class QPBuilder:
         self._cones = {side: _wrench_cone(config, side, np.inf) for side in ("left", "right")}
         self._cones_capped = {side: _wrench_cone(config, side, 0.0) for side in ("left", "right")}
         self._iq_coupled = (robot.idx_q(COUPLED_JOINTS[1]), robot.idx_q(COUPLED_JOINTS[0]))
-        self._diag_qdd = np.arange(nv)
         self._posture_rows = np.zeros((nv - 6, nv))  # the posture task selects the joint accelerations
-        self._posture_rows[np.arange(nv - 6), self._joint_v] = 1.0
+        self._posture_rows[np.arange(nv - 6), np.arange(nv)[self._joint_v]] = 1.0
+        self._joint_diag = index_view(np.arange(nv)[self._joint_v])
         self._layouts: dict[tuple, RowLayout] = {}
 
     def acceleration_bounds(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -288,12 +296,11 @@ class QPBuilder:
             wa = w * a
             pv += wa.T @ a
             lin[:nv] -= wa.T @ b
-        p[self._joint_v, self._joint_v] += cfg.w_posture
+        diag = p.reshape(-1)[:: n + 1]  # a view of P's diagonal
+        diag[self._joint_diag] += cfg.w_posture
         lin[self._joint_v] -= cfg.w_posture * post
-        dq = self._diag_qdd
-        p[dq, dq] += cfg.w_qdd
-        df = np.arange(nv, n)
-        p[df, df] += cfg.w_force
+        diag[:nv] += cfg.w_qdd
+        diag[nv:] += cfg.w_force
         task_list = {name: (a, b) for name, (a, b, _) in tasks.items()}
         task_list["posture"] = (self._posture_rows, post)
         lo, hi = self.acceleration_bounds(q, v)

@@ -12,7 +12,7 @@ import qpsolvers
 from nao_kick.controller.config import ControllerConfig
 from nao_kick.controller.dynamics import DynamicsEvaluator, DynamicsTerms
 from nao_kick.controller.errors import InvalidState, QPFailure
-from nao_kick.controller.qp import QPBuilder, TickReference, WbcProblem
+from nao_kick.controller.qp import QPBuilder, TickReference, WbcProblem, index_view
 from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS, SOLE_FRAMES, Robot
 
 
@@ -63,8 +63,8 @@ class WholeBodyController:
         self.evaluate = DynamicsEvaluator(robot, (*SOLE_FRAMES.values(), "torso"))
         self.builder = QPBuilder(robot, self.config)
         names = robot.joint_names
-        self._jq = np.array([robot.idx_q(n) for n in names])
-        self._jv = np.array([robot.idx_v(n) for n in names])
+        self._jq = index_view(np.array([robot.idx_q(n) for n in names]))
+        self._jv = index_view(np.array([robot.idx_v(n) for n in names]))
         self._kp = np.array([robot.servos[COUPLED_JOINTS[0] if n == COUPLED_JOINTS[1] else n].kp for n in names])
         self._kv = np.array([robot.servos[COUPLED_JOINTS[0] if n == COUPLED_JOINTS[1] else n].kv for n in names])
         self._il = names.index(COUPLED_JOINTS[0])

@@ -333,10 +333,7 @@ class KickSimulation:
     def _physics_step(self, maybe_near: bool = True) -> None:
         """Advance one MuJoCo timestep, in ``impact_substeps`` equal steps while the ball is near the feet.
 
-        Args:
-            maybe_near: Whether the ball can be near a foot or shin in this tick at all (``False``: it was
-                farther at the tick's start than it can close within the tick, so no geom distance is needed).
-
+        ``maybe_near`` is ``False`` where the ball was too far at the tick's start to come near within it.
         """
         k = self.config.impact_substeps
         if k == 1 or not maybe_near or not self._ball_near_striker():

@@ -299,10 +299,12 @@ def main() -> None:
             line += f"; ratio project/TSID median {p[0] / t[0]:.2f}, p90 {p[1] / t[1]:.2f}, p99 {p[2] / t[2]:.2f}"
         print(line)
     for kind, i in (("double", kinds["double"][0]), ("single", kinds["single"][0])):
-        wbc = ctrl.builder.build(ctrl.evaluate(samples[i].q, samples[i].v), samples[i].ref).problem
+        built = ctrl.builder.build(ctrl.evaluate(samples[i].q, samples[i].v), samples[i].ref)
+        wbc = built.problem
         finite = int(np.sum(wbc.lb > -1e8) + np.sum(wbc.ub < 1e8))
         line = (f"{kind:>6} support sizes: project {wbc.P.shape[0]} variables, {wbc.A.shape[0]} equality rows, "
-                f"{wbc.G.shape[0]} inequality rows + {finite} finite bounds")  # fmt: skip
+                f"{built.n_ineq} inequality rows ({built.n_two_sided} of them two-sided; {wbc.G.shape[0]} "
+                f"one-sided) + {finite} finite bounds")  # fmt: skip
         if peer is not None:
             n, ne, ni = peer.sizes(samples[i].ref.support)
             line += f"; TSID {n} variables, {ne} equality rows, {ni} two-sided inequality rows"

@@ -168,7 +168,9 @@ class PlannerConfig:
             taken at the previous solution's samples; the exact check at the final samples is untightened).
         a_max: Per-axis foot acceleration bound [m/s^2], (3,).
         jerk_weight: Weight of the squared acceleration differences in the QP cost (acc. weight is 1).
-        max_steps: Max number of steps per phase explored by the minimum-time search.
+        max_steps: Max number of steps per phase explored by the minimum-time search. 64 (0.64 s) keeps the
+            longest kick under about 2 s; over the workspace the longest planned phase takes 50 steps, and
+            the search's cost is in proving the infeasible ones (a QP of ``3 max_steps`` variables).
         max_cut_rounds: Max lazy-constraint / reach cutting-plane rounds per number of steps.
         solver: qpsolvers backend name, one of :data:`SOLVERS`. The default ``daqp`` is a dual
             active-set solver for small dense QPs like these (``benchmarks/bench_planner.py`` compares
@@ -240,7 +242,7 @@ class PlannerConfig:
     joint_speed_margin: float = 0.02
     a_max: tuple[float, float, float] = A_MAX_DEFAULT
     jerk_weight: float = 0.05
-    max_steps: int = 150
+    max_steps: int = 64
     max_cut_rounds: int = 12
     solver: str = "daqp"
     com_height: float = 0.26

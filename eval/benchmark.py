@@ -3,8 +3,10 @@
 Usage::
 
     python -m eval.benchmark --episodes N --seed S --out DIR [--policy RUN_DIR | POLICY.onnx] [--workers 2] \
-        [--video FILE]
+        [--conditions nominal randomized pushed] [--video FILE] [--no-progress]
 
+The conditions: ``nominal`` (the robot file's model), ``randomized`` (a model mismatch in every episode) and
+``pushed`` (a mismatch and a push on the torso in every episode, ``eval.episodes.PUSH_FORCE_N``).
 ``--policy`` is a training run directory or an ONNX policy from ``python -m policies.export`` (its sidecar
 beside it gives the environment config). Both controllers kick the same episodes (``eval.episodes``:
 held-out reset seeds ``episode_seed(S, i)``).
@@ -20,10 +22,11 @@ import argparse
 import json
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from eval.episodes import CONDITIONS, CONTROLLERS, TASKS, episode_seed, render_video, worker
 from eval.report import format_value, write_report
@@ -48,6 +51,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="requests: the whole workspace, or the natural slice (either foot, +-45 deg)")  # fmt: skip
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--video", type=Path, default=None, help="also render one kick to this .mp4 or .gif")
+    ap.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar (stderr)")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error("--episodes must be >= 1")
@@ -58,15 +62,25 @@ def main(argv: list[str] | None = None) -> int:
     controllers = CONTROLLERS if args.policy else ("model_based",)
     args.out.mkdir(parents=True, exist_ok=True)
     seeds = [episode_seed(args.seed, i) for i in range(args.episodes)]
-    chunks = max(1, args.workers)
-    jobs = [(c, k, args.policy, seeds[j::chunks], args.tasks) for c in args.conditions for k in controllers
-            for j in range(chunks)]  # fmt: skip
+    # Jobs of up to 25 consecutive episodes of one condition and controller (an episode's figures depend on its
+    # seed alone, so how the episodes are split between processes does not change them).
+    per_job = max(1, min(25, -(-args.episodes // max(1, args.workers))))
+    jobs = [(c, k, args.policy, seeds[i : i + per_job], args.tasks) for c in args.conditions for k in controllers
+            for i in range(0, args.episodes, per_job)]  # fmt: skip
     t0 = time.perf_counter()
+    bar = tqdm(total=len(args.conditions) * len(controllers) * args.episodes, unit="episode",
+               disable=not args.progress, desc="benchmark")  # fmt: skip
+    results_lists = []
     if args.workers > 1:
         with ProcessPoolExecutor(args.workers) as pool:
-            results_lists = list(pool.map(worker, jobs))
+            for done in as_completed([pool.submit(worker, j) for j in jobs]):
+                results_lists.append(done.result())
+                bar.update(len(results_lists[-1]))
     else:
-        results_lists = [worker(j) for j in jobs]
+        for j in jobs:
+            results_lists.append(worker(j))
+            bar.update(len(results_lists[-1]))
+    bar.close()
     episodes = sorted((e for r in results_lists for e in r), key=lambda e: (e["condition"], e["controller"], e["seed"]))
     wall = time.perf_counter() - t0
     rng = np.random.default_rng(args.seed)

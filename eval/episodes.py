@@ -18,7 +18,14 @@ import numpy as np
 import torch  # noqa: F401
 import torch._dynamo  # noqa: F401  (imports triton before any MuJoCo GL context: it crashes after one)
 
-CONDITIONS = ("nominal", "randomized")
+CONDITIONS = ("nominal", "randomized", "pushed")
+#: The ``pushed`` condition's pushes (on top of its mismatch): one per episode on the torso, horizontal in a
+#: uniform direction, 10-20 N for 0.1 s (1-2 N s), starting 0.05-1.3 s after the kick starts: in the weight
+#: shift, the swing or the landing. Sized so that the model-based kick falls in 10-30 % of the kicked
+#: episodes (docs/results.md).
+PUSH_FORCE_N = (10.0, 20.0)
+PUSH_DURATION_S = 0.1
+PUSH_START_S = (0.05, 1.3)
 CONTROLLERS = ("model_based", "residual")
 
 
@@ -50,10 +57,11 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace")
 
     The policy run's own env config (its residual bound, corrected joints, rewards: a run directory, or an
     exported ``.onnx`` file with its sidecar, alone evaluates it) with the model set by the condition
-    (nominal, or a mismatch in every episode); the defaults without a policy.
+    (nominal, a mismatch in every episode, or a mismatch and a push in every episode); the defaults without a
+    policy.
 
     Args:
-        condition: ``"nominal"`` or ``"randomized"``.
+        condition: One of :data:`CONDITIONS`.
         policy_dir: Run directory or ``.onnx`` file of the policy (``None``: none).
         tasks: The task set (:data:`TASKS`).
 
@@ -63,7 +71,10 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace")
     """
     from dataclasses import replace
 
-    from nao_kick_env.config import EnvConfig, RandomizationConfig
+    from nao_kick_env.config import EnvConfig, PushConfig, RandomizationConfig
+
+    if condition not in CONDITIONS:
+        raise ValueError(f"condition: {condition!r} is not one of {CONDITIONS}")
 
     base = EnvConfig()
     if policy_dir is not None:
@@ -73,10 +84,14 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace")
         if env_dict is not None:
             base = EnvConfig.from_dict(env_dict)
     # The condition decides the model: every randomized episode gets the default mismatch, whatever the run
-    # trained on (its fraction of mismatched episodes, its own ranges). The benchmark decides the tasks: the
-    # whole workspace, a refused request counted as such (max_retries 0), whatever the run trained on.
-    return replace(base, randomize=condition == "randomized", randomize_probability=1.0,
-                   randomization=RandomizationConfig(), task=task_config(tasks))  # fmt: skip
+    # trained on (its fraction of mismatched episodes, its own ranges), and the pushes. The benchmark decides
+    # the tasks: the whole workspace, a refused request counted as such (max_retries 0), whatever the run
+    # trained on.
+    push = PushConfig()
+    if condition == "pushed":
+        push = PushConfig(probability=1.0, force=PUSH_FORCE_N, duration=PUSH_DURATION_S, start=PUSH_START_S)
+    return replace(base, randomize=condition != "nominal", randomize_probability=1.0,
+                   randomization=RandomizationConfig(), push=push, task=task_config(tasks))  # fmt: skip
 
 
 def make_env(condition: str, policy_dir: str | None = None, tasks: str = "workspace"):

@@ -213,16 +213,13 @@ class NaoKickEnv(gym.Env):
         on = cfg.randomize and (cfg.randomize_probability >= 1.0 or rng.uniform() < cfg.randomize_probability)
         n_bodies, nu, timestep = len(self.nominal.robot_bodies), sim.model.nu, sim.model.opt.timestep
         self.mismatch = mm.draw(rng, cfg.randomization, n_bodies, nu, timestep) if on else None
-        push = mm.draw_push(rng, cfg.push)
-        mm.apply(sim, self.nominal, self.mismatch, push)
+        mm.apply(sim, self.nominal, self.mismatch)
         if self.mismatch is not None:
             info["randomization"] = {
                 "latency_s": self.mismatch.latency_s,
                 "ball_offset_m": self.mismatch.ball_offset.tolist(),
                 "friction_scale": list(self.mismatch.friction_scale),
             }
-        if push is not None:
-            info["push"] = {"start_s": push.start, "duration_s": push.duration, "force_n": push.force.tolist()}
         given = options.get("request")
         retries = 0
         while True:
@@ -241,6 +238,11 @@ class NaoKickEnv(gym.Env):
                     ) from exc
                 retries += 1
         self.request = request
+        # Drawn after the request: with pushes, the same requests and mismatch as without (no push, no draw).
+        push = mm.draw_push(rng, cfg.push)
+        mm.set_push(sim, push)
+        if push is not None:
+            info["push"] = {"start_s": push.start, "duration_s": push.duration, "force_n": push.force.tolist()}
         if cfg.kick_leg_only:
             self._select_residual_joints(sim.plan.kick_foot)
         mass = 1.0 if self.mismatch is None else mm.robot_mass_ratio(sim, self.nominal)

@@ -165,7 +165,7 @@ def apply(sim: KickSimulation, nominal: NominalModel, mismatch: Mismatch | None,
     """
     m = sim.model
     nominal.restore(m)
-    sim.push = None if push is None else (push.start, push.duration, push.force)
+    set_push(sim, push)
     if mismatch is None:
         sim.latency = 0.0
         sim.ball_offset = np.zeros(3)
@@ -189,6 +189,11 @@ def apply(sim: KickSimulation, nominal: NominalModel, mismatch: Mismatch | None,
         m.dof_frictionloss[dofs] *= mismatch.joint_friction_scale[a]
     sim.latency = mismatch.latency_s
     sim.ball_offset = mismatch.ball_offset
+
+
+def set_push(sim: KickSimulation, push: Push | None) -> None:
+    """Give the simulation its push on the torso (or none) for the kick to come."""
+    sim.push = None if push is None else (push.start, push.duration, push.force)
 
 
 def robot_mass_ratio(sim: KickSimulation, nominal: NominalModel) -> float:

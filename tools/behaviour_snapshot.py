@@ -116,7 +116,7 @@ def record_benchmark(out: Path) -> None:
     """Run the 20-episode benchmark of both controllers into ``out`` (results, paired, episodes)."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "eval.benchmark", "--episodes", "20", "--seed", "0", "--out", tmp,
-               "--policy", str(ROOT / "policies/trained/residual_ppo")]  # fmt: skip
+               "--policy", str(ROOT / "policies/trained/residual_ppo"), "--no-progress"]  # fmt: skip
         subprocess.run(cmd, check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
         out.mkdir(parents=True, exist_ok=True)
         for name in ("results.json", "paired.json", "episodes.json"):

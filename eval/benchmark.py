@@ -3,10 +3,12 @@
 Usage::
 
     python -m eval.benchmark --episodes N --seed S --out DIR [--policy RUN_DIR | POLICY.onnx] [--workers 2] \
-        [--conditions nominal randomized pushed] [--video FILE] [--no-progress]
+        [--conditions nominal randomized pushed] [--video FILE] [--no-progress] [--engine ray [--address ADDR]]
 
 The conditions: ``nominal`` (the robot file's model), ``randomized`` (a model mismatch in every episode) and
 ``pushed`` (a mismatch and a push on the torso in every episode, ``eval.episodes.PUSH_FORCE_N``).
+``--engine ray`` runs the episodes as Ray tasks, on a local Ray started for the run or, with ``--address``, on
+an existing cluster; the figures are the same as with local processes (an episode depends on its seed alone).
 ``--policy`` is a training run directory or an ONNX policy from ``python -m policies.export`` (its sidecar
 beside it gives the environment config). Both controllers kick the same episodes (``eval.episodes``:
 held-out reset seeds ``episode_seed(S, i)``).
@@ -34,6 +36,30 @@ from eval.stats import paired, summarize
 from policies.onnx_policy import missing_policy
 
 
+def run_on_ray(jobs: list[tuple], workers: int, address: str | None):
+    """Run the jobs as Ray tasks; yield each job's episodes as it finishes.
+
+    Without ``address`` a local Ray of ``workers`` CPUs is started for the run (no setup) and stopped after
+    it; with one, the jobs go to that cluster, the repository shipped as the tasks' working directory.
+    """
+    import ray
+
+    if address is None:
+        ray.init(num_cpus=max(1, workers), include_dashboard=False, log_to_driver=False)
+    else:
+        root = str(Path(__file__).resolve().parents[1])
+        excludes = [".git", ".venv", "out", "runs", "tests/golden"]
+        ray.init(address=address, runtime_env={"working_dir": root, "excludes": excludes}, log_to_driver=False)
+    try:
+        task = ray.remote(num_cpus=1)(worker)
+        pending = [task.remote(j) for j in jobs]
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(done[0])
+    finally:
+        ray.shutdown()
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -52,9 +78,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--video", type=Path, default=None, help="also render one kick to this .mp4 or .gif")
     ap.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar (stderr)")
+    ap.add_argument(
+        "--engine",
+        choices=("processes", "ray"),
+        default="processes",
+        help="run the episodes in local processes, or as Ray tasks (a local Ray unless --address)",
+    )
+    ap.add_argument("--address", default=None, help="with --engine ray: the address of an existing Ray cluster")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error("--episodes must be >= 1")
+    if args.address is not None and args.engine != "ray":
+        ap.error("--address needs --engine ray")
     if args.video is not None and args.video.suffix.lower() not in (".gif", ".mp4"):
         ap.error(f"--video {args.video}: must name a .gif or .mp4 file")
     if args.policy is not None and (problem := missing_policy(args.policy)) is not None:
@@ -71,7 +106,11 @@ def main(argv: list[str] | None = None) -> int:
     bar = tqdm(total=len(args.conditions) * len(controllers) * args.episodes, unit="episode",
                disable=not args.progress, desc="benchmark")  # fmt: skip
     results_lists = []
-    if args.workers > 1:
+    if args.engine == "ray":
+        for result in run_on_ray(jobs, args.workers, args.address):
+            results_lists.append(result)
+            bar.update(len(result))
+    elif args.workers > 1:
         with ProcessPoolExecutor(args.workers) as pool:
             for done in as_completed([pool.submit(worker, j) for j in jobs]):
                 results_lists.append(done.result())

@@ -1,5 +1,5 @@
-"""The benchmark's conditions: the pushed condition is the randomized one plus a push; splitting the episodes
-between processes does not change them."""
+"""The benchmark's conditions (the pushed condition is the randomized one plus a push) and its engines (how
+the episodes are split between processes, or run as Ray tasks, does not change them)."""
 
 from __future__ import annotations
 
@@ -60,14 +60,22 @@ def test_pushed_episode_is_the_randomized_one_with_a_push():
     assert found >= 1
 
 
+def _episodes(tmp_path, name: str, *extra: str) -> list[dict]:
+    out = tmp_path / name
+    argv = ["--episodes", "4", "--seed", "3", "--out", str(out), "--conditions", "nominal", "pushed",
+            "--no-progress", *extra]  # fmt: skip
+    assert benchmark.main(argv) == 0
+    return [{k: v for k, v in e.items() if k != "wall_s"} for e in json.loads((out / "episodes.json").read_text())]
+
+
 def test_episodes_do_not_depend_on_how_they_are_split(tmp_path):
-    runs = {}
-    for workers in (1, 2):
-        out = tmp_path / f"w{workers}"
-        argv = ["--episodes", "4", "--seed", "3", "--out", str(out), "--workers", str(workers),
-                "--conditions", "nominal", "pushed", "--no-progress"]  # fmt: skip
-        assert benchmark.main(argv) == 0
-        runs[workers] = [
-            {k: v for k, v in e.items() if k != "wall_s"} for e in json.loads((out / "episodes.json").read_text())
-        ]
-    assert runs[1] == runs[2]
+    """Sequential, two local processes and Ray tasks on a local Ray give the same episodes, bit for bit."""
+    sequential = _episodes(tmp_path, "w1", "--workers", "1")
+    assert sum(not e.get("refused") for e in sequential) >= 1
+    assert _episodes(tmp_path, "w2", "--workers", "2") == sequential
+    assert _episodes(tmp_path, "ray", "--workers", "2", "--engine", "ray") == sequential
+
+
+def test_address_needs_ray(tmp_path):
+    with pytest.raises(SystemExit):
+        benchmark.main(["--episodes", "1", "--out", str(tmp_path), "--address", "127.0.0.1:6379"])

@@ -23,7 +23,8 @@ def test_shipped_policy_runs_in_the_environment_its_config_builds():
 
 
 def test_shipped_policy_was_trained_with_the_recipe_its_command_names():
-    """``command.txt`` names a config file of this repository whose settings are the run's saved ones."""
+    """``command.txt`` names a config file of this repository whose settings (with the command's seed) are the
+    run's saved ones."""
     import dataclasses
     import json
     import shlex
@@ -34,7 +35,9 @@ def test_shipped_policy_was_trained_with_the_recipe_its_command_names():
     root = Path(__file__).resolve().parents[1]
     shipped = root / "policies" / "trained" / "residual_ppo"
     argv = shlex.split((shipped / "command.txt").read_text())
-    recipe = TrainConfig.from_file(root / argv[argv.index("--config") + 1])
+    overrides = {k.removeprefix("--").replace("-", "_"): int(argv[argv.index(k) + 1])
+                 for k in ("--seed", "--total-timesteps") if k in argv}  # fmt: skip
+    recipe = TrainConfig.from_file(root / argv[argv.index("--config") + 1], **overrides)
     saved = json.loads((shipped / "config.json").read_text())
     rebuilt = json.loads(json.dumps(dataclasses.asdict(recipe), default=str))
     assert rebuilt == saved

@@ -9,9 +9,9 @@ Every trial is one :func:`train.residual_ppo.train` run into ``OUT/<trial>/`` (`
 ``seed1-ppo.learning_rate=0.0001``, ...), as complete as a run trained alone: ``config.json``,
 ``command.txt`` (the single-run command that reproduces it), ``train_time.json``, checkpoints, the final
 policy; a trial whose directory holds checkpoints continues from the newest (``--resume`` of the single run),
-so running the sweep again finishes what an interrupted one left. Without ``--address`` a local Ray is
-started for the sweep (no setup); with one, the trials run on that cluster (the run directories on a
-storage every node sees).
+so running the sweep again finishes what an interrupted one left (a finished trial is kept as it is).
+Without ``--address`` a local Ray is started for the sweep (no setup); with one, the trials run on that
+cluster (the run directories on a storage every node sees).
 
 Writes ``OUT/sweep.json`` (each trial's parameters, final evaluation reward, wall time), ``OUT/sweep.md``
 (the table) and ``OUT/sweep.png`` (evaluation reward against timesteps, per trial). Ray Tune prints the
@@ -81,10 +81,17 @@ def run_trial(spec: dict[str, Any]) -> dict[str, Any]:
     cfg_path = out / "recipe.json"
     cfg_path.write_text(json.dumps(spec["config"], indent=2))
     cfg = TrainConfig.from_file(cfg_path)
-    resume = latest_checkpoint(out / "checkpoints") is not None
-    command = shlex.join([sys.executable, "-m", "train.residual_ppo", "--config", str(cfg_path), "--out", str(out),
-                          "--no-progress"])  # fmt: skip
-    train(cfg, out, resume=resume, progress=False, command=command)
+    timing = out / "train_time.json"
+    finished = (
+        (out / "model.zip").exists()
+        and timing.exists()
+        and (json.loads(timing.read_text())["total_timesteps"] >= cfg.total_timesteps)
+    )
+    if not finished:  # a finished trial is summarised as it is, its final policy kept
+        resume = latest_checkpoint(out / "checkpoints") is not None
+        command = shlex.join([sys.executable, "-m", "train.residual_ppo", "--config", str(cfg_path), "--out",
+                              str(out), "--no-progress"])  # fmt: skip
+        train(cfg, out, resume=resume, progress=False, command=command)
     return summarize_run(out) | {"name": spec["name"], "seed": spec["seed"], "params": spec["params"]}
 
 

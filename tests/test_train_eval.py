@@ -57,6 +57,13 @@ def test_resume_continues_from_the_checkpoint(run_dir):
     assert timing["total_timesteps"] >= 384
 
 
+def test_resume_of_a_finished_run_keeps_its_final_policy(run_dir):
+    before = (run_dir / "model.zip").read_bytes()
+    train(small(total_timesteps=256), run_dir, resume=True, progress=False)  # its checkpoints reach 256
+    assert (run_dir / "model.zip").read_bytes() == before
+    assert len(json.loads((run_dir / "train_time.json").read_text())["segments"]) >= 1
+
+
 def test_init_from_fine_tunes_another_run_and_records_its_lineage(run_dir, tmp_path):
     from stable_baselines3 import PPO
 

@@ -103,6 +103,10 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
     ckpt_dir = out / "checkpoints"
     out.mkdir(parents=True, exist_ok=True)
     ckpt_dir.mkdir(exist_ok=True)
+    done = latest_checkpoint(ckpt_dir) if resume else None
+    if done is not None and done[2] >= cfg.total_timesteps and (out / "model.zip").exists():
+        print(f"{out} is already trained ({done[2]} steps checkpointed): its final policy is kept")
+        return out  # resuming would save the last checkpoint over the final policy
     torch.set_num_threads(1)
     set_random_seed(cfg.seed)
     (out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2))

@@ -113,7 +113,7 @@ def test_report_cli_prints_the_shipped_results():
         assert abs(float(cells[7]) - 1e3 * r["foot_tracking_rmse_m"]["mean"]) <= 0.005 + 1e-12
         assert int(cells[8].rstrip(" |")) == r["controller_failures"]
         checked += 1
-    assert checked == sum(len(v) for v in results.values()) == 4
+    assert checked == sum(len(v) for v in results.values()) == 6  # three conditions, two controllers
 
 
 def test_task_sets_of_the_benchmark():

@@ -103,10 +103,12 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
     ckpt_dir = out / "checkpoints"
     out.mkdir(parents=True, exist_ok=True)
     ckpt_dir.mkdir(exist_ok=True)
-    done = latest_checkpoint(ckpt_dir) if resume else None
-    if done is not None and done[2] >= cfg.total_timesteps and (out / "model.zip").exists():
-        print(f"{out} is already trained ({done[2]} steps checkpointed): its final policy is kept")
-        return out  # resuming would save the last checkpoint over the final policy
+    timing_file = out / "train_time.json"
+    if resume and (out / "model.zip").exists() and timing_file.exists():
+        trained_steps = json.loads(timing_file.read_text())["total_timesteps"]
+        if trained_steps >= cfg.total_timesteps:  # resuming would save a checkpoint over the final policy
+            print(f"{out} is already trained ({trained_steps} steps): its final policy is kept")
+            return out
     torch.set_num_threads(1)
     set_random_seed(cfg.seed)
     (out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2))
@@ -176,7 +178,6 @@ def train(cfg: TrainConfig, out: Path, *, resume: bool = False, progress: bool =
     trained = int(model.num_timesteps) - done_steps  # whole rollouts: can exceed `remaining`
     model.save(str(out / "model.zip"))
     venv.save(str(out / "vecnormalize.pkl"))
-    timing_file = out / "train_time.json"
     history = json.loads(timing_file.read_text()) if timing_file.exists() else {"segments": []}
     history["segments"].append({"steps": trained, "wall_s": round(wall, 1), "resumed_from": done_steps})
     history["total_wall_s"] = round(sum(s["wall_s"] for s in history["segments"]), 1)

@@ -74,24 +74,16 @@ def trial_name(seed: int, params: dict[str, Any]) -> str:
 
 def run_trial(spec: dict[str, Any]) -> dict[str, Any]:
     """Train one trial into its run directory (resuming from its checkpoints) and summarise it."""
-    from train.residual_ppo import latest_checkpoint, train
+    from train.residual_ppo import train
 
     out = Path(spec["out"])
     out.mkdir(parents=True, exist_ok=True)
     cfg_path = out / "recipe.json"
     cfg_path.write_text(json.dumps(spec["config"], indent=2))
-    cfg = TrainConfig.from_file(cfg_path)
-    timing = out / "train_time.json"
-    finished = (
-        (out / "model.zip").exists()
-        and timing.exists()
-        and (json.loads(timing.read_text())["total_timesteps"] >= cfg.total_timesteps)
-    )
-    if not finished:  # a finished trial is summarised as it is, its final policy kept
-        resume = latest_checkpoint(out / "checkpoints") is not None
-        command = shlex.join([sys.executable, "-m", "train.residual_ppo", "--config", str(cfg_path), "--out",
-                              str(out), "--no-progress"])  # fmt: skip
-        train(cfg, out, resume=resume, progress=False, command=command)
+    command = shlex.join([sys.executable, "-m", "train.residual_ppo", "--config", str(cfg_path), "--out", str(out),
+                          "--no-progress"])  # fmt: skip
+    # resume=True: a fresh trial starts, an interrupted one continues, a finished one is kept as it is
+    train(TrainConfig.from_file(cfg_path), out, resume=True, progress=False, command=command)
     return summarize_run(out) | {"name": spec["name"], "seed": spec["seed"], "params": spec["params"]}
 
 

@@ -291,7 +291,7 @@ class KickSimulation:
         ctrl = targets[self.actuator_joint_index]
         torso_force = self.data.xfrc_applied[self._torso]
         self.data.ctrl[:] = ctrl  # the actuators read it from their history, ``latency`` later
-        maybe_near = self._ball_gap() < self.config.impact_margin + MAX_CLOSING_SPEED * self.dt
+        maybe_near = self._bounding_gaps().min() < self.config.impact_margin + MAX_CLOSING_SPEED * self.dt
         for i in range(self.substeps):
             if self.push is not None and self.phase_tick >= 0:
                 t = (self.phase_tick * self.substeps + i) * self.model.opt.timestep
@@ -311,22 +311,17 @@ class KickSimulation:
         self.tick += 1
         self.phase_tick += 1
 
-    def _ball_gap(self) -> float:
-        """Lower bound on the distance between the ball and any foot or shin geom [m] (bounding spheres)."""
+    def _bounding_gaps(self) -> np.ndarray:
+        """Distance between the bounding spheres of the ball and of each foot or shin geom [m] (a lower bound)."""
         xpos = self.data.geom_xpos
-        return float(
-            np.min(np.linalg.norm(xpos[self._striker_geoms] - xpos[self.contacts.ball], axis=1) - self._striker_rbound)
-        )
+        return np.linalg.norm(xpos[self._striker_geoms] - xpos[self.contacts.ball], axis=1) - self._striker_rbound
 
     def _ball_near_striker(self) -> bool:
         """Whether the ball is within ``impact_margin`` of a foot or shin geom (geom poses of the last step)."""
         margin = self.config.impact_margin
-        ball = self.contacts.ball
-        xpos = self.data.geom_xpos
-        gap = np.linalg.norm(xpos[self._striker_geoms] - xpos[ball], axis=1) - self._striker_rbound
         # Bounding spheres at least the margin apart (the common case: all of them) cannot be closer.
-        for g in self._striker_geoms[gap < margin]:
-            if mujoco.mj_geomDistance(self.model, self.data, ball, int(g), margin, None) < margin:
+        for g in self._striker_geoms[self._bounding_gaps() < margin]:
+            if mujoco.mj_geomDistance(self.model, self.data, self.contacts.ball, int(g), margin, None) < margin:
                 return True
         return False
 

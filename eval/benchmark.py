@@ -60,6 +60,18 @@ def run_on_ray(jobs: list[tuple], workers: int, address: str | None):
         ray.shutdown()
 
 
+def run_jobs(jobs: list[tuple], engine: str, workers: int, address: str | None):
+    """Yield each job's episodes as it finishes: Ray tasks, local processes (``workers`` > 1), or in turn."""
+    if engine == "ray":
+        yield from run_on_ray(jobs, workers, address)
+    elif workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            for done in as_completed([pool.submit(worker, j) for j in jobs]):
+                yield done.result()
+    else:
+        yield from map(worker, jobs)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line entry point."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -106,19 +118,9 @@ def main(argv: list[str] | None = None) -> int:
     bar = tqdm(total=len(args.conditions) * len(controllers) * args.episodes, unit="episode",
                disable=not args.progress, desc="benchmark")  # fmt: skip
     results_lists = []
-    if args.engine == "ray":
-        for result in run_on_ray(jobs, args.workers, args.address):
-            results_lists.append(result)
-            bar.update(len(result))
-    elif args.workers > 1:
-        with ProcessPoolExecutor(args.workers) as pool:
-            for done in as_completed([pool.submit(worker, j) for j in jobs]):
-                results_lists.append(done.result())
-                bar.update(len(results_lists[-1]))
-    else:
-        for j in jobs:
-            results_lists.append(worker(j))
-            bar.update(len(results_lists[-1]))
+    for result in run_jobs(jobs, args.engine, args.workers, args.address):
+        results_lists.append(result)
+        bar.update(len(result))
     bar.close()
     episodes = sorted((e for r in results_lists for e in r), key=lambda e: (e["condition"], e["controller"], e["seed"]))
     wall = time.perf_counter() - t0

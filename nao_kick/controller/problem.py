@@ -62,6 +62,7 @@ class RowLayout:
         lower: Lower bounds ``(n + n_ineq + n_eq,)`` with the constant entries written.
         upper: Upper bounds, the same.
         sense: daqp's row types ``(n + n_ineq + n_eq,)`` (0 inequality, 5 equality).
+        cap_bounds: ``(sole frame, index into upper)`` of each unloading sole's normal-force cap.
 
     """
 
@@ -73,6 +74,7 @@ class RowLayout:
     lower: np.ndarray
     upper: np.ndarray
     sense: np.ndarray
+    cap_bounds: tuple[tuple[str, int], ...]
 
 
 @dataclass(frozen=True)

@@ -172,10 +172,13 @@ class QPBuilder:
         upper = np.zeros(n + n_ineq + n_eq)
         lower = np.full(n + n_ineq + n_eq, -1e30)
         r = 2 * nm
+        cap_bounds = []  # where each capped sole's f_z <= fz_max bound sits in ``upper`` (its cone's last row)
         for i, (gw, hw) in enumerate(cones):
             rows[r : r + gw.shape[0], nv + 6 * i : nv + 6 * i + 6] = gw
             upper[n + r : n + r + gw.shape[0]] = hw
             r += gw.shape[0]
+            if capped[i]:
+                cap_bounds.append((support[i], n + r - 1))
         eq = n_ineq + 6 + 6 * nc
         rows[eq, :nv] = self._coupling
         for i in range(n_strict // 4):
@@ -183,7 +186,7 @@ class QPBuilder:
             rows[eq + 1 + 4 * i + np.arange(4), [start, start + 1, start + 3, start + 4]] = 1.0
         sense = np.zeros(n + n_ineq + n_eq, dtype=np.intc)
         sense[n + n_ineq :] = 5  # equality rows (daqp's convention)
-        layout = RowLayout(n, n_ineq, 2 * nm, n_eq, rows, lower, upper, sense)
+        layout = RowLayout(n, n_ineq, 2 * nm, n_eq, rows, lower, upper, sense, tuple(cap_bounds))
         self._layouts[key] = layout
         return layout
 
@@ -250,16 +253,9 @@ class QPBuilder:
         lower[n : n + nm] = -(np.minimum(self._motor_limit, line_down) + s0)
         upper[n + nm : n + 2 * nm] = line_up - s0
         lower[n + nm : n + 2 * nm] = -(line_down + s0)
-        # Support wrenches: the cones are in the layout; an unloading foot's cap f_z <= fz_max is the last
-        # row of its cone.
-        r = n + 2 * nm
-        for c, cap in zip(support, caps, strict=True):
-            if cfg.balance == "fixed":
-                break
-            k = self._cones_capped["left"][0].shape[0] if cap else self._cones["left"][0].shape[0]
-            if cap:
-                upper[r + k - 1] = ref.normal_force_max[c]
-            r += k
+        # Support wrenches: the cones are in the layout; an unloading foot's cap is the bound f_z <= fz_max.
+        for c, i in lay.cap_bounds:
+            upper[i] = ref.normal_force_max[c]
 
         # Tasks (weighted least squares) on q_dd: name -> (J (k, n_v), b (k,), weight).
         tasks: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}

@@ -37,10 +37,10 @@ def test_every_module_and_script_the_docs_name_exists():
 
 def test_readme_fits_a_screen_and_no_file_narrates_the_development():
     assert len((ROOT / "README.md").read_text()) <= 10_000
-    stages = re.compile(r"\bsession \d|\bsessions? [0-9]|until session|before session|\bas before\b", re.I)
+    # the word for a working period of the project's making, spelt in two parts so this file does not use it
+    stages = re.compile(r"\bsess(?:ion)s?\b|\bas before\b", re.I)
     hits = []
     for pkg in ("nao_kick", "nao_kick_env", "policies", "train", "eval", "studies", "benchmarks", "tests", "tools"):
         hits += [str(p) for p in sorted((ROOT / pkg).rglob("*.py")) if stages.search(p.read_text())]
     hits += [str(p) for p in DOCS if stages.search(p.read_text())]
-    hits.remove(str(Path(__file__)))  # the pattern itself
     assert hits == []

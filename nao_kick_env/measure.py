@@ -33,6 +33,8 @@ class ContactReader:
         self.striker_geoms = np.array([
             g for g in range(model.ngeom) if model.body(model.geom_bodyid[g]).name in STRIKER_BODIES
         ])  # fmt: skip
+        #: Bounding-sphere radii of each striker geom plus the ball's [m], ``(n,)``.
+        self.striker_rbound = model.geom_rbound[self.striker_geoms] + model.geom_rbound[self.ball]
         robot_root = model.body("torso").id
         self.robot_geoms = {g for g in range(model.ngeom) if model.body_rootid[model.geom_bodyid[g]] == robot_root}
         # Sole outline corners in the sole frame (xy; z = 0), counter-clockwise.
@@ -45,6 +47,19 @@ class ContactReader:
         feet = set().union(*self.foot_geoms.values())
         self._is_robot_list = [g in self.robot_geoms for g in range(model.ngeom)]
         self._is_non_foot_robot_list = [g in self.robot_geoms and g not in feet for g in range(model.ngeom)]
+
+    def bounding_gaps(self, data: mujoco.MjData) -> np.ndarray:
+        """Distance between the bounding spheres of the ball and of each foot or shin geom [m] (a lower bound)."""
+        xpos = data.geom_xpos
+        return np.linalg.norm(xpos[self.striker_geoms] - xpos[self.ball], axis=1) - self.striker_rbound
+
+    def ball_near_striker(self, data: mujoco.MjData, margin: float) -> bool:
+        """Whether the ball is within ``margin`` [m] of a foot or shin geom (the geom poses in ``data``)."""
+        # Bounding spheres at least the margin apart (the common case: all of them) cannot be closer.
+        for g in self.striker_geoms[self.bounding_gaps(data) < margin]:
+            if mujoco.mj_geomDistance(self.model, data, self.ball, int(g), margin, None) < margin:
+                return True
+        return False
 
     def floor_loads(self, data: mujoco.MjData) -> dict[str, tuple[float, np.ndarray]]:
         """Normal force [N] and force-weighted contact point ``(3,)`` [m, world] of each foot on the floor.

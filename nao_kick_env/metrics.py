@@ -19,6 +19,17 @@ if TYPE_CHECKING:
     from nao_kick_env.runner import KickSimulation
 
 
+def fallen(sim: KickSimulation) -> bool:
+    """Whether the robot is down: torso below ``fall_height`` or tilted past ``fall_tilt_deg``, or off its feet."""
+    cfg = sim.config
+    torso_height, torso_rot = sim.torso_pose()
+    return bool(
+        torso_height < cfg.fall_height
+        or tilt_deg(torso_rot) > cfg.fall_tilt_deg
+        or sim.contacts.non_foot_floor_contact(sim.data)
+    )
+
+
 class KickMetrics:
     """Per-tick and per-timestep measurements of one kick, and the kick's result.
 
@@ -98,13 +109,7 @@ class KickMetrics:
             self.min_cop_margin = min(self.min_cop_margin, margin)
         else:
             self.min_cop_margin = -np.inf  # the support is carrying nothing: the robot is airborne
-        cfg = sim.config
-        torso_height, torso_rot = sim.torso_pose()
-        if (
-            torso_height < cfg.fall_height
-            or tilt_deg(torso_rot) > cfg.fall_tilt_deg
-            or sim.contacts.non_foot_floor_contact(d)
-        ):
+        if fallen(sim):
             self.fell = True
 
     def on_timestep(self, sim: KickSimulation) -> None:
@@ -184,4 +189,5 @@ class KickMetrics:
         out["plan_impact_time_s"] = None if plan is None else plan.impact_time_s
         out["plan_duration_s"] = None if plan is None else plan.duration_s
         out["plan_solve_time_ms"] = None if plan is None else plan.solve_time_ms
+        out["step"] = sim.step_record
         return out

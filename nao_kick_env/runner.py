@@ -19,12 +19,13 @@ import mujoco
 import numpy as np
 
 from nao_kick.kick import KickEngine, KickFrame
-from nao_kick.planner import KickPlan, KickRequest
+from nao_kick.planner import InfeasibleRequest, KickPlan, KickRequest
 from nao_kick.robot import SCENE_PATH, SOLE_FRAMES, Robot, load_robot
 from nao_kick_env.config import RunnerConfig
 from nao_kick_env.measure import ContactReader
 from nao_kick_env.metrics import KickMetrics
 from nao_kick_env.sim import StateMap
+from nao_kick_env.stepping import step_first
 
 SIDES = ("left", "right")
 #: Where the ball waits while the robot settles [m, world].
@@ -49,6 +50,8 @@ class KickSimulation:
         push: Push on the torso ``(start [s after kick start], duration [s], force (3,) [N, world])``, or ``None``.
         ball_offset: Where the ball really is relative to where the engine plans it ``(3,)`` [m, kick frame].
         fine_steps: MuJoCo steps taken at the subdivided timestep (impact resolution), for benchmarks.
+        step_record: The step taken before the current kick (:func:`~nao_kick_env.stepping.step_first`), or
+            ``None``.
         recorder: A frame recorder for videos (``None``: off).
         sent_targets: The joint targets ``(24,)`` [rad, joint name order] that :meth:`apply` sent at each tick
             of the current kick (from plan tick 0 on; the settling before it is not kept), as sent: with any
@@ -73,8 +76,6 @@ class KickSimulation:
         names = list(self.robot.joint_names)
         self.actuator_joint_index = np.array([names.index(self.model.actuator(i).name) for i in range(self.model.nu)])
         self._ball_jnt = self.model.joint("ball")
-        self._striker_geoms = self.contacts.striker_geoms
-        self._striker_rbound = self.model.geom_rbound[self._striker_geoms] + self.model.geom_rbound[self.contacts.ball]
         self.fine_steps = 0
         self._torso = self.model.body("torso").id
         self._sole_site = {s: self.model.site(SOLE_FRAMES[s]).id for s in SIDES}
@@ -82,6 +83,7 @@ class KickSimulation:
         self.recorder = None
         self.push: tuple[float, float, np.ndarray] | None = None
         self.ball_offset = np.zeros(3)
+        self.step_record: dict | None = None
         self.phase_tick = 0
         self.tick = 0
         self.sent_targets: list[np.ndarray] = []
@@ -143,6 +145,10 @@ class KickSimulation:
     def reset(self, request: KickRequest) -> KickPlan:
         """Stand in ``stand``, settle under the engine, plan the kick from the measured state.
 
+        Where that stance cannot make a ball kick and ``planner.step.enabled``, the support foot steps first
+        (:func:`~nao_kick_env.stepping.step_first`; :attr:`step_record` says how) and the kick is planned
+        from where it landed.
+
         Args:
             request: The kick request in the kick frame; its start soles and CoM are replaced by the
                 measured ones. The ball is put at the plan's ball plus :attr:`ball_offset`.
@@ -151,7 +157,8 @@ class KickSimulation:
             The plan (kick frame).
 
         Raises:
-            PlannerError: The request is infeasible or invalid (nothing is simulated then).
+            PlannerError: The request is infeasible or invalid (nothing is simulated then, unless a
+                step was taken and the stance it measured then refuses the kick).
 
         """
         m, d = self.model, self.data
@@ -165,7 +172,7 @@ class KickSimulation:
             d.site_xpos[self._sole_site["left"]], d.site_xpos[self._sole_site["right"]],
             d.site_xmat[self._sole_site["left"]],
         )  # fmt: skip
-        self._set_ball(_BALL_PARKED)  # out of the way while settling
+        self.place_ball(_BALL_PARKED)  # out of the way while settling
         settle = int(round(self.config.settle_time / self.dt))
         self.engine.stand(*self.state(), frame, settle)
         self.tick = 0
@@ -173,18 +180,26 @@ class KickSimulation:
         self.metrics.reset()
         for _ in range(settle):
             self.apply(self.baseline())
-        plan = self.engine.start(request, *self.state(), self.sole_position("left"), self.sole_position("right"))
+        self.step_record = None
+        try:
+            plan = self.engine.start(request, *self.state(), self.sole_position("left"), self.sole_position("right"))
+            if plan.ball is not None:
+                self.place_ball(self.to_world(np.asarray(plan.ball) + self.ball_offset))
+        except InfeasibleRequest:
+            if not self.engine.planner_config.step.enabled or request.ball is None:
+                raise
+            plan, self.step_record = step_first(self, request)
         self.request = request
-        if plan.ball is not None:
-            self._set_ball(self.to_world(np.asarray(plan.ball) + self.ball_offset))
         self.phase_tick = 0
         self.metrics.reset()
+        self.metrics.fell = self.step_record is not None and self.step_record["fell"]
         self.sent_targets = []
         self._start_soles = {sd: self.sole_position(sd) for sd in SIDES}
         self._state_version += 1  # a new plan: new support states
         return plan
 
-    def _set_ball(self, p: np.ndarray) -> None:
+    def place_ball(self, p: np.ndarray) -> None:
+        """Put the ball at rest at ``p`` ``(3,)`` [m, world]."""
         a, dv = self._ball_jnt.qposadr[0], self._ball_jnt.dofadr[0]
         self.data.qpos[a : a + 3] = p
         self.data.qpos[a + 3 : a + 7] = (1, 0, 0, 0)
@@ -291,7 +306,8 @@ class KickSimulation:
         ctrl = targets[self.actuator_joint_index]
         torso_force = self.data.xfrc_applied[self._torso]
         self.data.ctrl[:] = ctrl  # the actuators read it from their history, ``latency`` later
-        maybe_near = self._bounding_gaps().min() < self.config.impact_margin + MAX_CLOSING_SPEED * self.dt
+        reach = self.config.impact_margin + MAX_CLOSING_SPEED * self.dt
+        maybe_near = self.contacts.bounding_gaps(self.data).min() < reach
         for i in range(self.substeps):
             if self.push is not None and self.phase_tick >= 0:
                 t = (self.phase_tick * self.substeps + i) * self.model.opt.timestep
@@ -311,27 +327,13 @@ class KickSimulation:
         self.tick += 1
         self.phase_tick += 1
 
-    def _bounding_gaps(self) -> np.ndarray:
-        """Distance between the bounding spheres of the ball and of each foot or shin geom [m] (a lower bound)."""
-        xpos = self.data.geom_xpos
-        return np.linalg.norm(xpos[self._striker_geoms] - xpos[self.contacts.ball], axis=1) - self._striker_rbound
-
-    def _ball_near_striker(self) -> bool:
-        """Whether the ball is within ``impact_margin`` of a foot or shin geom (geom poses of the last step)."""
-        margin = self.config.impact_margin
-        # Bounding spheres at least the margin apart (the common case: all of them) cannot be closer.
-        for g in self._striker_geoms[self._bounding_gaps() < margin]:
-            if mujoco.mj_geomDistance(self.model, self.data, self.contacts.ball, int(g), margin, None) < margin:
-                return True
-        return False
-
     def _physics_step(self, maybe_near: bool = True) -> None:
         """Advance one MuJoCo timestep, in ``impact_substeps`` equal steps while the ball is near the feet.
 
         ``maybe_near`` is ``False`` where the ball was too far at the tick's start to come near within it.
         """
         k = self.config.impact_substeps
-        if k == 1 or not maybe_near or not self._ball_near_striker():
+        if k == 1 or not maybe_near or not self.contacts.ball_near_striker(self.data, self.config.impact_margin):
             mujoco.mj_step(self.model, self.data)
             self.metrics.on_timestep(self)
             return

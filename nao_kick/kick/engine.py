@@ -11,13 +11,25 @@ and the targets stay held for the rest of it.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from nao_kick.constants import GRAVITY
 from nao_kick.controller import Command, ControllerConfig, ControllerError, TickReference, WholeBodyController
 from nao_kick.kick.frame import KickFrame
 from nao_kick.kick.references import plan_reference, standing_reference, support_at
-from nao_kick.planner import KickPlan, KickRequest, PlannerConfig, plan_kick
+from nao_kick.planner import (
+    InfeasibleRequest,
+    KickPlan,
+    KickRequest,
+    PlannerConfig,
+    StepKick,
+    StepPlan,
+    plan_kick,
+    plan_step_kick,
+    stance_hips,
+)
 from nao_kick.robot import Robot
 
 
@@ -37,7 +49,9 @@ class KickEngine:
 
     Attributes:
         controller: The whole-body controller.
-        plan: The current kick plan (kick frame), ``None`` while standing before a kick.
+        plan: The current plan (kick frame): the kick's, or while the support foot steps before it the
+            step's; ``None`` while standing before a kick.
+        step_kick: The step and the kick after it while a step runs (:meth:`start_step`), else ``None``.
         frame: The kick frame.
         tick: Plan tick of the next :meth:`step` (negative while settling).
         qp_times: Solve time of every successful QP of the kick [s].
@@ -62,7 +76,8 @@ class KickEngine:
         self.dt = self.controller.config.dt
         self._joint_q = np.array([robot.idx_q(n) for n in robot.joint_names])
         self._weight = robot.total_mass * GRAVITY
-        self.plan: KickPlan | None = None
+        self.plan: KickPlan | StepPlan | None = None
+        self.step_kick: StepKick | None = None
         self.frame = KickFrame(np.zeros(3), np.eye(3))
         self.tick = 0
         self._posture = np.zeros(len(self._joint_q))
@@ -93,6 +108,7 @@ class KickEngine:
         self.frame = frame
         self._com_stand = self.controller.evaluate(q, v).com.copy()
         self.plan = None
+        self.step_kick = None
         self.tick = -settle_ticks
         self._reset_failures()
         self._last_targets = self._posture.copy()
@@ -116,19 +132,79 @@ class KickEngine:
             PlannerError: The request is infeasible or invalid (the engine keeps standing then).
 
         """
+        plan = plan_kick(self._measured(request, q, v, left_sole, right_sole), self.planner_config)
+        self.plan = plan
+        self.step_kick = None
+        self.tick = 0
+        self._reset_failures()
+        return plan
+
+    def _measured(
+        self, request: KickRequest, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray
+    ) -> KickRequest:
+        """``request`` with the measured soles (on the floor) and CoM, in the kick frame."""
         soles = {"left": self.frame.to_kick(left_sole), "right": self.frame.to_kick(right_sole)}
         com = self.frame.to_kick(self.controller.evaluate(q, v).com)
         for side in soles:
             soles[side][2] = 0.0
-        measured = KickRequest(
+        return KickRequest(
             velocity=request.velocity, ball=request.ball, foot_target=request.foot_target, foot=request.foot,
             left_sole=soles["left"], right_sole=soles["right"], com_start=com, hip_position=request.hip_position,
         )  # fmt: skip
-        plan = plan_kick(measured, self.planner_config)
-        self.plan = plan
+
+    def start_step(
+        self, request: KickRequest, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray
+    ) -> StepKick:
+        """Plan a step of the support foot and the kick after it, for a kick the stance now cannot make.
+
+        The next :meth:`step` is the step plan's tick 0; once it has run (:attr:`plan_length` ticks),
+        :meth:`start_after_step` plans the kick from the stance then measured.
+
+        Args:
+            request: The kick request (kick frame); its start soles and CoM are replaced by the measured ones.
+            q: Measured configuration ``(n_q,)``.
+            v: Measured velocity ``(n_v,)``.
+            left_sole: Measured left sole point ``(3,)`` [m, world].
+            right_sole: Measured right sole point ``(3,)`` [m, world].
+
+        Returns:
+            The step and the kick planned from the stance it leaves.
+
+        Raises:
+            PlannerError: Neither the stance nor a step makes the kick (the engine keeps standing then);
+                :class:`InfeasibleRequest` with ``limit="step_not_needed"`` when the stance can make it.
+
+        """
+        found = plan_step_kick(self._measured(request, q, v, left_sole, right_sole), self.planner_config)
+        if isinstance(found, KickPlan):
+            raise InfeasibleRequest("step_not_needed", "the stance now can make the kick: call start()")
+        self.plan = found.step
+        self.step_kick = found
         self.tick = 0
         self._reset_failures()
-        return plan
+        return found
+
+    def start_after_step(self, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray) -> KickPlan:
+        """Plan the kick of :meth:`start_step` from the stance measured after the step; then as :meth:`start`.
+
+        The posture held is that of the new stance, the kicking hip that of the new support sole
+        (:func:`~nao_kick.planner.stance_hips`, lowered by ``StepConfig.lower``).
+
+        Raises:
+            RuntimeError: No step was planned.
+            PlannerError: The measured stance cannot make the kick.
+
+        """
+        found = self.step_kick
+        if found is None:
+            raise RuntimeError("start_after_step: no step was planned (call start_step first)")
+        self.step_kick = None
+        foot = found.kick.kick_foot
+        support = self.frame.to_kick(left_sole if foot == "right" else right_sole)
+        hip = stance_hips(self.planner_config, foot, support, self.planner_config.step.lower)[0]
+        self.stand(q, v, self.frame)
+        request = dataclasses.replace(found.request, foot=foot, hip_position=hip)
+        return self.start(request, q, v, left_sole, right_sole)
 
     @property
     def held_targets(self) -> np.ndarray:

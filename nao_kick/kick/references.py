@@ -1,10 +1,11 @@
 """The controller's task references at each tick of a kick plan.
 
-The plan (kick frame) says where the kicking sole and the centre of mass should be at every 10 ms sample
-and which feet carry the robot. This turns one sample into the whole-body controller's
-:class:`~nao_kick.controller.TickReference` (world frame), including the unload ramp: in double support
-the kicking foot's normal force is capped by a ramp that falls to zero at lift-off and rises again from
-touch-down, so that the weight leaves the foot before it lifts (and returns after it lands) smoothly.
+The plan (kick frame) of a kick, or of the step before one, says where the moving sole and the centre of
+mass should be at every 10 ms sample and which feet carry the robot. This turns one sample into the
+whole-body controller's :class:`~nao_kick.controller.TickReference` (world frame), including the unload
+ramp: in double support the moving foot's normal force is capped by a ramp that falls to zero at lift-off
+and rises again from touch-down, so that the weight leaves the foot before it lifts (and returns after it
+lands) smoothly.
 """
 
 from __future__ import annotations
@@ -13,21 +14,21 @@ import numpy as np
 
 from nao_kick.controller import TickReference
 from nao_kick.kick.frame import KickFrame
-from nao_kick.planner import KickPlan
+from nao_kick.planner import KickPlan, StepPlan
 from nao_kick.robot import SOLE_FRAMES
 
 _BOTH = (SOLE_FRAMES["left"], SOLE_FRAMES["right"])
 
 
-def support_at(plan: KickPlan | None, k: int) -> str:
+def support_at(plan: KickPlan | StepPlan | None, k: int) -> str:
     """Support state (``"double"``, ``"left"``, ``"right"``) at plan tick ``k`` (``"double"`` outside the plan)."""
     if plan is None or k < 0 or k >= len(plan.t):
         return "double"
     return str(plan.support[k])
 
 
-def unload_ramp(plan: KickPlan, k: int, unload_time: float, dt: float) -> float:
-    """Share of the full normal force the kicking foot may carry at tick ``k`` of double support, in [0, 1].
+def unload_ramp(plan: KickPlan | StepPlan, k: int, unload_time: float, dt: float) -> float:
+    """Share of the full normal force the moving foot may carry at tick ``k`` of double support, in [0, 1].
 
     Args:
         plan: The kick plan.
@@ -60,12 +61,18 @@ def standing_reference(com: np.ndarray, posture: np.ndarray, frame: KickFrame) -
 
 
 def plan_reference(
-    plan: KickPlan, k: int, frame: KickFrame, posture: np.ndarray, unload_time: float, dt: float, weight: float
+    plan: KickPlan | StepPlan,
+    k: int,
+    frame: KickFrame,
+    posture: np.ndarray,
+    unload_time: float,
+    dt: float,
+    weight: float,
 ) -> TickReference:
     """The task references at plan tick ``0 <= k < len(plan.t)``.
 
     Args:
-        plan: The kick plan (kick frame).
+        plan: The kick or step plan (kick frame).
         k: Plan tick.
         frame: The kick frame of the plan.
         posture: Joint posture reference ``(24,)`` [rad].
@@ -82,7 +89,7 @@ def plan_reference(
         "com_velocity": rot @ plan.com_velocity[k],
         "com_acceleration": rot @ plan.com_acceleration[k],
     }
-    kick_frame = SOLE_FRAMES[plan.kick_foot]
+    kick_frame = SOLE_FRAMES[plan.swing_foot]
     if support == "double":
         ramp = unload_ramp(plan, k, unload_time, dt)
         fz_max = {kick_frame: weight * ramp} if ramp < 1.0 else {}

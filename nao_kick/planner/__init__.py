@@ -15,6 +15,9 @@ from .phases import phase_specs
 from .qp import PhaseSpec, build_problem
 from .search import lower_bound_steps, search_min_steps
 from .solve import solve_checked, solve_phase
+from .step import StepPlan, plan_step, stance_hips
+from .step_config import StepConfig
+from .step_kick import StepKick, plan_step_kick
 from .types import KickPlan, KickRequest
 from .verify import check, verify
 
@@ -28,13 +31,19 @@ __all__ = [
     "PhaseSpec",
     "PlannerConfig",
     "PlannerError",
+    "StepConfig",
+    "StepKick",
+    "StepPlan",
     "build_problem",
     "check",
     "lower_bound_steps",
     "phase_specs",
     "plan_kick",
+    "plan_step",
+    "plan_step_kick",
     "search_min_steps",
     "solve_checked",
     "solve_phase",
+    "stance_hips",
     "verify",
 ]

@@ -76,6 +76,7 @@ from nao_kick.constants import (
 
 from .errors import InvalidRequest
 from .impact import check_knots
+from .step_config import StepConfig
 
 #: Default derived bounds (see module docstring).
 A_MAX_DEFAULT = (12.0, 6.0, 8.0)
@@ -204,6 +205,7 @@ class PlannerConfig:
             contact.
         follow_through: The same after the contact [m]: a ball up to this much farther than perceived is
             still met at the requested velocity (without it the foot brakes from the contact on).
+        step: The step the kick may take first (:mod:`.step`), when the stance cannot make it.
 
     """
 
@@ -259,6 +261,7 @@ class PlannerConfig:
     gain_speed_knots_mps: tuple[float, ...] = (0.3, 1.0)
     gain_factors: tuple[tuple[float, ...], ...] = ((0.91, 0.927), (0.948, 0.948), (1.005, 0.988), (1.018, 1.002))
     gain_factor_no_window: float = 0.892
+    step: StepConfig = StepConfig()
 
     def __post_init__(self) -> None:
         err = InvalidRequest
@@ -268,6 +271,8 @@ class PlannerConfig:
                 n = len(value) if hasattr(value, "__len__") else -1
                 value = check.vector(_OWNER, name, value, n, error=err)
                 check_knots(_OWNER, name, value, *_KNOTS[name])
+            elif name == "step":
+                value = check.instance(_OWNER, name, value, StepConfig)
             elif name == "gain_factors":  # after the knots (field order)
                 value = self._gain_factors(value)
             elif name in _VECTORS:

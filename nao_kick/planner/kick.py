@@ -37,7 +37,7 @@ def _min_jerk(n: int, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return s, ds, dds
 
 
-def _quintic(p0: np.ndarray, p1: np.ndarray, n: int, dt: float) -> tuple[np.ndarray, ...]:
+def quintic(p0: np.ndarray, p1: np.ndarray, n: int, dt: float) -> tuple[np.ndarray, ...]:
     """Minimum-jerk profile from ``p0`` to ``p1`` over ``n`` steps, sampled at ``n + 1`` points."""
     s, ds, dds = _min_jerk(n, dt)
     d = (p1 - p0)[None, :]
@@ -189,12 +189,12 @@ def plan_one_foot(request: KickRequest, config: PlannerConfig | None = None) -> 
     com_p = np.empty((n_tot, 3))
     com_v = np.zeros((n_tot, 3))
     com_a = np.zeros((n_tot, 3))
-    cp, cv, ca = _quintic(com0, com_t, ns, dt)
+    cp, cv, ca = quintic(com0, com_t, ns, dt)
     com_p[: ns + 1], com_v[: ns + 1], com_a[: ns + 1] = cp, cv, ca
     com_p[ns : i_td + 1] = com_t
     com_v[ns : i_td + 1] = 0.0
     com_a[ns : i_td + 1] = 0.0
-    cp, cv, ca = _quintic(com_t, com0, nb, dt)
+    cp, cv, ca = quintic(com_t, com0, nb, dt)
     com_p[i_td:], com_v[i_td:], com_a[i_td:] = cp, cv, ca
 
     k = np.arange(n_tot)

@@ -212,6 +212,11 @@ class KickPlan:
         """Control period [s]."""
         return float(self.config.dt)
 
+    @property
+    def swing_foot(self) -> str:
+        """The foot that moves (the kicking foot), as :attr:`~.step.StepPlan.swing_foot` names a step's."""
+        return self.kick_foot
+
     def to_json_dict(self) -> dict:
         """Return a JSON-serialisable dict (lists of floats) of the plan, without the config."""
         out: dict = {"feasible": True, "reason": None, "dt_s": self.dt}

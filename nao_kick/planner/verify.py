@@ -71,7 +71,10 @@ def check(plan: KickPlan) -> list[str]:
     if gap.min() < cfg.foot_margin - tol:
         out.append(f"the feet's outlines {gap.min():.6f} m apart, less than foot_margin {cfg.foot_margin}")
     off = np.array([0.0, 0.0, cfg.ankle_height])
+    # the pelvis translates as one: the support hip moves as the kicking hip does from its configured place
+    kick_hip = np.array(cfg.hip_left if plan.kick_foot == "left" else cfg.hip_right, dtype=float)
     support_hip = np.array(cfg.hip_right if plan.kick_foot == "left" else cfg.hip_left, dtype=float)
+    support_hip += (plan.hip_position - kick_hip) * (1.0, 1.0, 0.0)
     shins = shin_gap(pos[moving] + off, plan.hip_position, plan.support_position + off, support_hip, cfg)
     if shins.min() < 0.0:
         out.append(f"the shins' capsules overlap by {-shins.min():.6f} m")

@@ -1,0 +1,63 @@
+"""Configuration of the step that the kick may take first, when the stance cannot reach the ball.
+
+A NAO stands with its hips 0.23 m above the floor and its legs 0.195 m long at most from hip to ankle, so a
+flat foot reaches only about 6 cm ahead of its hip at the floor (12 cm lifted 3 cm). From the standing
+stance most of the workspace is therefore out of reach or needs the kicking foot where the support foot
+stands (docs/results.md, *Coverage of the workspace*). Like the in-walk kicks of SPL teams, the kick then
+first steps the support foot to where the kick can be made: the support foot is placed, the weight moves
+onto it, and the kick starts from that stance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from nao_kick import validate as check
+
+from .errors import InvalidRequest
+
+_OWNER = "StepConfig"
+
+
+@dataclass(frozen=True)
+class StepConfig:
+    """Where the support foot may step before a kick, and how the step moves (SI units, kick frame).
+
+    Attributes:
+        enabled: Whether a kick that the standing stance cannot make may step first.
+        forward_range: Range of the support foot's displacement along x [m] (``(low, high)``).
+        outward_range: Range of its lateral displacement away from the kicking foot [m] (negative:
+            towards it).
+        grid: Spacing of the candidate displacements [m]; they are tried in order of length, the shortest
+            step that makes the kick feasible is taken.
+        height: Sole height at the step's mid-point [m].
+        lower: How much lower the CoM and the hips stand from the step's first weight shift on [m] (knees
+            bent further), for the step and the kick after it: it lengthens the legs' horizontal reach
+            (0.195 m hip to ankle at most).
+        swing_time: The step's nominal swing time [s]: the foot passes its mid-point at 1.5 x the mean speed of
+            a step of this duration.
+        a_max: Per-axis bound on the stepping foot's acceleration [m/s^2], (3,): below the kick's, so that the
+            step moves the support CoP little.
+
+    """
+
+    enabled: bool = True
+    forward_range: tuple[float, float] = (-0.06, 0.10)
+    outward_range: tuple[float, float] = (-0.04, 0.10)
+    grid: float = 0.02
+    height: float = 0.02
+    lower: float = 0.02
+    swing_time: float = 0.30
+    a_max: tuple[float, float, float] = (4.0, 4.0, 4.0)
+
+    def __post_init__(self) -> None:
+        err = InvalidRequest
+        object.__setattr__(self, "enabled", check.flag(_OWNER, "enabled", self.enabled))
+        for name in ("forward_range", "outward_range"):
+            object.__setattr__(self, name, check.interval(_OWNER, name, getattr(self, name), -0.2, 0.2, error=err))
+        lower = check.number(_OWNER, "lower", self.lower, lo=0.0, hi=0.05, error=err)
+        object.__setattr__(self, "lower", lower)
+        for name in ("grid", "height", "swing_time"):
+            value = check.number(_OWNER, name, getattr(self, name), lo=0.0, lo_open=True, error=err)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "a_max", check.vector(_OWNER, "a_max", self.a_max, 3, positive=True, error=err))

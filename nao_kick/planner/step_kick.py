@@ -1,0 +1,132 @@
+"""A kick that steps first: where the standing stance cannot make a kick, the support foot steps to where it can.
+
+:func:`plan_step_kick` tries the support foot's displacements of :class:`~.step_config.StepConfig` in order of
+length (both feet as the kicking foot for ``foot="auto"``, in :func:`~.geometry.choose_foot`'s order at each
+length) and takes the first whose kick, planned from the stance after the step, and whose step are both
+feasible. The kick's hip is that of the new stance (:func:`~.step.stance_hips`). A robot's loop plans the
+kick once more from the stance it measures after the step (:meth:`nao_kick.kick.KickEngine.start_after_step`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import PlannerConfig
+from .errors import ConstraintViolation, InfeasibleRequest, InvalidRequest
+from .geometry import choose_foot
+from .kick import plan_kick, plan_one_foot
+from .phases import DEFAULT_CONFIG
+from .step import StepPlan, plan_step, stance_hips
+from .types import KickPlan, KickRequest
+
+
+@dataclass(frozen=True)
+class StepKick:
+    """A step of the support foot and the kick planned from the stance it leaves.
+
+    Attributes:
+        step: The support foot's step (``step.swing_foot`` is the kick's support foot).
+        kick: The kick planned from the stance after the step, as planned (the robot plans it again from
+            the stance it measures).
+        request: The kick's request from that stance (feet, soles, hip, CoM).
+        offset: The support foot's displacement [m], (2,): along x and outward (away from the kicking foot).
+        direct_refusal: Why the standing stance could not make the kick.
+        candidates: Stances tried before one was feasible.
+        solve_time_ms: Planning wall time of the whole search [ms].
+
+    """
+
+    step: StepPlan
+    kick: KickPlan
+    request: KickRequest
+    offset: np.ndarray
+    direct_refusal: str
+    candidates: int
+    solve_time_ms: float
+
+    def to_json_dict(self) -> dict:
+        """A JSON-serialisable summary of the step (the kick's plan has its own)."""
+        out = self.step.to_json_dict()
+        out |= {"offset_m": self.offset.tolist(), "direct_refusal": self.direct_refusal}
+        return out | {"candidates": self.candidates, "search_time_ms": self.solve_time_ms}
+
+
+def offsets(cfg: PlannerConfig) -> np.ndarray:
+    """The support foot's candidate displacements ``(m, 2)`` [m] (x, outward), shortest first, (0, 0) left out."""
+    sc = cfg.step
+
+    def axis(lo: float, hi: float) -> np.ndarray:
+        k0, k1 = int(np.ceil(lo / sc.grid - 1e-9)), int(np.floor(hi / sc.grid + 1e-9))
+        return np.arange(k0, k1 + 1) * sc.grid
+
+    grid = np.array([(x, y) for x in axis(*sc.forward_range) for y in axis(*sc.outward_range)])
+    grid = grid[np.hypot(grid[:, 0], grid[:, 1]) > 1e-9]
+    return grid[np.lexsort((grid[:, 1], grid[:, 0], np.hypot(grid[:, 0], grid[:, 1])))]
+
+
+def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:
+    """Plan the kick from the standing stance, or where that is refused, a step of the support foot first.
+
+    Args:
+        request: A ball-form kick request (its soles and CoM: the stance now).
+        config: Planner configuration (``None``: the default); ``config.step`` says where the foot may step.
+
+    Returns:
+        The :class:`KickPlan` when the standing stance can make the kick, else a :class:`StepKick`.
+
+    Raises:
+        InvalidRequest: A malformed request, or a foot-target request that the stance cannot make.
+        InfeasibleRequest: Neither the stance nor any allowed step makes the kick feasible; ``limit`` is the
+            stance's refusal, the message says that no step helped.
+
+    """
+    t_start = time.perf_counter()
+    cfg = DEFAULT_CONFIG if config is None else config
+    try:
+        return plan_kick(request, cfg)
+    except InfeasibleRequest as exc:
+        refusal = exc
+    if not cfg.step.enabled or request.ball is None:
+        raise refusal
+    if not isinstance(cfg, PlannerConfig):
+        raise InvalidRequest(f"config must be a PlannerConfig, got {type(cfg).__name__}")
+    soles = {
+        "left": np.array(request.left_sole if request.left_sole is not None else cfg.left_sole, dtype=float),
+        "right": np.array(request.right_sole if request.right_sole is not None else cfg.right_sole, dtype=float),
+    }
+    com0 = np.array(request.com_start if request.com_start is not None else (0.0, 0.0, cfg.com_height), dtype=float)
+    first = choose_foot(request, cfg, soles["left"], soles["right"])
+    feet = (first, "right" if first == "left" else "left") if request.foot == "auto" else (request.foot,)
+    tried = 0
+    for dx, out in offsets(cfg):
+        for foot in feet:
+            tried += 1
+            support = "right" if foot == "left" else "left"
+            side = 1.0 if foot == "left" else -1.0
+            s1 = soles[support] + np.array([dx, -side * out, 0.0])
+            stance = {foot: soles[foot], support: s1}
+            com1 = com0 + 0.5 * (s1 - soles[support]) * (1.0, 1.0, 0.0) - np.array([0.0, 0.0, cfg.step.lower])
+            kick_request = dataclasses.replace(
+                request, foot=foot, left_sole=stance["left"], right_sole=stance["right"], com_start=com1,
+                hip_position=stance_hips(cfg, foot, s1, cfg.step.lower)[0],
+            )  # fmt: skip
+            try:
+                kick = plan_one_foot(kick_request, cfg)
+                step = plan_step(cfg, support, soles[support], s1, soles[foot], com0, np.asarray(request.ball))
+            except (InfeasibleRequest, ConstraintViolation):
+                continue
+            return StepKick(
+                step=step, kick=kick, request=kick_request, offset=np.array([dx, out]), direct_refusal=str(refusal),
+                candidates=tried, solve_time_ms=(time.perf_counter() - t_start) * 1e3,
+            )  # fmt: skip
+    raise InfeasibleRequest(
+        refusal.limit,
+        f"{refusal}; and no step of the support foot (x {cfg.step.forward_range} m, outward "
+        f"{cfg.step.outward_range} m, every {cfg.step.grid} m: {tried} stances) makes the kick feasible",
+        refusal.value,
+        refusal.bound,
+    ) from refusal

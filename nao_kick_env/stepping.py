@@ -1,0 +1,50 @@
+"""The step before a kick, in MuJoCo: the support foot steps, then the kick is planned from where it landed.
+
+Where the stance after settling cannot make the kick, :func:`step_first` has the engine plan a step of the
+support foot (:func:`nao_kick.planner.plan_step_kick`), runs it in the simulation with the ball in place,
+and plans the kick from the stance it then measures (:meth:`nao_kick.kick.KickEngine.start_after_step`).
+The step runs before the kick's tick 0, like the settling: the episode (and a residual policy) starts with
+the kick. A fall during the step is the kick's fall.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from nao_kick.planner import KickPlan, KickRequest
+from nao_kick_env.metrics import fallen
+
+if TYPE_CHECKING:
+    from nao_kick_env.runner import KickSimulation
+
+
+def step_first(sim: KickSimulation, request: KickRequest) -> tuple[KickPlan, dict]:
+    """Step the support foot where the kick can be made, then plan the kick from the measured stance.
+
+    Args:
+        sim: The simulation, settled, at phase tick 0.
+        request: The ball-form kick request (kick frame).
+
+    Returns:
+        ``(plan, record)``: the kick's plan and the step's record (the step's summary,
+        :meth:`~nao_kick.planner.StepKick.to_json_dict`, with ``fell`` and ``ticks``).
+
+    Raises:
+        PlannerError: Neither the stance nor a step makes the kick (nothing simulated), or the stance
+            measured after the step cannot make it.
+
+    """
+    left, right = sim.sole_position("left"), sim.sole_position("right")
+    found = sim.engine.start_step(request, *sim.state(), left, right)
+    sim.place_ball(sim.to_world(np.asarray(request.ball) + sim.ball_offset))
+    ticks = sim.engine.plan_length
+    sim.phase_tick = -ticks - 1  # before the kick's tick 0, as the settling
+    fell = False
+    for _ in range(ticks):
+        sim.apply(sim.engine.step(*sim.state()))
+        fell = fell or fallen(sim)
+    record = found.to_json_dict() | {"fell": fell, "ticks": ticks}
+    plan = sim.engine.start_after_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
+    return plan, record

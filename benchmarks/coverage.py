@@ -5,17 +5,17 @@ Usage::
     python benchmarks/coverage.py [--nx 4 --ny 5 --nd 13 --ns 4]             # a grid, planning only
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick --out DIR  # uniform draws, every plan kicked
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick-samples 300 --out DIR
-    python benchmarks/coverage.py --samples 2000 --seed 0 --kick --one-gain 1.26 --out DIR  # one impact gain
     python benchmarks/coverage.py --redraw DIR                               # the figures again from DIR
 
-The workspace (kick frame: origin on the floor between the soles, x forward, y left; soles at y = +-0.05 m)
-is the ball centre x in [0.17, 0.26] m, y in [-0.10, 0.10] m, on the floor, the ball's direction in
-[-90, 90] deg and its speed in [0.3, 1.0] m/s as it leaves the foot, foot ``auto``. Every request is planned
-(``nao_kick.planner.plan_kick``, timed); a refusal (``InfeasibleRequest``) is a result, counted by its
-``.limit``. With ``--kick`` every planned request, with ``--kick-samples K`` a random K of them, is kicked in
-MuJoCo with the model-based kick on the nominal model (``nao_kick_env.runner.run_kick``) and its outcome
-measured (``nao_kick.outcome``: fall, direction and speed error, success; the foot's measured and planned
-horizontal speed at the first contact and the plan's strike window, for the impact model's calibration).
+The workspace (kick frame: origin on the floor between the soles, x forward, y left; soles at y = +-0.05 m) is
+the ball centre x in [0.17, 0.26] m, y in [-0.10, 0.10] m, on the floor, the ball's direction in [-90, 90] deg
+and its speed in [0.3, 1.0] m/s as it leaves the foot, foot ``auto``. Every request is planned
+(``nao_kick.planner.plan_step_kick``, timed: from the standing stance, or after a step of the support foot;
+``--no-step``: the stance only); a refusal (``InfeasibleRequest``) is a result, counted by its ``.limit``.
+With ``--kick`` every planned request, with ``--kick-samples K`` a random K of them, is kicked in MuJoCo with
+the model-based kick on the nominal model (``nao_kick_env.runner.run_kick``) and its outcome measured
+(``nao_kick.outcome``: fall, direction and speed error, success; the foot's measured and planned horizontal
+speed at the first contact and the plan's strike window, for the impact model's calibration).
 
 A share "kicked without a fall" or "successful" is a share of all the requests: the planned share times the
 share among the kicked (the two are the same count when every plan is kicked). The direction and speed
@@ -41,7 +41,15 @@ import numpy as np
 from eval.stats import wilson
 from nao_kick.constants import BALL_RADIUS
 from nao_kick.outcome import capped_errors
-from nao_kick.planner import InfeasibleRequest, InvalidRequest, KickRequest, PlannerConfig, PlannerError, plan_kick
+from nao_kick.planner import (
+    InfeasibleRequest,
+    InvalidRequest,
+    KickRequest,
+    PlannerConfig,
+    PlannerError,
+    StepKick,
+    plan_step_kick,
+)
 
 #: The workspace the kick must cover: ``(low, high)`` of ball x, ball y [m], direction [deg], speed [m/s].
 WORKSPACE = {"x_m": (0.17, 0.26), "y_m": (-0.10, 0.10), "direction_deg": (-90.0, 90.0), "speed_mps": (0.3, 1.0)}
@@ -84,7 +92,7 @@ def plan_case(case: dict, config: PlannerConfig) -> dict:
     limit = None
     t0 = time.perf_counter()
     try:
-        plan = plan_kick(request, config)
+        plan = plan_step_kick(request, config)
     except InfeasibleRequest as exc:
         limit, plan = exc.limit, None
     except InvalidRequest:  # a bug of this tool, not a result
@@ -93,6 +101,8 @@ def plan_case(case: dict, config: PlannerConfig) -> dict:
         limit, plan = "verification", None
     ms = (time.perf_counter() - t0) * 1e3
     record = dict(case, planned=plan is not None, limit=limit, plan_time_ms=ms, kicked=False)
+    if isinstance(plan, StepKick):
+        record["step_offset_m"], plan = plan.offset.tolist(), plan.kick
     if plan is not None:
         record |= {"kick_foot": plan.kick_foot, "surface": getattr(plan, "surface", None) or "toe"}
     return record
@@ -127,6 +137,7 @@ def kick_record(record: dict, sim) -> None:
         "foot_speed_mps": _speed(result.get("impact_velocity")),
         "planned_foot_speed_mps": _speed(result.get("planned_impact_velocity")),
         "window_steps": list(sim.plan.window_steps),
+        "step": result["step"],
     }
 
 
@@ -144,6 +155,8 @@ def counts(records: list[dict]) -> dict:
     c = {
         "requests": len(records),
         "planned": sum(r["planned"] for r in records),
+        "stepped": sum(r["planned"] and "step_offset_m" in r for r in records),
+        "fell_in_step": sum(bool((r.get("step") or {}).get("fell")) for r in records),
         "kicked": sum(r["kicked"] for r in records),
         "no_fall": sum(r["kicked"] and not r["fell"] and not r.get("kick_limit") for r in records),
         "success": sum(r["kicked"] and r["success"] for r in records),
@@ -206,7 +219,7 @@ def _pct(share: float | None) -> str:
 def table(summary: dict, load: dict) -> str:
     """The printed report of a summary (Markdown tables)."""
     lines = [
-        "| group | requests | planned | kicked | kicked without a fall | successful |",
+        "| group | requests | planned (of which after a step) | kicked | kicked without a fall | successful |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
     groups = [("all", summary["all"]), ("within +-45 deg", summary["within_45"])]
@@ -214,7 +227,8 @@ def table(summary: dict, load: dict) -> str:
     for name, c in groups:
         s = c["share"]
         lines.append(
-            f"| {name} | {c['requests']} | {_pct(s['planned'])} ({c['planned']}) | {c['kicked']} | "
+            f"| {name} | {c['requests']} | {_pct(s['planned'])} ({c['planned']}, {c['stepped']} after a step) | "
+            f"{c['kicked']} | "
             f"{_pct(s['no_fall'])} ({c['no_fall']}) | {_pct(s['success'])} ({c['success']}) |"
         )
     lines += ["", "| kicking foot, surface | planned (of all requests) | kicked | without a fall | successful |"]
@@ -339,13 +353,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--foot", choices=("left", "right", "auto"), default="auto")
     ap.add_argument("--kick", action="store_true", help="kick every planned request in MuJoCo")
     ap.add_argument("--kick-samples", type=int, default=None, metavar="K", help="kick K random planned requests")
-    ap.add_argument(
-        "--one-gain",
-        type=float,
-        default=None,
-        metavar="G",
-        help="plan with one impact gain G for every kick (the gain table flat) instead of the calibrated model",
-    )
+    one = "plan with one impact gain G for every kick (the gain table flat) instead of the calibrated model"
+    ap.add_argument("--one-gain", type=float, default=None, metavar="G", help=one)
+    ap.add_argument("--no-step", action="store_true", help="plan from the standing stance only (no step first)")
     ap.add_argument("--out", type=Path, default=None, help="write coverage.json (and the figures) here")
     ap.add_argument("--figures", type=Path, default=None, help="write the PNGs here (default: --out)")
     ap.add_argument("--redraw", type=Path, default=None, metavar="DIR", help="only draw DIR/coverage.json again")
@@ -367,6 +377,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.one_gain is not None:
         flat = tuple((1.0,) * len(config.gain_speed_knots_mps) for _ in config.gain_angle_knots_deg)
         config = replace(config, ball_speed_gain=args.one_gain, gain_factors=flat, gain_factor_no_window=1.0)
+    if args.no_step:
+        config = replace(config, step=replace(config.step, enabled=False))
     records, load = run(cases, kick, rng, config)
     summary = summarize(records)
     print(f"{label}, foot {args.foot}, {time.perf_counter() - t0:.0f} s\n")

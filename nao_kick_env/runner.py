@@ -157,8 +157,7 @@ class KickSimulation:
             The plan (kick frame).
 
         Raises:
-            PlannerError: The request is infeasible or invalid (nothing is simulated then, unless a
-                step was taken and the stance it measured then refuses the kick).
+            PlannerError: The request is infeasible or invalid (nothing is simulated then).
 
         """
         m, d = self.model, self.data

@@ -29,11 +29,12 @@ def step_first(sim: KickSimulation, request: KickRequest) -> tuple[KickPlan, dic
 
     Returns:
         ``(plan, record)``: the kick's plan and the step's record (the step's summary,
-        :meth:`~nao_kick.planner.StepKick.to_json_dict`, with ``fell`` and ``ticks``).
+        :meth:`~nao_kick.planner.StepKick.to_json_dict`, with ``fell``, ``ticks``, ``replanned``
+        (:attr:`~nao_kick.kick.KickEngine.replanned`) and ``landing_error_m``, the stepped sole's horizontal
+        distance from its target [m]).
 
     Raises:
-        PlannerError: Neither the stance nor a step makes the kick (nothing simulated), or the stance
-            measured after the step cannot make it.
+        PlannerError: Neither the stance nor a step makes the kick (nothing simulated).
 
     """
     left, right = sim.sole_position("left"), sim.sole_position("right")
@@ -45,6 +46,7 @@ def step_first(sim: KickSimulation, request: KickRequest) -> tuple[KickPlan, dic
     for _ in range(ticks):
         sim.apply(sim.engine.step(*sim.state()))
         fell = fell or fallen(sim)
-    record = found.to_json_dict() | {"fell": fell, "ticks": ticks}
     plan = sim.engine.start_after_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
-    return plan, record
+    landed = sim.to_kick(sim.sole_position(found.step.swing_foot)) - found.step.target_position
+    record = found.to_json_dict() | {"fell": fell, "ticks": ticks, "replanned": sim.engine.replanned}
+    return plan, record | {"landing_error_m": float(np.hypot(landed[0], landed[1]))}

@@ -52,6 +52,8 @@ class KickEngine:
         plan: The current plan (kick frame): the kick's, or while the support foot steps before it the
             step's; ``None`` while standing before a kick.
         step_kick: The step and the kick after it while a step runs (:meth:`start_step`), else ``None``.
+        replanned: Whether the current kick was planned from the state measured at its start (after a step,
+            ``False`` where the kick planned before the step runs, :meth:`start_after_step`).
         frame: The kick frame.
         tick: Plan tick of the next :meth:`step` (negative while settling).
         qp_times: Solve time of every successful QP of the kick [s].
@@ -78,6 +80,7 @@ class KickEngine:
         self._weight = robot.total_mass * GRAVITY
         self.plan: KickPlan | StepPlan | None = None
         self.step_kick: StepKick | None = None
+        self.replanned = True
         self.frame = KickFrame(np.zeros(3), np.eye(3))
         self.tick = 0
         self._posture = np.zeros(len(self._joint_q))
@@ -135,6 +138,7 @@ class KickEngine:
         plan = plan_kick(self._measured(request, q, v, left_sole, right_sole), self.planner_config)
         self.plan = plan
         self.step_kick = None
+        self.replanned = True
         self.tick = 0
         self._reset_failures()
         return plan
@@ -188,11 +192,12 @@ class KickEngine:
         """Plan the kick of :meth:`start_step` from the stance measured after the step; then as :meth:`start`.
 
         The posture held is that of the new stance, the kicking hip that of the new support sole
-        (:func:`~nao_kick.planner.stance_hips`, lowered by ``StepConfig.lower``).
+        (:func:`~nao_kick.planner.stance_hips`). Where the measured stance
+        (the foot landed a few mm off its target) makes the kick just infeasible, the kick planned before the
+        step is run as planned; :attr:`replanned` says which.
 
         Raises:
             RuntimeError: No step was planned.
-            PlannerError: The measured stance cannot make the kick.
 
         """
         found = self.step_kick
@@ -201,10 +206,16 @@ class KickEngine:
         self.step_kick = None
         foot = found.kick.kick_foot
         support = self.frame.to_kick(left_sole if foot == "right" else right_sole)
-        hip = stance_hips(self.planner_config, foot, support, self.planner_config.step.lower)[0]
+        step = self.planner_config.step
+        hip = stance_hips(self.planner_config, foot, support, step.lower, step.hip_shift_y)[0]
         self.stand(q, v, self.frame)
         request = dataclasses.replace(found.request, foot=foot, hip_position=hip)
-        return self.start(request, q, v, left_sole, right_sole)
+        try:
+            plan = self.start(request, q, v, left_sole, right_sole)
+        except InfeasibleRequest:
+            self.plan, self.tick, plan = found.kick, 0, found.kick
+            self.replanned = False
+        return plan
 
     @property
     def held_targets(self) -> np.ndarray:

@@ -10,7 +10,8 @@ ball's outline not entered, reach, the leg motors' speeds, and the step's own ac
 
 In single support the pelvis stands over the supporting foot, so a hip joint centre moves with the sole
 that carries the robot: :func:`stance_hips` translates the configured hips (of the standing stance) by the
-supporting sole's displacement from its place in that stance.
+supporting sole's displacement from its place in that stance, lowered by ``StepConfig.lower`` and shifted
+towards the supporting foot by ``StepConfig.hip_shift_y``.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ SIDES = ("left", "right")
 
 
 def stance_hips(
-    cfg: PlannerConfig, foot: str, support_sole: np.ndarray, drop: float = 0.0
+    cfg: PlannerConfig, foot: str, support_sole: np.ndarray, drop: float = 0.0, shift: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
     """Hip joint centres ``(moving leg's (3,), supporting leg's (3,))`` [m] in single support on ``support_sole``.
 
@@ -45,12 +46,14 @@ def stance_hips(
         foot: The moving foot, ``"left"`` or ``"right"``.
         support_sole: The supporting sole point [m], (3,).
         drop: How much lower than in the standing stance the pelvis stands [m].
+        shift: How far the pelvis stands towards the supporting foot [m], beyond the configured hips.
 
     """
     other = "right" if foot == "left" else "left"
-    shift = np.asarray(support_sole, dtype=float) - np.asarray(getattr(cfg, f"{other}_sole"), dtype=float)
-    shift[2] = -drop
-    return np.asarray(getattr(cfg, f"hip_{foot}")) + shift, np.asarray(getattr(cfg, f"hip_{other}")) + shift
+    move = np.asarray(support_sole, dtype=float) - np.asarray(getattr(cfg, f"{other}_sole"), dtype=float)
+    move[2] = -drop
+    move[1] -= (1.0 if foot == "left" else -1.0) * shift
+    return np.asarray(getattr(cfg, f"hip_{foot}")) + move, np.asarray(getattr(cfg, f"hip_{other}")) + move
 
 
 @dataclass(frozen=True)
@@ -164,7 +167,7 @@ def plan_step(
     sc = cfg.step
     start, target, support = (np.array(p, dtype=float) * (1.0, 1.0, 0.0) for p in (start, target, support))
     side = 1.0 if foot == "left" else -1.0
-    hip, support_hip = stance_hips(cfg, foot, support, sc.lower)
+    hip, support_hip = stance_hips(cfg, foot, support, sc.lower, sc.hip_shift_y)
     off = np.array([0.0, 0.0, cfg.ankle_height])
     for what, pt in (("step start", start), ("step target", target)):
         check_clearance_and_reach(cfg, what, pt, support, side, hip, off, cfg.reach_max - cfg.reach_cut_margin)

@@ -34,6 +34,13 @@ class StepConfig:
         lower: How much lower the CoM and the hips stand from the step's first weight shift on [m] (knees
             bent further), for the step and the kick after it: it lengthens the legs' horizontal reach
             (0.195 m hip to ankle at most).
+        hip_shift_y: How far towards the supporting foot the pelvis stands in single support [m], beyond the
+            standing stance's hips (``PlannerConfig.hip_left`` / ``hip_right``), for the step and the kick
+            after it. Measured in MuJoCo at a kick's lift-off, the kicking hip joint centre stands 4.1 cm from
+            the support sole laterally, not 10 cm: 5.9 cm towards it. The standing stance's kicks are planned
+            with ``PlannerConfig.hip_shift_y`` (0), which their kicks in MuJoCo bear out; the wider swings of
+            the kicks after a step do not: planned with the hips 3 cm towards the support, 4 of 100 fell, the
+            robot tipping towards the kicking leg as it reached for a foot reference beyond the leg.
         swing_time: The step's nominal swing time [s]: the foot passes its mid-point at 1.5 x the mean speed of
             a step of this duration.
         a_max: Per-axis bound on the stepping foot's acceleration [m/s^2], (3,): below the kick's, so that the
@@ -47,6 +54,7 @@ class StepConfig:
     grid: float = 0.02
     height: float = 0.02
     lower: float = 0.02
+    hip_shift_y: float = 0.055
     swing_time: float = 0.30
     a_max: tuple[float, float, float] = (4.0, 4.0, 4.0)
 
@@ -57,6 +65,8 @@ class StepConfig:
             object.__setattr__(self, name, check.interval(_OWNER, name, getattr(self, name), -0.2, 0.2, error=err))
         lower = check.number(_OWNER, "lower", self.lower, lo=0.0, hi=0.05, error=err)
         object.__setattr__(self, "lower", lower)
+        shift = check.number(_OWNER, "hip_shift_y", self.hip_shift_y, lo=0.0, hi=0.1, error=err)
+        object.__setattr__(self, "hip_shift_y", shift)
         for name in ("grid", "height", "swing_time"):
             value = check.number(_OWNER, name, getattr(self, name), lo=0.0, lo_open=True, error=err)
             object.__setattr__(self, name, value)

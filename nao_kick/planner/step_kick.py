@@ -112,7 +112,7 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
             com1 = com0 + 0.5 * (s1 - soles[support]) * (1.0, 1.0, 0.0) - np.array([0.0, 0.0, cfg.step.lower])
             kick_request = dataclasses.replace(
                 request, foot=foot, left_sole=stance["left"], right_sole=stance["right"], com_start=com1,
-                hip_position=stance_hips(cfg, foot, s1, cfg.step.lower)[0],
+                hip_position=stance_hips(cfg, foot, s1, cfg.step.lower, cfg.step.hip_shift_y)[0],
             )  # fmt: skip
             try:
                 kick = plan_one_foot(kick_request, cfg)

@@ -197,6 +197,7 @@ def run_episode(env, policy, seed: int) -> dict:
         "controller_failure": bool(m.get("qp_failures", 0) > 0 or m.get("aborted", False)),
         "max_speed_over_no_load": m.get("max_speed_over_no_load"),
         "kick_foot": m.get("kick_foot"),
+        "stepped": sim.step_record is not None,
         "mean_sq_action": float(np.mean(residual)) if residual else 0.0,
         "steps": len(residual),
         "trace": [(t, p.tolist(), pd.tolist()) for t, p, pd in sim.metrics.foot_trace],

@@ -37,7 +37,7 @@ def summarize(eps: list[dict], rng: np.random.Generator) -> dict:
 
     A request the planner refused (``e["refused"]``) is counted apart (``requests``, ``refused``,
     ``refusal_rate``, ``refusals`` by limit, ``kicked_without_fall_rate`` over all requests); every other
-    metric is over the kicked episodes (``episodes``).
+    metric is over the kicked episodes (``episodes``, of which ``stepped`` after a step of the support foot).
     """
     requests = len(eps)
     limits = Counter(e.get("limit") for e in eps if e.get("refused"))
@@ -63,6 +63,7 @@ def summarize(eps: list[dict], rng: np.random.Generator) -> dict:
     out["foot_tracking_rmse_m"] = {"mean": float(np.mean(x)) if n else float("nan"),
                                    "ci95": bootstrap_ci(x, np.mean, rng)}  # fmt: skip
     out["controller_failures"] = int(sum(e["controller_failure"] for e in eps))
+    out["stepped"] = int(sum(e.get("stepped", False) for e in eps))
     return out
 
 

@@ -29,7 +29,7 @@ def step_first(sim: KickSimulation, request: KickRequest) -> tuple[KickPlan, dic
 
     Returns:
         ``(plan, record)``: the kick's plan and the step's record (the step's summary,
-        :meth:`~nao_kick.planner.StepKick.to_json_dict`, with ``fell``, ``ticks``, ``replanned``
+        :meth:`~nao_kick.planner.StepKick.to_json_dict` without its planning times, with ``fell``, ``ticks``, ``replanned``
         (:attr:`~nao_kick.kick.KickEngine.replanned`) and ``landing_error_m``, the stepped sole's horizontal
         distance from its target [m]).
 
@@ -48,5 +48,6 @@ def step_first(sim: KickSimulation, request: KickRequest) -> tuple[KickPlan, dic
         fell = fell or fallen(sim)
     plan = sim.engine.start_after_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
     landed = sim.to_kick(sim.sole_position(found.step.swing_foot)) - found.step.target_position
-    record = found.to_json_dict() | {"fell": fell, "ticks": ticks, "replanned": sim.engine.replanned}
+    record = {k: v for k, v in found.to_json_dict().items() if not k.endswith("time_ms")}  # outcomes only
+    record |= {"fell": fell, "ticks": ticks, "replanned": sim.engine.replanned}
     return plan, record | {"landing_error_m": float(np.hypot(landed[0], landed[1]))}

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from nao_kick.planner import InfeasibleRequest, PlannerConfig, plan_kick
+from nao_kick.planner import InfeasibleRequest, PlannerConfig, plan_step_kick
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
@@ -25,7 +25,7 @@ def coverage():
 
 @pytest.fixture(scope="module")
 def small_run(coverage, tmp_path_factory):
-    """A 3 x 3 x 3 x 1 grid (27 requests, the +-90 deg ones beyond the planner's angle); two of the plans kicked."""
+    """A 3 x 3 x 3 x 1 grid (27 requests, some planned after a step); two of the plans kicked."""
     out = tmp_path_factory.mktemp("coverage")
     mp = pytest.MonkeyPatch()
     mp.syspath_prepend(str(BENCHMARKS))  # the figures module beside the script
@@ -59,7 +59,7 @@ def test_refusals_are_grouped_by_the_limit_the_planner_raised(coverage, small_ru
     assert len(data["summary"]["refusals"]) >= 2  # more than one limit binds over the grid
     for r in refused:
         with pytest.raises(InfeasibleRequest) as exc:
-            plan_kick(coverage.request_of(r), PlannerConfig())
+            plan_step_kick(coverage.request_of(r), PlannerConfig())
         assert exc.value.limit == r["limit"]
 
 
@@ -71,13 +71,15 @@ def test_the_printed_shares_are_the_counts_in_the_json(small_run):
     kicked = [r for r in records if r["kicked"]]
     no_fall = sum(not r["fell"] and not r.get("kick_limit") for r in kicked)
     success = sum(r["success"] for r in kicked)
+    stepped = sum(r["planned"] and "step_offset_m" in r for r in records)
     share = r"([\d.]+) % \((\d+)\)"
-    row = re.search(rf"^\| all \| (\d+) \| {share} \| (\d+) \| {share} \| {share} \|$", printed, re.M)
+    planned_share = r"([\d.]+) % \((\d+), (\d+) after a step\)"
+    row = re.search(rf"^\| all \| (\d+) \| {planned_share} \| (\d+) \| {share} \| {share} \|$", printed, re.M)
     assert row, printed
-    assert [int(row[i]) for i in (1, 3, 4, 6, 8)] == [n, planned, len(kicked), no_fall, success]
+    assert [int(row[i]) for i in (1, 3, 4, 5, 7, 9)] == [n, planned, stepped, len(kicked), no_fall, success]
     assert float(row[2]) == pytest.approx(100 * planned / n, abs=0.05)
-    assert float(row[5]) == pytest.approx(100 * planned / n * no_fall / len(kicked), abs=0.05)
-    assert float(row[7]) == pytest.approx(100 * planned / n * success / len(kicked), abs=0.05)
+    assert float(row[6]) == pytest.approx(100 * planned / n * no_fall / len(kicked), abs=0.05)
+    assert float(row[8]) == pytest.approx(100 * planned / n * success / len(kicked), abs=0.05)
     for limit, k in data["summary"]["refusals"].items():
         assert f"| {limit} | {k} |" in printed
 

@@ -11,9 +11,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import nao_kick_env  # noqa: F401  (registers the environments)
-from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig, plan_kick
+from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig, StepConfig, plan_kick
 from nao_kick.robot import JOINT_NAMES
-from nao_kick_env.config import EnvConfig, PushConfig, RandomizationConfig, RewardScales, TaskConfig
+from nao_kick_env.config import EnvConfig, PushConfig, RandomizationConfig, RewardScales, RunnerConfig, TaskConfig
 from nao_kick_env.env import REWARD_TERMS, TIMING_METRICS, NaoKickEnv
 from nao_kick_env.measure import polygon_margin
 from nao_kick_env.mismatch import NominalModel
@@ -257,14 +257,17 @@ def test_a_refusal_is_raised_when_not_to_be_drawn_again():
 
 
 def test_infeasible_draws_are_resampled_with_a_bound():
+    """Without steps, a fast outward kick from the natural place is out of the stance's reach: redrawn up to
+    the bound, then an error; a mixed range needs some redraws."""
+    no_step = RunnerConfig(planner=PlannerConfig(step=StepConfig(enabled=False)))
     hopeless = TaskConfig(placement="natural", foot="right", direction_deg=(-45, -45), speed=(1.0, 1.0),
                           outward_speed_at_max=1.0, max_retries=1)  # fmt: skip
-    env = NaoKickEnv(EnvConfig(task=hopeless))
+    env = NaoKickEnv(EnvConfig(task=hopeless, runner=no_step))
     with pytest.raises(RuntimeError, match="no feasible request after 2 draws"):
         env.reset(seed=0)
     mixed = TaskConfig(placement="natural", foot="right", direction_deg=(-45, -40), speed=(0.4, 1.0),
                        outward_speed_at_max=1.0)  # fmt: skip
-    env = NaoKickEnv(EnvConfig(task=mixed))
+    env = NaoKickEnv(EnvConfig(task=mixed, runner=no_step))
     retries = [env.reset(seed=s)[1]["sample_retries"] for s in range(4)]
     assert any(r > 0 for r in retries)
 
@@ -482,7 +485,8 @@ def test_randomize_probability_mixes_nominal_and_mismatched_episodes():
 
 def test_foot_error_is_the_sole_against_the_plan_and_its_rate_matches_finite_differences(env):
     """``foot_error``: position from the sole site vs the plan; velocity vs the positions' central difference."""
-    obs, _ = env.reset(seed=4)
+    request = KickRequest(ball=(0.22, -0.07, 0.05), velocity=(0.85, 0.3, 0.0), foot="auto")  # a fast swing
+    obs, _ = env.reset(seed=4, options={"request": request})
     s, sim = env.observation_structure, env.sim
     foot = sim.plan.kick_foot
     pos, vel, touched, acc = [], [], [], []

@@ -57,7 +57,7 @@ tracking and the CoP in MuJoCo).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 from nao_kick import validate as check
 from nao_kick.constants import (
@@ -261,7 +261,7 @@ class PlannerConfig:
     gain_speed_knots_mps: tuple[float, ...] = (0.3, 1.0)
     gain_factors: tuple[tuple[float, ...], ...] = ((0.91, 0.927), (0.948, 0.948), (1.005, 0.988), (1.018, 1.002))
     gain_factor_no_window: float = 0.892
-    step: StepConfig = StepConfig()
+    step: StepConfig = field(default_factory=StepConfig)
 
     def __post_init__(self) -> None:
         err = InvalidRequest

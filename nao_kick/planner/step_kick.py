@@ -17,8 +17,9 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import ConstraintViolation, InfeasibleRequest, InvalidRequest
-from .geometry import choose_foot
+from .geometry import choose_foot, strike_geometry
 from .kick import plan_kick, plan_one_foot
+from .outline import outline_gap
 from .phases import DEFAULT_CONFIG
 from .step import StepPlan, plan_step, stance_hips
 from .types import KickPlan, KickRequest
@@ -68,6 +69,31 @@ def offsets(cfg: PlannerConfig) -> np.ndarray:
     return grid[np.lexsort((grid[:, 1], grid[:, 0], np.hypot(grid[:, 0], grid[:, 1])))]
 
 
+def _may_kick(
+    cfg: PlannerConfig, request: KickRequest, foot: str, start: np.ndarray, supports: np.ndarray
+) -> np.ndarray:
+    """Which stances ``supports`` ((m, 3) support soles) pass the kick's start and impact pre-checks, (m,) bool.
+
+    The same necessary conditions as :func:`~.phases.prepare` (outlines apart, reach), for all the stances at
+    once and with a little slack: a stance it rules out would be refused there, so only the time changes.
+    """
+    side = 1.0 if foot == "left" else -1.0
+    kick_velocity = np.asarray(request.velocity, dtype=float)
+    speed = float(np.hypot(kick_velocity[0], kick_velocity[1]))
+    if speed < 1e-9:
+        return np.ones(len(supports), dtype=bool)  # prepare() refuses it with its own message
+    target, _ = strike_geometry(np.asarray(request.ball, dtype=float), kick_velocity * (1, 1, 0) / speed, side, cfg)
+    off = np.array([0.0, 0.0, cfg.ankle_height])
+    other = "right" if foot == "left" else "left"
+    hips = supports - np.asarray(getattr(cfg, f"{other}_sole")) + np.asarray(getattr(cfg, f"hip_{foot}"))
+    hips += np.array([0.0, -side * cfg.step.hip_shift_y, -cfg.step.lower])
+    ok = np.ones(len(supports), dtype=bool)
+    for point, reach in ((start, cfg.reach_max), (target, cfg.reach_max - cfg.reach_cut_margin)):
+        ok &= outline_gap(point[None, :2] - supports[:, :2], cfg, side) >= cfg.foot_margin - 1e-9
+        ok &= np.linalg.norm(point + off - hips, axis=1) <= reach + 1e-9
+    return ok
+
+
 def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:
     """Plan the kick from the standing stance, or where that is refused, a step of the support foot first.
 
@@ -102,12 +128,20 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     first = choose_foot(request, cfg, soles["left"], soles["right"])
     feet = (first, "right" if first == "left" else "left") if request.foot == "auto" else (request.foot,)
     tried = 0
-    for dx, out in offsets(cfg):
+    steps = offsets(cfg)
+    stances, may = {}, {}
+    for foot in feet:
+        side = 1.0 if foot == "left" else -1.0
+        support = "right" if foot == "left" else "left"
+        stances[foot] = soles[support] + np.stack([steps[:, 0], -side * steps[:, 1], 0.0 * steps[:, 0]], axis=1)
+        may[foot] = _may_kick(cfg, request, foot, soles[foot], stances[foot])
+    for i, (dx, out) in enumerate(steps):
         for foot in feet:
             tried += 1
+            if not may[foot][i]:
+                continue
             support = "right" if foot == "left" else "left"
-            side = 1.0 if foot == "left" else -1.0
-            s1 = soles[support] + np.array([dx, -side * out, 0.0])
+            s1 = stances[foot][i]
             stance = {foot: soles[foot], support: s1}
             com1 = com0 + 0.5 * (s1 - soles[support]) * (1.0, 1.0, 0.0) - np.array([0.0, 0.0, cfg.step.lower])
             kick_request = dataclasses.replace(

@@ -28,10 +28,10 @@ def step_first(sim: KickSimulation, request: KickRequest) -> tuple[KickPlan, dic
         request: The ball-form kick request (kick frame).
 
     Returns:
-        ``(plan, record)``: the kick's plan and the step's record (the step's summary,
-        :meth:`~nao_kick.planner.StepKick.to_json_dict` without its planning times, with ``fell``, ``ticks``, ``replanned``
-        (:attr:`~nao_kick.kick.KickEngine.replanned`) and ``landing_error_m``, the stepped sole's horizontal
-        distance from its target [m]).
+        ``(plan, record)``: the kick's plan and the step's record: the step's summary
+        (:meth:`~nao_kick.planner.StepKick.to_json_dict` without its planning times) with ``fell``,
+        ``ticks``, ``replanned`` (:attr:`~nao_kick.kick.KickEngine.replanned`) and ``landing_error_m``, the
+        stepped sole's horizontal distance from its target [m].
 
     Raises:
         PlannerError: Neither the stance nor a step makes the kick (nothing simulated).

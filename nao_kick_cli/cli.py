@@ -28,6 +28,8 @@ x forward, y left, z up.  Units: m, m/s.
 --velocity VX VY VZ: kick velocity (direction = kick direction, norm = speed); with --ball the ball's
   velocity as it leaves the foot (the foot strikes at velocity / the impact gain), with --foot-target the
   foot's velocity at impact.
+Where the stance cannot make a --ball kick, the support foot steps first to where it can (the shortest
+such step; the JSON's "step", null without one), and the kick starts from the stance it leaves.
 {to_point.TO_HELP}
 Exit status: 0 feasible, 3 infeasible (with --json a JSON object with feasible=false and reason
 is still printed), 2 invalid arguments.
@@ -109,7 +111,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         KickRequest,
         PlannerConfig,
         PlannerError,
-        plan_kick,
+        StepKick,
+        plan_step_kick,
     )
 
     try:
@@ -117,7 +120,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         req = KickRequest(
             ball=args.ball, foot_target=args.foot_target, velocity=to_point.velocity(args), foot=args.foot
         )
-        plan = plan_kick(req, cfg)
+        found = plan_step_kick(req, cfg)
     except InvalidRequest as exc:
         if args.json:
             print(json.dumps({"feasible": False, "reason": str(exc), "error": "invalid"}))
@@ -135,12 +138,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         else:
             print(f"infeasible: {exc}")
         return EXIT_INFEASIBLE
+    plan, step = (found.kick, found) if isinstance(found, StepKick) else (found, None)
     if args.plot:
         _plot(plan, args.plot)
     extra = {} if args.to is None else to_point.plan_fields(args.ball, args.to, plan.kick_velocity)
     if args.json:
-        print(json.dumps({**plan.to_json_dict(), **extra}))
+        print(json.dumps({**plan.to_json_dict(), "step": None if step is None else step.to_json_dict(), **extra}))
     else:
+        if step is not None:
+            print(f"first a step of the {step.step.swing_foot} foot by {step.offset.round(3).tolist()} m (forward, "
+                  f"outward), {step.step.duration_s:.2f} s; the stance alone: {step.direct_refusal}")  # fmt: skip
         if extra:
             print(f"target {extra['target_point']} m: predicted rest {extra['predicted_rest_point']} m")
         print(

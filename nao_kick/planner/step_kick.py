@@ -153,6 +153,8 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
                 step = plan_step(cfg, support, soles[support], s1, soles[foot], com0, np.asarray(request.ball))
             except (InfeasibleRequest, ConstraintViolation):
                 continue
+            why = f"{foot}: after a step of the {support} foot, the shortest that makes a kick feasible"
+            object.__setattr__(kick, "foot_choice", why)
             return StepKick(
                 step=step, kick=kick, request=kick_request, offset=np.array([dx, out]), direct_refusal=str(refusal),
                 candidates=tried, solve_time_ms=(time.perf_counter() - t_start) * 1e3,

@@ -207,3 +207,23 @@ def test_a_kick_after_a_step_in_mujoco():
     assert abs(result["ball_speed_mps"] / 0.7 - 1.0) < 0.10
     support = sim.to_kick(sim.sole_position(step["swing_foot"]))
     assert np.hypot(*(support - step["target_position"])[:2]) < 0.006
+
+
+def test_cli_plan_reports_the_step(capsys):
+    """``nao-kick plan --json``: ``step`` is null for a kick the stance can make; for one it cannot, the step
+    (which foot, where it lands, why the stance alone refused) and the kick from the stance it leaves."""
+    import json
+
+    from nao_kick_cli.cli import main
+
+    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["step"] is None
+    velocity = [f"{0.7 * np.cos(np.radians(33)):.4f}", f"{0.7 * np.sin(np.radians(33)):.4f}", "0"]
+    assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    step = out["step"]
+    assert step["swing_foot"] != out["kick_foot"] and "[" in step["direct_refusal"]
+    np.testing.assert_allclose(out["support_position"], step["target_position"], atol=1e-12)
+    moved = np.subtract(step["target_position"], step["start_position"])
+    side = 1.0 if out["kick_foot"] == "left" else -1.0
+    np.testing.assert_allclose([moved[0], -side * moved[1]], step["offset_m"], atol=1e-12)

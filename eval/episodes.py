@@ -238,8 +238,8 @@ def render_video(path: Path, policy_dir: str | None, seed: int) -> None:
     controller = "residual" if policy_dir else "model_based"
     policy = make_policy(controller, policy_dir, env.action_space.shape[0])
     sim = env.unwrapped.sim
+    sim.recorder = FrameRecorder(sim.model)  # before the reset: a step before the kick is filmed too
     obs, _, _ = reset_first_planned(env, seed)
-    sim.recorder = FrameRecorder(sim.model)
     done = False
     while not done:
         obs, _, term, trunc, _ = env.step(policy(obs))

@@ -276,16 +276,16 @@ def _residual_kick(request, run_dir: str, seed: int, video: str | None):
     policy = load_policy(run_dir)
     env = NaoKickEnv(env_config("nominal", run_dir))
     sim = env.sim
+    if video is not None:
+        from nao_kick_env.render import FrameRecorder
+
+        sim.recorder = FrameRecorder(sim.model)  # before the reset: a step before the kick is filmed too
     try:
         obs, _ = env.reset(seed=seed, options={"request": request})
     except ValueError as exc:  # an infeasible given request comes wrapped
         if isinstance(exc.__cause__, PlannerError) and not isinstance(exc, PlannerError):
             raise exc.__cause__ from None
         raise
-    if video is not None:
-        from nao_kick_env.render import FrameRecorder
-
-        sim.recorder = FrameRecorder(sim.model)
     done, info = False, {}
     while not done:
         obs, _, terminated, truncated, info = env.step(policy(obs))

@@ -52,7 +52,8 @@ class KickSimulation:
         fine_steps: MuJoCo steps taken at the subdivided timestep (impact resolution), for benchmarks.
         step_record: The step taken before the current kick (:func:`~nao_kick_env.stepping.step_first`), or
             ``None``.
-        recorder: A frame recorder for videos (``None``: off).
+        recorder: A frame recorder for videos (``None``: off); set before :meth:`reset`, it films a step
+            before the kick too (never the settling).
         sent_targets: The joint targets ``(24,)`` [rad, joint name order] that :meth:`apply` sent at each tick
             of the current kick (from plan tick 0 on; the settling before it is not kept), as sent: with any
             residual correction the caller added. ``sent_targets[k]`` is tick ``k``'s, sent at ``k * dt``.
@@ -177,8 +178,10 @@ class KickSimulation:
         self.tick = 0
         self.phase_tick = -settle
         self.metrics.reset()
+        recorder, self.recorder = self.recorder, None  # a video starts after the settling (with a step)
         for _ in range(settle):
             self.apply(self.baseline())
+        self.recorder = recorder
         self.step_record = None
         try:
             plan = self.engine.start(request, *self.state(), self.sole_position("left"), self.sole_position("right"))
@@ -380,11 +383,11 @@ def run_kick(
 
     """
     sim = sim or KickSimulation(config)
-    sim.reset(request)
     if video is not None:
         from nao_kick_env.render import FrameRecorder
 
-        sim.recorder = FrameRecorder(sim.model)
+        sim.recorder = FrameRecorder(sim.model)  # before the reset: a step before the kick is filmed too
+    sim.reset(request)
     while not sim.done:
         sim.apply(sim.baseline())
     result = sim.result()

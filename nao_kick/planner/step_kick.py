@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import PlannerConfig
-from .errors import ConstraintViolation, InfeasibleRequest, InvalidRequest
+from .errors import ConstraintViolation, InfeasibleRequest
 from .geometry import choose_foot, strike_geometry
 from .kick import plan_kick, plan_one_foot
 from .outline import outline_gap
@@ -105,7 +105,7 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
         The :class:`KickPlan` when the standing stance can make the kick, else a :class:`StepKick`.
 
     Raises:
-        InvalidRequest: A malformed request, or a foot-target request that the stance cannot make.
+        InvalidRequest: A malformed request or configuration.
         InfeasibleRequest: Neither the stance nor any allowed step makes the kick feasible; ``limit`` is the
             stance's refusal, the message says that no step helped.
 
@@ -118,8 +118,6 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
         refusal = exc
     if not cfg.step.enabled or request.ball is None:
         raise refusal
-    if not isinstance(cfg, PlannerConfig):
-        raise InvalidRequest(f"config must be a PlannerConfig, got {type(cfg).__name__}")
     soles = {
         "left": np.array(request.left_sole if request.left_sole is not None else cfg.left_sole, dtype=float),
         "right": np.array(request.right_sole if request.right_sole is not None else cfg.right_sole, dtype=float),

@@ -36,11 +36,11 @@ class StepConfig:
             (0.195 m hip to ankle at most).
         hip_shift_y: How far towards the supporting foot the pelvis stands in single support [m], beyond the
             standing stance's hips (``PlannerConfig.hip_left`` / ``hip_right``), for the step and the kick
-            after it. Measured in MuJoCo at a kick's lift-off, the kicking hip joint centre stands 4.1 cm from
-            the support sole laterally, not 10 cm: 5.9 cm towards it. The standing stance's kicks are planned
-            with ``PlannerConfig.hip_shift_y`` (0), which their kicks in MuJoCo bear out; the wider swings of
-            the kicks after a step do not: planned with the hips 3 cm towards the support, 4 of 100 fell, the
-            robot tipping towards the kicking leg as it reached for a foot reference beyond the leg.
+            after it: in MuJoCo the pelvis goes over the support foot (docs/results.md, *Coverage of the
+            workspace*). The standing stance's kicks are planned with ``PlannerConfig.hip_shift_y`` (0), which
+            their kicks in MuJoCo bear out; the wider swings of the kicks after a step do not: with the hips
+            too far from the support foot the planner asks the foot for places the leg cannot reach, and the
+            robot tips towards the kicking leg (``python -m studies.step_hip_shift``).
         swing_time: The step's nominal swing time [s]: the foot passes its mid-point at 1.5 x the mean speed of
             a step of this duration.
         a_max: Per-axis bound on the stepping foot's acceleration [m/s^2], (3,): below the kick's, so that the

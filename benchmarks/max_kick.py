@@ -26,10 +26,12 @@ from pathlib import Path
 import numpy as np
 
 from nao_kick.constants import BALL_RADIUS
-from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerError, plan_step_kick
+from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig, PlannerError, StepConfig, plan_step_kick
 
 #: Ball centre places tried per direction [m] (kick frame).
 PLACES = [(x, y) for x in (0.18, 0.22) for y in np.round(np.arange(-0.14, 0.141, 0.02), 3)]
+#: The planner with steps: the support foot steps first where the stance cannot make the kick.
+CONFIG = PlannerConfig(step=StepConfig(enabled=True))
 #: Requested ball speeds tried [m/s].
 SPEEDS = np.round(np.arange(0.3, 2.51, 0.1), 2)
 
@@ -48,7 +50,7 @@ def planned_speeds(foot: str, direction_deg: float) -> tuple[list[tuple[float, t
         found = None
         for place in PLACES:
             try:
-                plan_step_kick(request(foot, direction_deg, float(speed), place))
+                plan_step_kick(request(foot, direction_deg, float(speed), place), CONFIG)
             except PlannerError:  # refused there (or a trajectory that failed verification): no kick there
                 continue
             found = place
@@ -57,7 +59,7 @@ def planned_speeds(foot: str, direction_deg: float) -> tuple[list[tuple[float, t
             # the limit where the fastest planned kick was: what stops it going faster
             place = out[-1][1] if out else PLACES[0]
             try:
-                plan_step_kick(request(foot, direction_deg, float(speed), place))
+                plan_step_kick(request(foot, direction_deg, float(speed), place), CONFIG)
             except InfeasibleRequest as exc:
                 return out, exc.limit
             except PlannerError:
@@ -115,9 +117,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     sim = None
     if not args.plan_only:
+        from nao_kick_env.config import RunnerConfig
         from nao_kick_env.runner import KickSimulation
 
-        sim = KickSimulation()
+        sim = KickSimulation(RunnerConfig(planner=CONFIG))
     rows = []
     t0 = time.perf_counter()
     print("| foot | direction [deg] | planned up to [m/s] | refused above by | kicked as asked [m/s] | ball [m/s] |")

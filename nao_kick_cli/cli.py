@@ -28,8 +28,8 @@ x forward, y left, z up.  Units: m, m/s.
 --velocity VX VY VZ: kick velocity (direction = kick direction, norm = speed); with --ball the ball's
   velocity as it leaves the foot (the foot strikes at velocity / the impact gain), with --foot-target the
   foot's velocity at impact.
-Where the stance cannot make a --ball kick, the support foot steps first to where it can (the shortest
-such step; the JSON's "step", null without one), and the kick starts from the stance it leaves.
+--step: where the stance cannot make a --ball kick, the support foot steps first to where it can (the
+shortest such step; the JSON's "step", null without one), and the kick starts from the stance it leaves.
 {to_point.TO_HELP}
 Exit status: 0 feasible, 3 infeasible (with --json a JSON object with feasible=false and reason
 is still printed), 2 invalid arguments.
@@ -63,6 +63,7 @@ def _add_request_args(p: argparse.ArgumentParser, to: bool = False) -> None:
         p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
                        help=to_point.VELOCITY_HELP)  # fmt: skip
     p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
+    p.add_argument("--step", action="store_true", help="where the stance cannot make a --ball kick, step first")
 
 
 def _add_plan_parser(subparsers) -> None:
@@ -80,30 +81,6 @@ def _add_plan_parser(subparsers) -> None:
     p.add_argument("--plot", metavar="FILE", default=None, help="save position/velocity plots (PNG)")
 
 
-def _plot(plan, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, 2, figsize=(10, 7), sharex=True)
-    for i, name in enumerate("xyz"):
-        axes[i, 0].plot(plan.t, plan.position[:, i])
-        axes[i, 0].set_ylabel(f"{name} [m]")
-        axes[i, 1].plot(plan.t, plan.velocity[:, i])
-        axes[i, 1].set_ylabel(f"v{name} [m/s]")
-        for ax in axes[i]:
-            ax.axvline(plan.t[plan.impact_index], color="r", lw=0.8, ls="--")
-            ax.grid(True, lw=0.3)
-    axes[0, 0].set_title(f"desired sole position ({plan.kick_foot} foot)")
-    axes[0, 1].set_title("desired sole velocity")
-    axes[2, 0].set_xlabel("t [s]")
-    axes[2, 1].set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-
-
 def _cmd_plan(args: argparse.Namespace) -> int:
     from nao_kick.planner import (
         InfeasibleRequest,
@@ -111,12 +88,13 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         KickRequest,
         PlannerConfig,
         PlannerError,
+        StepConfig,
         StepKick,
         plan_step_kick,
     )
 
     try:
-        cfg = PlannerConfig() if args.solver is None else PlannerConfig(solver=args.solver)
+        cfg = PlannerConfig(solver=args.solver or PlannerConfig.solver, step=StepConfig(enabled=args.step))
         req = KickRequest(
             ball=args.ball, foot_target=args.foot_target, velocity=to_point.velocity(args), foot=args.foot
         )
@@ -140,7 +118,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         return EXIT_INFEASIBLE
     plan, step = (found.kick, found) if isinstance(found, StepKick) else (found, None)
     if args.plot:
-        _plot(plan, args.plot)
+        from nao_kick_cli.plan_plot import plot_plan
+
+        plot_plan(plan, args.plot)
     extra = {} if args.to is None else to_point.plan_fields(args.ball, args.to, plan.kick_velocity)
     if args.json:
         print(json.dumps({**plan.to_json_dict(), "step": None if step is None else step.to_json_dict(), **extra}))
@@ -298,8 +278,15 @@ def _residual_kick(request, run_dir: str, seed: int, video: str | None):
     return info["metrics"], sim
 
 
-def _cmd_kick(args: argparse.Namespace) -> int:
+def _step_runner(step: bool):
+    """The runner configuration of ``--step`` (``None``: the default, no steps)."""
+    from nao_kick.planner import PlannerConfig, StepConfig
+    from nao_kick_env.config import RunnerConfig
 
+    return RunnerConfig(planner=PlannerConfig(step=StepConfig(enabled=True))) if step else None
+
+
+def _cmd_kick(args: argparse.Namespace) -> int:
     from nao_kick.planner import InfeasibleRequest, InvalidRequest, KickRequest, PlannerError
 
     if args.video is not None and not args.video.lower().endswith((".gif", ".mp4")):
@@ -317,7 +304,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
     if args.policy is not None:
         from policies.onnx_policy import missing_policy
 
-        if (problem := missing_policy(args.policy)) is not None:
+        if problem := missing_policy(args.policy) or ("--step: runs without steps" if args.step else None):
             print(f"nao-kick kick: --policy {args.policy}: {problem}", file=sys.stderr)
             return EXIT_INVALID
     try:
@@ -325,7 +312,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
             ball=args.ball, foot_target=args.foot_target, velocity=to_point.velocity(args), foot=args.foot
         )
         if args.policy is None:
-            result, sim = run_kick(req, video=args.video)
+            result, sim = run_kick(req, _step_runner(args.step), video=args.video)
         else:
             result, sim = _residual_kick(req, args.policy, args.seed, args.video)
     except InvalidRequest as exc:

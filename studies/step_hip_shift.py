@@ -36,7 +36,7 @@ from coverage import request_of, uniform_cases  # noqa: E402  (beside the benchm
 def run(samples: int, seed: int, shift: float) -> dict:
     """Plan and kick the draws with ``hip_shift_y = shift``; the counts and the step kicks' errors."""
     base = PlannerConfig()
-    cfg = dataclasses.replace(base, step=dataclasses.replace(base.step, hip_shift_y=shift))
+    cfg = dataclasses.replace(base, step=dataclasses.replace(base.step, enabled=True, hip_shift_y=shift))
     sim = KickSimulation(RunnerConfig(planner=cfg))
     planned = fell = 0
     errors = []

@@ -36,10 +36,12 @@ def test_the_reported_strength_is_planned_and_the_next_speed_is_not(max_kick, tm
         planned, _ = max_kick.planned_speeds(foot, direction)
         speed, place = planned[-1]
         assert speed == top
-        plan_step_kick(max_kick.request(foot, direction, speed, place))  # planned there: raises otherwise
+        plan_step_kick(
+            max_kick.request(foot, direction, speed, place), max_kick.CONFIG
+        )  # planned there: raises otherwise
         for p in max_kick.PLACES:
             with pytest.raises(PlannerError):
-                plan_step_kick(max_kick.request(foot, direction, round(top + 0.1, 2), p))
+                plan_step_kick(max_kick.request(foot, direction, round(top + 0.1, 2), p), max_kick.CONFIG)
         with pytest.raises(InfeasibleRequest) as exc:
-            plan_step_kick(max_kick.request(foot, direction, round(top + 0.1, 2), place))
+            plan_step_kick(max_kick.request(foot, direction, round(top + 0.1, 2), place), max_kick.CONFIG)
         assert exc.value.limit == row["binding_limit"]

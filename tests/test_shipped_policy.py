@@ -24,7 +24,7 @@ def test_shipped_policy_runs_in_the_environment_its_config_builds():
 
 def test_shipped_policy_was_trained_with_the_recipe_its_command_names():
     """``command.txt`` names a config file of this repository whose settings (with the command's seed) are the
-    run's saved ones."""
+    run's saved ones (loaded as a run directory is: a setting the run's file lacks takes its default)."""
     import dataclasses
     import json
     import shlex
@@ -38,6 +38,6 @@ def test_shipped_policy_was_trained_with_the_recipe_its_command_names():
     overrides = {k.removeprefix("--").replace("-", "_"): int(argv[argv.index(k) + 1])
                  for k in ("--seed", "--total-timesteps") if k in argv}  # fmt: skip
     recipe = TrainConfig.from_file(root / argv[argv.index("--config") + 1], **overrides)
-    saved = json.loads((shipped / "config.json").read_text())
-    rebuilt = json.loads(json.dumps(dataclasses.asdict(recipe), default=str))
-    assert rebuilt == saved
+    saved = TrainConfig.from_dict(json.loads((shipped / "config.json").read_text()))
+    assert saved == recipe
+    assert dataclasses.replace(recipe, seed=recipe.seed + 1) != saved  # the comparison sees a changed setting

@@ -24,7 +24,7 @@ from nao_kick.planner import (
 )
 from nao_kick.planner.step import check
 
-CFG = PlannerConfig()
+CFG = PlannerConfig(step=StepConfig(enabled=True))  # steps are off by default
 SOLES = {"left": np.array([0.0, 0.05, 0.0]), "right": np.array([0.0, -0.05, 0.0])}
 HIPS = {"left": np.array([0.0, 0.05, 0.232]), "right": np.array([0.0, -0.05, 0.232])}  # standing stance
 DT, K_LIFT = 0.01, 8
@@ -128,7 +128,7 @@ def test_step_refuses_by_name():
 def test_a_kick_the_stance_can_make_takes_no_step():
     """A request the stance can make is planned as without steps, to the sample."""
     request = _request(0.2, -0.055, 0.0, 1.0)
-    got, ref = plan_step_kick(request), plan_kick(request)
+    got, ref = plan_step_kick(request, CFG), plan_kick(request)
     assert isinstance(got, KickPlan)
     np.testing.assert_array_equal(got.position, ref.position)
 
@@ -147,7 +147,7 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
         except InfeasibleRequest:
             refused += 1
         try:
-            found = plan_step_kick(request)
+            found = plan_step_kick(request, CFG)
         except InfeasibleRequest as exc:
             assert "no step of the support foot" in str(exc)
             continue
@@ -166,15 +166,14 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
     assert refused >= 30 and stepped >= refused / 3, (refused, stepped)
 
 
-def test_step_kicks_can_be_turned_off():
-    """With ``step.enabled`` false the stance's refusal stands."""
-    cfg = dataclasses.replace(CFG, step=StepConfig(enabled=False))
+def test_step_kicks_are_off_by_default():
+    """Without ``step.enabled`` (the default) the stance's refusal stands; with it the kick steps first."""
     request = _request(0.24, 0.07, 33.0, 0.7)
     with pytest.raises(InfeasibleRequest):
-        plan_kick(request, cfg)
+        plan_kick(request)
     with pytest.raises(InfeasibleRequest):
-        plan_step_kick(request, cfg)
-    assert isinstance(plan_step_kick(request), StepKick)
+        plan_step_kick(request)
+    assert isinstance(plan_step_kick(request, CFG), StepKick)
 
 
 @pytest.mark.parametrize(
@@ -196,9 +195,10 @@ def test_a_kick_after_a_step_in_mujoco():
     """A ball the stance cannot reach (24 cm ahead, 7 cm left, 33 deg to the left at 0.7 m/s): in MuJoCo the
     support foot steps, lands within 5 mm of its target without a fall, and the kick planned from the stance
     measured then sends the ball as asked (within 5 deg and 10 %) without a fall or a QP failure."""
+    from nao_kick_env.config import RunnerConfig
     from nao_kick_env.runner import run_kick
 
-    result, sim = run_kick(_request(0.24, 0.07, 33.0, 0.7))
+    result, sim = run_kick(_request(0.24, 0.07, 33.0, 0.7), RunnerConfig(planner=CFG))
     step = result["step"]
     assert step is not None and not step["fell"] and step["replanned"], step
     assert step["landing_error_m"] < 0.005
@@ -210,16 +210,19 @@ def test_a_kick_after_a_step_in_mujoco():
 
 
 def test_cli_plan_reports_the_step(capsys):
-    """``nao-kick plan --json``: ``step`` is null for a kick the stance can make; for one it cannot, the step
-    (which foot, where it lands, why the stance alone refused) and the kick from the stance it leaves."""
+    """``nao-kick plan --step --json``: ``step`` is null for a kick the stance can make; for one it cannot
+    (refused without ``--step``), the step (which foot, where it lands, why the stance alone refused) and the
+    kick from the stance it leaves."""
     import json
 
     from nao_kick_cli.cli import main
 
-    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0", "--json"]) == 0
+    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0", "--step", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["step"] is None
     velocity = [f"{0.7 * np.cos(np.radians(33)):.4f}", f"{0.7 * np.sin(np.radians(33)):.4f}", "0"]
-    assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--json"]) == 0
+    assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--json"]) == 3  # no --step
+    assert json.loads(capsys.readouterr().out)["feasible"] is False
+    assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--step", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     step = out["step"]
     assert step["swing_foot"] != out["kick_foot"] and "[" in step["direct_refusal"]

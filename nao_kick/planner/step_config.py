@@ -24,7 +24,11 @@ class StepConfig:
     """Where the support foot may step before a kick, and how the step moves (SI units, kick frame).
 
     Attributes:
-        enabled: Whether a kick that the standing stance cannot make may step first.
+        enabled: Whether a kick that the standing stance cannot make may step first. Off by default: nominally
+            the kicks after a step fall as rarely as the others, but under the model mismatch of the
+            benchmark's randomized condition they fall in about a third of the episodes where the kicks from
+            the standing stance do not fall (docs/results.md, *Coverage of the workspace*,
+            ``python -m studies.step_robustness``).
         forward_range: Range of the support foot's displacement along x [m] (``(low, high)``).
         outward_range: Range of its lateral displacement away from the kicking foot [m] (negative:
             towards it).
@@ -48,7 +52,7 @@ class StepConfig:
 
     """
 
-    enabled: bool = True
+    enabled: bool = False
     forward_range: tuple[float, float] = (-0.06, 0.10)
     outward_range: tuple[float, float] = (-0.04, 0.10)
     grid: float = 0.02

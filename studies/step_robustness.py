@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m studies.step_robustness [--episodes 200] [--seed 99] [--condition randomized]
+    python -m studies.step_robustness [--episodes 200] [--seed 99] [--condition randomized] [--lower 0.01]
 
 Runs the model-based kick (zero residual) on the benchmark's episodes of ``--seed`` (99: the validation
 episodes) in one benchmark condition, with ``StepConfig.enabled`` on (a step of the support foot first where
@@ -25,11 +25,15 @@ from eval.stats import wilson
 from nao_kick_env.env import NaoKickEnv
 
 
-def run(episodes: int, seed: int, condition: str) -> Counter:
-    """Counts of ``refused`` and of ``(kind, fell)`` over the episodes, kind ``"stance"`` or ``"step"``."""
+def run(episodes: int, seed: int, condition: str, lower: float | None = None) -> Counter:
+    """Counts of ``refused`` and of ``(kind, fell)`` over the episodes, kind ``"stance"`` or ``"step"``.
+
+    ``lower``: ``StepConfig.lower`` [m] instead of the default.
+    """
     cfg = env_config(condition, None)
     planner = cfg.runner.planner
-    planner = dataclasses.replace(planner, step=dataclasses.replace(planner.step, enabled=True))
+    step = dataclasses.replace(planner.step, enabled=True, lower=planner.step.lower if lower is None else lower)
+    planner = dataclasses.replace(planner, step=step)
     env = NaoKickEnv(dataclasses.replace(cfg, runner=dataclasses.replace(cfg.runner, planner=planner)))
     counts: Counter = Counter()
     for i in range(episodes):
@@ -48,8 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--seed", type=int, default=99)
     ap.add_argument("--condition", choices=CONDITIONS, default="randomized")
+    ap.add_argument("--lower", type=float, default=None, help="StepConfig.lower [m] instead of the default")
     args = ap.parse_args(argv)
-    c = run(args.episodes, args.seed, args.condition)
+    c = run(args.episodes, args.seed, args.condition, args.lower)
     print(f"{args.episodes} requests, seed {args.seed}, {args.condition}; refused: {c['refused']}\n")
     print("| kick | kicked | fell [95 % CI] |")
     print("| --- | --- | --- |")

@@ -27,11 +27,11 @@ from .config import PlannerConfig
 from .errors import ConstraintViolation, InfeasibleRequest
 from .integrator import integrate
 from .kick import quintic
-from .leg import RATE_JOINTS, joint_speeds, shin_gap
-from .outline import ball_gap, outline_gap
+from .outline import ball_gap
 from .prechecks import check_clearance_and_reach
 from .qp import PhaseSpec
 from .search import search_min_steps
+from .verify import check_swing
 
 SIDES = ("left", "right")
 
@@ -39,20 +39,20 @@ SIDES = ("left", "right")
 def stance_hips(
     cfg: PlannerConfig, foot: str, support_sole: np.ndarray, drop: float = 0.0, shift: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Hip joint centres ``(moving leg's (3,), supporting leg's (3,))`` [m] in single support on ``support_sole``.
+    """Hip joint centres ``(moving leg's, supporting leg's)`` [m] in single support on ``support_sole``.
 
     Args:
         cfg: Planner configuration (the hips and soles of the standing stance).
         foot: The moving foot, ``"left"`` or ``"right"``.
-        support_sole: The supporting sole point [m], (3,).
+        support_sole: The supporting sole point [m], (3,), or several, (m, 3): as many hips then.
         drop: How much lower than in the standing stance the pelvis stands [m].
         shift: How far the pelvis stands towards the supporting foot [m], beyond the configured hips.
 
     """
     other = "right" if foot == "left" else "left"
     move = np.asarray(support_sole, dtype=float) - np.asarray(getattr(cfg, f"{other}_sole"), dtype=float)
-    move[2] = -drop
-    move[1] -= (1.0 if foot == "left" else -1.0) * shift
+    move[..., 2] = -drop
+    move[..., 1] -= (1.0 if foot == "left" else -1.0) * shift
     return np.asarray(getattr(cfg, f"hip_{foot}")) + move, np.asarray(getattr(cfg, f"hip_{other}")) + move
 
 
@@ -238,48 +238,18 @@ def check(plan: StepPlan) -> list[str]:
     capsules, reach, the ball's outline (plan view) and the CoM height from lift-off on.
     """
     cfg: PlannerConfig = plan.config
-    tol, dt, kl = cfg.verify_tol, cfg.dt, cfg.k_lift
-    pos, vel, acc = plan.position, plan.velocity, plan.acceleration
-    out: list[str] = []
-    ex = pos[1:] - (pos[:-1] + vel[:-1] * dt + 0.5 * acc[:-1] * dt * dt)
-    ev = vel[1:] - (vel[:-1] + acc[:-1] * dt)
-    if max(np.abs(ex).max(), np.abs(ev).max()) > 1e-9:
-        out.append("integrator residual")
-    i_l, i_t = plan.lift_index, plan.touchdown_index
-    if np.abs(pos[: i_l + 1] - plan.start_position).max() > tol or np.abs(vel[: i_l + 1]).max() > tol:
-        out.append("foot not at rest at its start before lift-off")
-    if np.abs(pos[i_t:] - plan.target_position).max() > tol or np.abs(vel[i_t:]).max() > tol:
-        out.append("foot not at rest at its target after touch-down")
-    z = pos[:, 2]
-    if z.min() < -tol or z.max() > cfg.max_height + tol:
-        out.append(f"sole height {z.min():.6f}..{z.max():.6f} m outside [0, max_height {cfg.max_height}]")
-    lifted = z[i_l + kl : i_t - kl + 1]
-    if lifted.size and lifted.min() < cfg.min_clearance - tol:
-        out.append(f"sole below min_clearance {cfg.min_clearance} while lifted: {lifted.min():.6f} m")
-    if (np.abs(acc[i_l : i_l + kl, :2]) > tol).any() or (np.abs(acc[i_t - kl : i_t, :2]) > tol).any():
-        out.append("horizontal acceleration in the vertical-only lift/touch-down window")
-    if (np.abs(acc) > np.asarray(cfg.step.a_max) + 1e-6).any():
-        out.append(f"acceleration beyond the step's a_max {cfg.step.a_max}")
-    moving = slice(i_l, i_t + 1)
-    rates = np.abs(joint_speeds(pos[moving], vel[moving], plan.hip_position, cfg))
-    over = rates - np.asarray(cfg.joint_speed_limit)
-    if over.max() > tol:
-        out.append(f"{RATE_JOINTS[int(np.argmax(over.max(axis=0)))]} beyond its speed limit")
+    pos = plan.position
     side = 1.0 if plan.swing_foot == "left" else -1.0
-    gap = outline_gap(pos[:, :2] - plan.support_position[None, :2], cfg, side)
-    if gap.min() < cfg.foot_margin - tol:
-        out.append(f"the feet's outlines {gap.min():.6f} m apart, less than foot_margin {cfg.foot_margin}")
-    off = np.array([0.0, 0.0, cfg.ankle_height])
-    shins = shin_gap(pos[moving] + off, plan.hip_position, plan.support_position + off, plan.support_hip_position, cfg)
-    if shins.min() < 0.0:
-        out.append(f"the shins' capsules overlap by {-shins.min():.6f} m")
-    reach = np.linalg.norm(pos + off - plan.hip_position, axis=1)
-    if reach.max() > cfg.reach_max + tol:
-        out.append(f"hip-to-ankle distance {reach.max():.6f} m beyond reach_max {cfg.reach_max}")
+    out = check_swing(
+        cfg, pos, plan.velocity, plan.acceleration, (plan.lift_index, plan.touchdown_index),
+        (plan.start_position, plan.target_position, "at rest at its target"), cfg.step.a_max, side,
+        plan.hip_position, plan.support_position, plan.support_hip_position,
+    )  # fmt: skip
+    tol = cfg.verify_tol
     if plan.ball is not None:
         bgap = ball_gap(plan.ball[None, :2] - pos[:, :2], cfg, side)
         if bgap.min() < -tol:
             out.append(f"the foot's outline enters the ball by {-bgap.min():.6f} m")
-    if np.ptp(plan.com_position[i_l:, 2]) > 1e-12:
+    if np.ptp(plan.com_position[plan.lift_index :, 2]) > 1e-12:
         out.append("CoM height not constant from lift-off on")
     return out

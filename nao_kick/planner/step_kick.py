@@ -84,9 +84,7 @@ def _may_kick(
         return np.ones(len(supports), dtype=bool)  # prepare() refuses it with its own message
     target, _ = strike_geometry(np.asarray(request.ball, dtype=float), kick_velocity * (1, 1, 0) / speed, side, cfg)
     off = np.array([0.0, 0.0, cfg.ankle_height])
-    other = "right" if foot == "left" else "left"
-    hips = supports - np.asarray(getattr(cfg, f"{other}_sole")) + np.asarray(getattr(cfg, f"hip_{foot}"))
-    hips += np.array([0.0, -side * cfg.step.hip_shift_y, -cfg.step.lower])
+    hips = stance_hips(cfg, foot, supports, cfg.step.lower, cfg.step.hip_shift_y)[0]
     ok = np.ones(len(supports), dtype=bool)
     for point, reach in ((start, cfg.reach_max), (target, cfg.reach_max - cfg.reach_cut_margin)):
         ok &= outline_gap(point[None, :2] - supports[:, :2], cfg, side) >= cfg.foot_margin - 1e-9

@@ -7,6 +7,7 @@ centre of mass with its Jacobian and drift.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +21,7 @@ WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 @dataclass(frozen=True)
 class FrameTerms:
-    """Kinematics of one frame.
+    """Kinematics of one frame; a quantity the evaluator was not asked for is ``None``.
 
     Attributes:
         placement: World pose of the frame.
@@ -32,12 +33,12 @@ class FrameTerms:
 
     """
 
-    placement: pin.SE3
-    jacobian_local: np.ndarray
-    jacobian_world: np.ndarray
-    drift_local: np.ndarray
-    drift_world: np.ndarray
-    velocity_world: np.ndarray
+    placement: pin.SE3 | None = None
+    jacobian_local: np.ndarray | None = None
+    jacobian_world: np.ndarray | None = None
+    drift_local: np.ndarray | None = None
+    drift_world: np.ndarray | None = None
+    velocity_world: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,10 @@ class DynamicsTerms:
 class DynamicsEvaluator:
     """Evaluates :class:`DynamicsTerms` for a fixed set of frames (keeps one ``pinocchio.Data``).
 
+    A call computes every frame's quantities unless told which it needs: a support sole only its local
+    Jacobian and drift, a tracked frame (kick sole, torso) only its placement and world-aligned terms. What
+    it computes is the same to the bit either way.
+
     Args:
         robot: The robot model.
         frames: Names of the frames whose kinematics are needed (e.g. ``l_sole``, ``r_sole``, ``torso``).
@@ -82,48 +87,55 @@ class DynamicsEvaluator:
         self.data = robot.model.createData()
         self._frames = {name: robot.frame_id(name) for name in frames}
         self._zero = np.zeros(robot.nv)
+        self._below_diagonal = np.tril(np.ones((robot.nv, robot.nv), dtype=bool), -1)
 
-    def __call__(self, q: np.ndarray, v: np.ndarray) -> DynamicsTerms:
-        """Compute all terms at ``(q, v)``.
+    def __call__(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        local: Iterable[str] | None = None,
+        world: Iterable[str] | None = None,
+    ) -> DynamicsTerms:
+        """Compute the terms at ``(q, v)``.
 
         Args:
             q: Configuration ``(n_q,)`` (Pinocchio layout, unit quaternion).
             v: Velocity ``(n_v,)``.
+            local: Frames whose local Jacobian and drift are needed (default: all frames).
+            world: Frames whose placement, world-aligned Jacobian, drift and velocity are needed (default: all
+                frames). A frame in neither has no entry in :attr:`DynamicsTerms.frames`.
 
         """
         model, data = self.robot.model, self.data
+        local = self._frames if local is None else local
+        world = self._frames if world is None else world
         pin.computeAllTerms(model, data, q, v)
-        mass = np.triu(data.M)  # Pinocchio fills the upper triangle: mirror it
-        mass += np.triu(data.M, 1).T
+        mass = data.M.copy()  # Pinocchio fills the upper triangle: mirror it
+        np.copyto(mass, mass.T, where=self._below_diagonal)
         nle = data.nle.copy()
         com_jac = data.Jcom.copy()
         com = data.com[0].copy()
         com_vel = data.vcom[0].copy()
-        pin.updateFramePlacements(model, data)
-        jac = {}
-        for name, fid in self._frames.items():  # getFrameJacobian returns arrays of their own
-            jl = pin.getFrameJacobian(model, data, fid, LOCAL)
-            jw = pin.getFrameJacobian(model, data, fid, WORLD_ALIGNED)
-            jac[name] = (data.oMf[fid].copy(), jl, jw)
+        jac_local = {name: pin.getFrameJacobian(model, data, self._frames[name], LOCAL) for name in local}
+        jac_world = {}
+        for name in world:  # getFrameJacobian returns arrays of their own
+            fid = self._frames[name]
+            pin.updateFramePlacement(model, data, fid)
+            jac_world[name] = (data.oMf[fid].copy(), pin.getFrameJacobian(model, data, fid, WORLD_ALIGNED))
         # Drift terms: accelerations with q_dd = 0.
         pin.forwardKinematics(model, data, q, v, self._zero)
-        pin.centerOfMass(model, data, q, v, self._zero)
+        pin.centerOfMass(model, data, pin.KinematicLevel.ACCELERATION, False)
         com_drift = data.acom[0].copy()
         frames = {}
-        for name, fid in self._frames.items():
-            placement, jl, jw = jac[name]
-            dl = pin.getFrameClassicalAcceleration(model, data, fid, LOCAL).vector.copy()
-            dw = pin.getFrameClassicalAcceleration(model, data, fid, WORLD_ALIGNED).vector.copy()
-            vw = pin.getFrameVelocity(model, data, fid, WORLD_ALIGNED).vector.copy()
-            frames[name] = FrameTerms(placement, jl, jw, dl, dw, vw)
-        return DynamicsTerms(
-            q=np.array(q, dtype=float),
-            v=np.array(v, dtype=float),
-            mass_matrix=mass,
-            nonlinear=nle,
-            com=com,
-            com_velocity=com_vel,
-            com_jacobian=com_jac,
-            com_drift=com_drift,
-            frames=frames,
-        )
+        for name in {**jac_local, **jac_world}:
+            fid = self._frames[name]
+            kw = {}
+            if name in jac_local:
+                kw["jacobian_local"] = jac_local[name]
+                kw["drift_local"] = pin.getFrameClassicalAcceleration(model, data, fid, LOCAL).vector.copy()
+            if name in jac_world:
+                kw["placement"], kw["jacobian_world"] = jac_world[name]
+                kw["drift_world"] = pin.getFrameClassicalAcceleration(model, data, fid, WORLD_ALIGNED).vector.copy()
+                kw["velocity_world"] = pin.getFrameVelocity(model, data, fid, WORLD_ALIGNED).vector.copy()
+            frames[name] = FrameTerms(**kw)
+        return DynamicsTerms(q, v, mass, nle, com, com_vel, com_jac, com_drift, frames)

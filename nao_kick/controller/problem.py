@@ -63,6 +63,12 @@ class RowLayout:
         upper: Upper bounds, the same.
         sense: daqp's row types ``(n + n_ineq + n_eq,)`` (0 inequality, 5 equality).
         cap_bounds: ``(sole frame, index into upper)`` of each unloading sole's normal-force cap.
+        source: Index ``(n_ineq + n_eq, n)`` of each entry of the rows in a tick's source vector
+            ``[M (n_v^2), J_c (6 n_c n_v), -J_c, 0]`` (the constant entries gather the 0).
+        shared_rows: Flat indices of the shared hip motor's two rows, to which ``shared_source`` adds.
+        shared_source: Index of the coupled joint's row of ``[M, -J_c^T]`` in the source, once per row.
+        constant: The rows' constant part ``(n_ineq + n_eq, n)``: ``rows`` plus the torque-speed lines' fall.
+        torque_source: Index ``(24, n)`` of the joint torque map ``[M, -J_c^T]`` (joint rows) in the source.
 
     """
 
@@ -75,6 +81,11 @@ class RowLayout:
     upper: np.ndarray
     sense: np.ndarray
     cap_bounds: tuple[tuple[str, int], ...]
+    source: np.ndarray
+    shared_rows: np.ndarray
+    shared_source: np.ndarray
+    constant: np.ndarray
+    torque_source: np.ndarray
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from nao_kick.controller.problem import RowLayout, TickReference, WbcProblem
 from nao_kick.robot import COUPLED_JOINTS, Robot
 
 INF = 1e9  # bound used for "unbounded" (finite for every backend)
+_ZERO = np.zeros(1)  # the last entry of a tick's source vector: the constant rows' entries gather it
 #: Feedback on the hip yaw-pitch coupling error ``e = q_R - q_L``: ``e_dd = -HIP_COUPLING_KP e - HIP_COUPLING_KD
 #: e_dot`` ([1/s^2], [1/s]), critically damped at 20 rad/s, so that a residual error decays within a few ticks.
 HIP_COUPLING_KP = 400.0
@@ -98,11 +99,9 @@ class QPBuilder:
         names = list(robot.joint_names)
         il, ir = names.index(COUPLED_JOINTS[0]), names.index(COUPLED_JOINTS[1])
         motors = [n for n in names if n != COUPLED_JOINTS[1]]
-        sel = np.zeros((len(motors), len(names)))
-        for k, n in enumerate(motors):
-            sel[k, names.index(n)] = 1.0
-        sel[motors.index(COUPLED_JOINTS[0]), ir] = 1.0  # one motor drives both: u = tau_L + tau_R
-        self._motor_select = sel
+        self._motor_joint = np.array([names.index(n) for n in motors])  # each motor's joint (tau row)
+        # One motor drives both hip yaw-pitch joints: its torque is u = tau_L + tau_R.
+        self._shared_motor = motors.index(COUPLED_JOINTS[0])
         self.motor_names = tuple(motors)
         self._motor_limit = np.array([robot.servos[n].torque_limit for n in motors]) * config.torque_margin
         # Torque-speed line of each motor: the bound falls by tau_s / w_0 per rad/s of the motor's joint.
@@ -114,9 +113,14 @@ class QPBuilder:
         self._il, self._ir = il, ir
         self._v_limit = robot.v_limit * config.velocity_limit_scale
         self._neg_v_limit = -self._v_limit
-        self._q_lower, self._q_upper = robot.q_lower, robot.q_upper
-        self._line_rows = np.arange(len(motors))
-        self._line_step = self._motor_slope * config.dt  # the torque-speed line's fall over one tick of q_dd
+        self._q_limits = np.stack([robot.q_lower, robot.q_upper])
+        self._v_limits = np.stack([self._neg_v_limit, self._v_limit])
+        # The torque-speed line's fall over one tick of q_dd, per motor row (one matrix per number of variables).
+        line_step = np.zeros((len(motors), nv))
+        line_step[np.arange(len(motors)), self._motor_v] = self._motor_slope * config.dt
+        self._line_steps = {nv + 6 * k: np.pad(line_step, ((0, 0), (0, 6 * k))) for k in (0, 1, 2)}
+        self._ir_v = robot.idx_v(COUPLED_JOINTS[1])
+        self._nv = nv
         # Wrench cone rows per sole, without and with the unloading bound f_z <= fz_max (last row).
         self._cones = {side: _wrench_cone(config, side, np.inf) for side in ("left", "right")}
         self._cones_capped = {side: _wrench_cone(config, side, 0.0) for side in ("left", "right")}
@@ -125,6 +129,13 @@ class QPBuilder:
         self._posture_rows[np.arange(nv - 6), np.arange(nv)[self._joint_v]] = 1.0
         self._joint_diag = index_view(np.arange(nv)[self._joint_v])
         self._layouts: dict[tuple, RowLayout] = {}
+        # The tasks of the cost in their order, without and with a swinging foot, and their weights (k, 1, 1).
+        c = config
+        self._task_names = {False: ("com", "torso"), True: ("kick", "kick_rot", "com", "torso")}
+        self._task_weights = {
+            False: np.array([c.w_com, c.w_torso])[:, None, None],
+            True: np.array([c.w_kick, c.w_kick_rot, c.w_com, c.w_torso])[:, None, None],
+        }
 
     def acceleration_bounds(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint acceleration bounds ``(24,), (24,)`` [rad/s^2] that respect position and velocity limits.
@@ -135,9 +146,10 @@ class QPBuilder:
         """
         h, h2, dt = self.cfg.limit_horizon, self.cfg.limit_horizon**2, self.cfg.dt
         qj, vj = q[self._q_idx], v[self._joint_v]
-        vh = vj * h
-        lo = np.maximum(2 * (self._q_lower - qj - vh) / h2, (self._neg_v_limit - vj) / dt)
-        hi = np.minimum(2 * (self._q_upper - qj - vh) / h2, (self._v_limit - vj) / dt)
+        position = 2 * (self._q_limits - qj - vj * h) / h2  # rows: lower, upper
+        velocity = (self._v_limits - vj) / dt
+        lo = np.maximum(position[0], velocity[0])
+        hi = np.minimum(position[1], velocity[1])
         crossed = lo > hi
         if crossed.any():
             mid = np.where(qj > 0.5 * (self.robot.q_lower + self.robot.q_upper), hi, lo)
@@ -186,7 +198,22 @@ class QPBuilder:
             rows[eq + 1 + 4 * i + np.arange(4), [start, start + 1, start + 3, start + 4]] = 1.0
         sense = np.zeros(n + n_ineq + n_eq, dtype=np.intc)
         sense[n + n_ineq :] = 5  # equality rows (daqp's convention)
-        layout = RowLayout(n, n_ineq, 2 * nm, n_eq, rows, lower, upper, sense, tuple(cap_bounds))
+        # Where each entry of the rows comes from in the tick's source vector [M (n_v^2), J_c, -J_c, 0].
+        nj = 6 * nc
+        jac = nv * nv + np.arange(nj * nv).reshape(nj, nv)
+        motion = np.hstack([np.arange(nv * nv).reshape(nv, nv), (jac + nj * nv).T])  # [M, -J_c^T]
+        source = np.full(rows.shape, nv * nv + 2 * nj * nv)
+        source[:nm] = source[nm : 2 * nm] = motion[self._motor_v]
+        source[n_ineq : n_ineq + 6] = motion[:6]
+        source[n_ineq + 6 : n_ineq + 6 + nj, :nv] = jac
+        shared = np.concatenate([self._shared_motor * n + np.arange(n), (nm + self._shared_motor) * n + np.arange(n)])
+        constant = rows.copy()
+        constant[nm : 2 * nm] += self._line_steps[n]
+        layout = RowLayout(
+            n, n_ineq, 2 * nm, n_eq, rows, lower, upper, sense, tuple(cap_bounds),
+            source=source, shared_rows=shared, shared_source=np.tile(motion[self._ir_v], 2), constant=constant,
+            torque_source=motion[self._joint_v],
+        )  # fmt: skip
         self._layouts[key] = layout
         return layout
 
@@ -204,34 +231,37 @@ class QPBuilder:
             The problem and its read-out maps.
 
         """
-        cfg, robot = self.cfg, self.robot
-        nv = robot.nv
+        cfg = self.cfg
+        nv = self._nv
         support = tuple(ref.support)
         nc = len(support)
         q, v = terms.q, terms.v
         m, hvec = terms.mass_matrix, terms.nonlinear
-        caps = tuple(math.isfinite(ref.normal_force_max.get(c, math.inf)) for c in support)
+        caps = (
+            tuple(math.isfinite(ref.normal_force_max.get(c, math.inf)) for c in support)
+            if ref.normal_force_max
+            else (False,) * nc
+        )
         lay = self._layout(support, caps)
         n, ni = lay.n, lay.n_ineq
-        rows, upper, lower = lay.rows.copy(), lay.upper.copy(), lay.lower.copy()
+        upper, lower = lay.upper.copy(), lay.lower.copy()
 
-        # Equations of motion: M q_dd + h = S^T tau + sum J_c^T w_c; joint rows in robot.joint_names order.
-        jc = [terms.frames[c].jacobian_local for c in support]
-        tau_map = np.empty((nv - 6, n))
-        tau_map[:, :nv] = m[self._joint_v]
-        eq = rows[ni:]
-        eq[:6, :nv] = m[:6]
-        for i, j in enumerate(jc):
-            cols = slice(nv + 6 * i, nv + 6 * i + 6)
-            tau_map[:, cols] = -j.T[self._joint_v]
-            eq[:6, cols] = -j.T[:6]
+        # The constraint rows are entries of [M, -J_c^T] (equations of motion M q_dd + h = S^T tau + J_c^T w,
+        # whose joint rows give the torques) and of J_c (support soles do not accelerate), gathered at once
+        # from one vector by the layout's indices, plus the layout's constant rows.
+        jc = np.concatenate([terms.frames[c].jacobian_local for c in support])  # (6 nc, n_v)
+        source = np.concatenate((m.ravel(), jc.ravel(), (-jc).ravel(), _ZERO))
+        rows = source[lay.source]
+        rows.reshape(-1)[lay.shared_rows] += source[lay.shared_source]  # the shared hip motor: the pair's sum
+        rows += lay.constant
+        tau_map = source[lay.torque_source]
         tau0 = hvec[self._joint_v]
         b_eq = upper[n + ni :]
         b_eq[:6] = -hvec[:6]
-        # Support soles do not accelerate (damping of residual velocity against drift).
-        for i, c in enumerate(support):
-            eq[6 + 6 * i : 12 + 6 * i, :nv] = jc[i]
-            b_eq[6 + 6 * i : 12 + 6 * i] = -terms.frames[c].drift_local - cfg.contact_kd * (jc[i] @ v)
+        # Support soles do not accelerate (damping of residual velocity against drift), sole by sole.
+        drift = np.concatenate([terms.frames[c].drift_local for c in support])
+        sole_v = np.concatenate([j @ v for j in jc.reshape(nc, 6, nv)])
+        b_eq[6 : 6 + 6 * nc] = -drift - cfg.contact_kd * sole_v
         # Coupled hip yaw-pitch: q_dd_R - q_dd_L = -kp e - kd e_dot (its row is in the layout).
         e = q[self._iq_coupled[0]] - q[self._iq_coupled[1]]
         ed = self._coupling @ v
@@ -239,16 +269,13 @@ class QPBuilder:
 
         # Motor torque limits: the stall torque, and the torque-speed line at the velocity of now and of the
         # end of the tick (w + q_dd dt, linear in q_dd).
-        s_map = self._motor_select @ tau_map
-        s0 = self._motor_select @ tau0
+        nm = len(self.motor_names)
+        s_map = rows[:nm]  # a motor's torque is its joint's, the shared hip motor's the sum of the pair's
+        s0 = tau0[self._motor_joint]
+        s0[self._shared_motor] += tau0[self._ir]
         w = v[self._motor_v]
         line_up = self._motor_limit - self._motor_slope * w  # the line at w: the most torque along w
         line_down = self._motor_limit + self._motor_slope * w  # the most torque against w (of -tau)
-        nm = len(w)
-        rows[:nm] = s_map
-        lined = rows[nm : 2 * nm]
-        lined[:] = s_map
-        lined[self._line_rows, self._motor_v] += self._line_step
         upper[n : n + nm] = np.minimum(self._motor_limit, line_up) - s0
         lower[n : n + nm] = -(np.minimum(self._motor_limit, line_down) + s0)
         upper[n + nm : n + 2 * nm] = line_up - s0
@@ -257,47 +284,49 @@ class QPBuilder:
         for c, i in lay.cap_bounds:
             upper[i] = ref.normal_force_max[c]
 
-        # Tasks (weighted least squares) on q_dd: name -> (J (k, n_v), b (k,), weight).
-        tasks: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
+        # Tasks (weighted least squares) on q_dd, three rows each: J (k, 3, n_v), b (k, 3), weights (k,).
+        names = self._task_names[ref.kick_frame is not None]
+        jac = np.empty((len(names), 3, nv))
+        rhs = np.empty((len(names), 3))
         if ref.kick_frame is not None:
             ft = terms.frames[ref.kick_frame]
-            a_des = (
+            jac[:2] = ft.jacobian_world.reshape(2, 3, nv)  # kick position, kick orientation
+            rhs[0] = (
                 ref.kick_acceleration
                 + cfg.kick_kp * (ref.kick_position - ft.placement.translation)
                 + cfg.kick_kd * (ref.kick_velocity - ft.velocity_world[:3])
-            )
-            tasks["kick"] = (ft.jacobian_world[:3], a_des - ft.drift_world[:3], cfg.w_kick)
+            ) - ft.drift_world[:3]
             alpha = cfg.foot_rot_kp * _rotation_error(ref.kick_rotation, ft.placement.rotation) - (
                 cfg.foot_rot_kd * ft.velocity_world[3:]
             )
-            tasks["kick_rot"] = (ft.jacobian_world[3:], alpha - ft.drift_world[3:], cfg.w_kick_rot)
+            rhs[1] = alpha - ft.drift_world[3:]
         c_des = (
             ref.com_acceleration
             + cfg.com_kp * (ref.com_position - terms.com)
             + cfg.com_kd * (ref.com_velocity - terms.com_velocity)
         )
-        tasks["com"] = (terms.com_jacobian, c_des - terms.com_drift, cfg.w_com)
+        jac[-2] = terms.com_jacobian
+        rhs[-2] = c_des - terms.com_drift
         tt = terms.frames["torso"]
         alpha = cfg.torso_kp * _rotation_error(ref.torso_rotation, tt.placement.rotation) - (
             cfg.torso_kd * tt.velocity_world[3:]
         )
-        tasks["torso"] = (tt.jacobian_world[3:], alpha - tt.drift_world[3:], cfg.w_torso)
+        jac[-1] = tt.jacobian_world[3:]
+        rhs[-1] = alpha - tt.drift_world[3:]
         # The posture task selects the joint rows of q_dd: it adds to the diagonal only.
         post = cfg.posture_kp * (ref.posture - q[self._q_idx]) - cfg.posture_kd * v[self._joint_v]
 
         p = np.zeros((n, n))
         lin = np.zeros(n)
-        pv = p[:nv, :nv]  # view
-        for a, b, w in tasks.values():
-            wa = w * a
-            pv += wa.T @ a
-            lin[:nv] -= wa.T @ b
+        weighted_t = (self._task_weights[ref.kick_frame is not None] * jac).transpose(0, 2, 1)  # (k, n_v, 3)
+        np.sum(weighted_t @ jac, axis=0, out=p[:nv, :nv])  # the tasks' sum of w J^T J, in the tasks' order
+        lin[:nv] = -np.sum(weighted_t @ rhs[:, :, None], axis=0)[:, 0]
         diag = p.reshape(-1)[:: n + 1]  # a view of P's diagonal
         diag[self._joint_diag] += cfg.w_posture
         lin[self._joint_v] -= cfg.w_posture * post
         diag[:nv] += cfg.w_qdd
         diag[nv:] += cfg.w_force
-        task_list = {name: (a, b) for name, (a, b, _) in tasks.items()}
+        task_list = dict(zip(names, zip(jac, rhs, strict=True), strict=True))
         task_list["posture"] = (self._posture_rows, post)
         lo, hi = self.acceleration_bounds(q, v)
         lower[:n] = -INF

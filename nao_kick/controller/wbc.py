@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -67,9 +68,11 @@ class WholeBodyController:
         self._jv = index_view(np.array([robot.idx_v(n) for n in names]))
         self._kp = np.array([robot.servos[COUPLED_JOINTS[0] if n == COUPLED_JOINTS[1] else n].kp for n in names])
         self._kv = np.array([robot.servos[COUPLED_JOINTS[0] if n == COUPLED_JOINTS[1] else n].kv for n in names])
+        self._kv_compensated = self.config.damping_compensation * self._kv
         self._il = names.index(COUPLED_JOINTS[0])
         self._ir = names.index(COUPLED_JOINTS[1])
         self._reference: tuple[np.ndarray, np.ndarray] | None = None
+        self._nq, self._nv = robot.nq, robot.nv
         # Weight of the measurement per joint in the servo reference, keyed by the swinging sole's frame
         # (None: double support): measured_blend for the limbs in the air, measured_blend_support for the
         # legs on the floor (with the shared hip motor).
@@ -87,11 +90,12 @@ class WholeBodyController:
 
     def check_state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Validate a measured state (shapes ``(n_q,)``, ``(n_v,)``, finite); return float copies."""
-        q = np.asarray(q, dtype=float)
-        v = np.asarray(v, dtype=float)
-        if q.shape != (self.robot.nq,) or v.shape != (self.robot.nv,):
-            raise InvalidState(f"state shapes {q.shape}, {v.shape}; expected ({self.robot.nq},), ({self.robot.nv},)")
-        if not (np.isfinite(q).all() and np.isfinite(v).all()):
+        q = np.array(q, dtype=float)
+        v = np.array(v, dtype=float)
+        if q.shape != (self._nq,) or v.shape != (self._nv,):
+            raise InvalidState(f"state shapes {q.shape}, {v.shape}; expected ({self._nq},), ({self._nv},)")
+        # A finite sum of squares has finite entries only (no cancellation): one reduction for the common case.
+        if not (math.isfinite(q @ q + v @ v) or (np.isfinite(q).all() and np.isfinite(v).all())):
             raise InvalidState("state contains NaN or inf")
         return q, v
 
@@ -138,7 +142,8 @@ class WholeBodyController:
         t0 = time.perf_counter()
         q, v = self.check_state(q, v)
         try:
-            terms = self.evaluate(q, v)
+            tracked = ("torso",) if ref.kick_frame is None else (ref.kick_frame, "torso")
+            terms = self.evaluate(q, v, local=ref.support, world=tracked)
             wbc = self.builder.build(terms, ref)
             x = self.solve(wbc)
             qdd = wbc.accelerations(x)
@@ -215,10 +220,10 @@ class WholeBodyController:
         else:
             motor_tau = tau.copy()
             motor_tau[self._il] = tau[self._il] + tau[self._ir]
-            kv = self.config.damping_compensation * self._kv
+            kv = self._kv_compensated
             lead = self.config.velocity_lead * vj * dt / 2
             target = qj + lead + aj * dt**2 / 6 + (motor_tau + kv * (vj + aj * dt / 2)) / self._kp
         target[self._ir] = target[self._il]
-        if not np.isfinite(target).all():
+        if not (math.isfinite(target @ target) or np.isfinite(target).all()):  # see check_state
             raise QPFailure(self.config.solver, "non-finite joint targets")
         return target

@@ -8,7 +8,7 @@ centre of mass with its Jacobian and drift.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -19,8 +19,7 @@ LOCAL = pin.ReferenceFrame.LOCAL
 WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
-@dataclass(frozen=True)
-class FrameTerms:
+class FrameTerms(NamedTuple):
     """Kinematics of one frame; a quantity the evaluator was not asked for is ``None``.
 
     Attributes:
@@ -41,8 +40,7 @@ class FrameTerms:
     velocity_world: np.ndarray | None = None
 
 
-@dataclass(frozen=True)
-class DynamicsTerms:
+class DynamicsTerms(NamedTuple):
     """Whole-body quantities at one state ``(q, v)``.
 
     Attributes:
@@ -127,15 +125,15 @@ class DynamicsEvaluator:
         pin.centerOfMass(model, data, pin.KinematicLevel.ACCELERATION, False)
         com_drift = data.acom[0].copy()
         frames = {}
-        for name in {**jac_local, **jac_world}:
+        for name, jl in jac_local.items():
             fid = self._frames[name]
-            kw = {}
-            if name in jac_local:
-                kw["jacobian_local"] = jac_local[name]
-                kw["drift_local"] = pin.getFrameClassicalAcceleration(model, data, fid, LOCAL).vector.copy()
-            if name in jac_world:
-                kw["placement"], kw["jacobian_world"] = jac_world[name]
-                kw["drift_world"] = pin.getFrameClassicalAcceleration(model, data, fid, WORLD_ALIGNED).vector.copy()
-                kw["velocity_world"] = pin.getFrameVelocity(model, data, fid, WORLD_ALIGNED).vector.copy()
-            frames[name] = FrameTerms(**kw)
+            dl = pin.getFrameClassicalAcceleration(model, data, fid, LOCAL).vector.copy()
+            frames[name] = FrameTerms(jacobian_local=jl, drift_local=dl)
+        for name, (placement, jw) in jac_world.items():
+            fid = self._frames[name]
+            dw = pin.getFrameClassicalAcceleration(model, data, fid, WORLD_ALIGNED).vector.copy()
+            vw = pin.getFrameVelocity(model, data, fid, WORLD_ALIGNED).vector.copy()
+            frames[name] = frames.get(name, FrameTerms())._replace(
+                placement=placement, jacobian_world=jw, drift_world=dw, velocity_world=vw
+            )
         return DynamicsTerms(q, v, mass, nle, com, com_vel, com_jac, com_drift, frames)

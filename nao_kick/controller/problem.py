@@ -109,8 +109,10 @@ class WbcProblem:
         torque_map: ``(T, t0)`` with joint torques ``tau (24,) = T @ x + t0`` in ``robot.joint_names`` order.
         motor_map: ``(S, s0)`` with motor torques ``(23,) = S @ x + s0`` (the coupled pair summed).
         motor_limit: Motor torque bounds used ``(23,)`` [N m].
-        tasks: Named tasks on the accelerations ``name -> (J (k, n_v), b (k,))`` (the QP minimises the
-            weighted ``|J q_dd - b|^2``); :attr:`task_rows` widens them to all of ``x`` for diagnostics.
+        task_names: The three-row tasks of the cost, in the order of ``task_jacobians``.
+        task_jacobians: ``(k, 3, n_v)``: each task's ``J``; the QP minimises the weighted ``|J q_dd - b|^2``.
+        task_targets: ``(k, 3)``: each task's ``b``.
+        posture: The posture task ``(J (24, n_v), b (24,))`` (it selects the joint accelerations).
 
     """
 
@@ -123,7 +125,17 @@ class WbcProblem:
     torque_map: tuple[np.ndarray, np.ndarray]
     motor_map: tuple[np.ndarray, np.ndarray]
     motor_limit: np.ndarray
-    tasks: dict[str, tuple[np.ndarray, np.ndarray]]
+    task_names: tuple[str, ...]
+    task_jacobians: np.ndarray
+    task_targets: np.ndarray
+    posture: tuple[np.ndarray, np.ndarray]
+
+    @cached_property
+    def tasks(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Named tasks on the accelerations ``name -> (J (k, n_v), b (k,))``, the posture's last."""
+        rows = dict(zip(self.task_names, zip(self.task_jacobians, self.task_targets, strict=True), strict=True))
+        rows["posture"] = self.posture
+        return rows
 
     @cached_property
     def problem(self) -> qpsolvers.Problem:

@@ -129,6 +129,12 @@ class QPBuilder:
         self._posture_rows[np.arange(nv - 6), np.arange(nv)[self._joint_v]] = 1.0
         self._joint_diag = index_view(np.arange(nv)[self._joint_v])
         self._layouts: dict[tuple, RowLayout] = {}
+        # P's diagonal terms per number of variables: the posture task's, then the regularisation's.
+        self._diag_posture, self._diag_regular = {}, {}
+        for n in (nv, nv + 6, nv + 12):
+            self._diag_posture[n] = np.zeros(n)
+            self._diag_posture[n][self._joint_diag] = config.w_posture
+            self._diag_regular[n] = np.r_[np.full(nv, config.w_qdd), np.full(n - nv, config.w_force)]
         # The tasks of the cost in their order, without and with a swinging foot, and their weights (k, 1, 1).
         c = config
         self._task_names = {False: ("com", "torso"), True: ("kick", "kick_rot", "com", "torso")}
@@ -260,7 +266,7 @@ class QPBuilder:
         b_eq[:6] = -hvec[:6]
         # Support soles do not accelerate (damping of residual velocity against drift), sole by sole.
         drift = np.concatenate([terms.frames[c].drift_local for c in support])
-        sole_v = np.concatenate([j @ v for j in jc.reshape(nc, 6, nv)])
+        sole_v = (jc.reshape(nc, 6, nv) @ v).reshape(-1)
         b_eq[6 : 6 + 6 * nc] = -drift - cfg.contact_kd * sole_v
         # Coupled hip yaw-pitch: q_dd_R - q_dd_L = -kp e - kd e_dot (its row is in the layout).
         e = q[self._iq_coupled[0]] - q[self._iq_coupled[1]]
@@ -322,12 +328,9 @@ class QPBuilder:
         np.sum(weighted_t @ jac, axis=0, out=p[:nv, :nv])  # the tasks' sum of w J^T J, in the tasks' order
         lin[:nv] = -np.sum(weighted_t @ rhs[:, :, None], axis=0)[:, 0]
         diag = p.reshape(-1)[:: n + 1]  # a view of P's diagonal
-        diag[self._joint_diag] += cfg.w_posture
+        diag += self._diag_posture[n]  # w_posture on the joints' accelerations
         lin[self._joint_v] -= cfg.w_posture * post
-        diag[:nv] += cfg.w_qdd
-        diag[nv:] += cfg.w_force
-        task_list = dict(zip(names, zip(jac, rhs, strict=True), strict=True))
-        task_list["posture"] = (self._posture_rows, post)
+        diag += self._diag_regular[n]  # w_qdd on q_dd, w_force on the wrenches
         lo, hi = self.acceleration_bounds(q, v)
         lower[:n] = -INF
         upper[:n] = INF
@@ -343,5 +346,8 @@ class QPBuilder:
             torque_map=(tau_map, tau0),
             motor_map=(s_map, s0),
             motor_limit=self._motor_limit,
-            tasks=task_list,
+            task_names=names,
+            task_jacobians=jac,
+            task_targets=rhs,
+            posture=(self._posture_rows, post),
         )

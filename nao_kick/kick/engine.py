@@ -26,6 +26,7 @@ from nao_kick.planner import (
     PlannerConfig,
     StepKick,
     StepPlan,
+    after_step,
     plan_kick,
     plan_step_kick,
     stance_hips,
@@ -135,7 +136,10 @@ class KickEngine:
             PlannerError: The request is infeasible or invalid (the engine keeps standing then).
 
         """
-        plan = plan_kick(self._measured(request, q, v, left_sole, right_sole), self.planner_config)
+        return self._begin(plan_kick(self._measured(request, q, v, left_sole, right_sole), self.planner_config))
+
+    def _begin(self, plan: KickPlan) -> KickPlan:
+        """Make ``plan`` the kick to run from the next tick on."""
         self.plan = plan
         self.step_kick = None
         self.replanned = True
@@ -211,7 +215,8 @@ class KickEngine:
         self.stand(q, v, self.frame)
         request = dataclasses.replace(found.request, foot=foot, hip_position=hip)
         try:
-            plan = self.start(request, q, v, left_sole, right_sole)
+            measured = self._measured(request, q, v, left_sole, right_sole)
+            plan = self._begin(plan_kick(measured, after_step(self.planner_config)))
         except InfeasibleRequest:
             self.plan, self.tick, plan = found.kick, 0, found.kick
             self.replanned = False

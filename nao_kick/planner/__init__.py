@@ -17,7 +17,7 @@ from .search import lower_bound_steps, search_min_steps
 from .solve import solve_checked, solve_phase
 from .step import StepPlan, plan_step, stance_hips
 from .step_config import StepConfig
-from .step_kick import StepKick, plan_step_kick
+from .step_kick import StepKick, after_step, plan_step_kick
 from .types import KickPlan, KickRequest
 from .verify import check, verify
 
@@ -40,6 +40,7 @@ __all__ = [
     "phase_specs",
     "plan_kick",
     "plan_step",
+    "after_step",
     "plan_step_kick",
     "search_min_steps",
     "solve_checked",

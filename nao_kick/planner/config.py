@@ -117,6 +117,7 @@ _POSITIVE = (
     "gain_factor_no_window",
 )
 _NON_NEGATIVE = (
+    "dwell_time",
     "foot_margin",
     "reach_cut_margin",
     "min_clearance",
@@ -182,6 +183,8 @@ class PlannerConfig:
         com_offset_right: Same for the right support foot [m], (2,).
         shift_time: Duration of the CoM shift onto the support foot before lift-off [s].
         shift_back_time: Duration of the CoM shift back after touch-down [s].
+        dwell_time: How long the CoM holds over the support foot after the shift, before the unloading and
+            lift-off [s] (0 for the standing stance's kicks; a kick after a step takes ``step.dwell_time``).
         qp_margin: Tightening of every QP inequality [SI units of the row] against solver tolerance.
         verify_tol: Tolerance of :func:`verify` [SI units].
         strike_window: Distance the foot travels at the constant impact velocity before the planned contact
@@ -252,6 +255,7 @@ class PlannerConfig:
     com_offset_right: tuple[float, float] = (0.020, -0.0034)
     shift_time: float = 0.40
     shift_back_time: float = 0.40
+    dwell_time: float = 0.0
     qp_margin: float = 1e-7
     verify_tol: float = 1e-6
     strike_window: float = 0.012

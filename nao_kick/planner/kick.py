@@ -169,8 +169,8 @@ def plan_one_foot(request: KickRequest, config: PlannerConfig | None = None) -> 
     # ---- assemble the whole timeline (the strike window has zero acceleration) ----
     ns = max(1, int(round(cfg.shift_time / dt)))
     nb = max(1, int(round(cfg.shift_back_time / dt)))
-    i_lift = ns
-    i_imp = ns + n1 + kp
+    i_lift = ns + int(round(cfg.dwell_time / dt))  # the CoM holds over the support foot until lift-off
+    i_imp = i_lift + n1 + kp
     i_td = i_imp + kq + n2
     n_tot = i_td + nb + 1
     acc = np.zeros((n_tot, 3))

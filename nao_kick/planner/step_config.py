@@ -49,6 +49,12 @@ class StepConfig:
             a step of this duration.
         a_max: Per-axis bound on the stepping foot's acceleration [m/s^2], (3,): below the kick's, so that the
             step moves the support CoP little.
+        dwell_time: How long the kick after a step holds the CoM over its support foot between the weight
+            shift and the unloading before lift-off [s] (``PlannerConfig.dwell_time`` of that kick). The
+            stance after a step is wider than the standing one, the weight shift longer (8-9 cm against 5),
+            and under an actuation latency of 10-20 ms the CoM lags it: without the dwell it is still 3-4 cm
+            inside the support sole at lift-off and the robot tips over the sole's inner edge
+            (``python -m studies.step_falls``).
 
     """
 
@@ -61,6 +67,7 @@ class StepConfig:
     hip_shift_y: float = 0.055
     swing_time: float = 0.30
     a_max: tuple[float, float, float] = (4.0, 4.0, 4.0)
+    dwell_time: float = 0.40
 
     def __post_init__(self) -> None:
         err = InvalidRequest
@@ -75,3 +82,5 @@ class StepConfig:
             value = check.number(_OWNER, name, getattr(self, name), lo=0.0, lo_open=True, error=err)
             object.__setattr__(self, name, value)
         object.__setattr__(self, "a_max", check.vector(_OWNER, "a_max", self.a_max, 3, positive=True, error=err))
+        dwell = check.number(_OWNER, "dwell_time", self.dwell_time, lo=0.0, hi=2.0, error=err)
+        object.__setattr__(self, "dwell_time", dwell)

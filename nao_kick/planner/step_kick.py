@@ -92,6 +92,14 @@ def _may_kick(
     return ok
 
 
+def after_step(config: PlannerConfig) -> PlannerConfig:
+    """The planner configuration of a kick after a step: its CoM dwells over the support foot before lift-off.
+
+    ``dwell_time`` is ``config.step.dwell_time``; everything else is ``config``'s.
+    """
+    return dataclasses.replace(config, dwell_time=config.step.dwell_time)
+
+
 def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:
     """Plan the kick from the standing stance, or where that is refused, a step of the support foot first.
 
@@ -121,6 +129,7 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
         "right": np.array(request.right_sole if request.right_sole is not None else cfg.right_sole, dtype=float),
     }
     com0 = np.array(request.com_start if request.com_start is not None else (0.0, 0.0, cfg.com_height), dtype=float)
+    kick_cfg = after_step(cfg)
     first = choose_foot(request, cfg, soles["left"], soles["right"])
     feet = (first, "right" if first == "left" else "left") if request.foot == "auto" else (request.foot,)
     tried = 0
@@ -145,7 +154,7 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
                 hip_position=stance_hips(cfg, foot, s1, cfg.step.lower, cfg.step.hip_shift_y)[0],
             )  # fmt: skip
             try:
-                kick = plan_one_foot(kick_request, cfg)
+                kick = plan_one_foot(kick_request, kick_cfg)
                 step = plan_step(cfg, support, soles[support], s1, soles[foot], com0, np.asarray(request.ball))
             except (InfeasibleRequest, ConstraintViolation):
                 continue

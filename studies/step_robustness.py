@@ -7,9 +7,9 @@ Usage::
 Runs the model-based kick (zero residual) on the benchmark's episodes of ``--seed`` (99: the validation
 episodes) in one benchmark condition, with ``StepConfig.enabled`` on (a step of the support foot first where
 the stance cannot make the kick), and prints the requests refused and, for the kicks from the standing stance
-and the kicks after a step apart, the kicked episodes and their falls with the Wilson 95 % interval. This is
-why steps are off by default: nominally the kicks after a step fall as rarely as the others, under the
-mismatch they do not.
+and the kicks after a step apart, the kicked episodes and their falls with the Wilson 95 % interval: whether
+the kicks after a step bear the mismatch as those from the stance do (docs/results.md, *Coverage of the
+workspace*).
 """
 
 from __future__ import annotations

@@ -184,11 +184,29 @@ def test_step_kicks_are_off_by_default():
         ("enabled", 1, TypeError),
         ("lower", 0.2, InvalidRequest),
         ("a_max", (4.0, -1.0, 4.0), InvalidRequest),
+        ("dwell_time", -0.1, InvalidRequest),
     ],
 )
 def test_step_config_is_validated(field, value, error):
     with pytest.raises(error, match=f"StepConfig.{field}"):
         StepConfig(**{field: value})
+
+
+def test_a_kick_after_a_step_dwells_over_its_support_foot():
+    """The kick after a step lifts off ``step.dwell_time`` after its weight shift ends, its CoM reference at rest
+    over the support foot (the configured CoM offset from the sole point) and its foot at rest all that time;
+    the stance's kick lifts off as its shift ends. A negative dwell is refused by name."""
+    ns, nd = round(CFG.shift_time / DT), round(CFG.step.dwell_time / DT)
+    kick = plan_step_kick(_request(0.24, 0.07, 33.0, 0.7), CFG).kick
+    assert nd > 0 and kick.lift_index == ns + nd
+    held = slice(ns, kick.lift_index + 1)
+    offset = CFG.com_offset_left if kick.support_foot == "left" else CFG.com_offset_right
+    np.testing.assert_allclose(kick.com_position[held, :2], np.tile(kick.support_position[:2] + offset, (nd + 1, 1)))
+    assert np.all(kick.com_velocity[held] == 0.0) and np.all(kick.com_acceleration[held] == 0.0)
+    assert np.all(kick.position[: kick.lift_index + 1] == kick.start_position)
+    assert plan_kick(_request(0.2, -0.055, 0.0, 1.0)).lift_index == ns
+    with pytest.raises(InvalidRequest, match="PlannerConfig.dwell_time"):
+        PlannerConfig(dwell_time=-0.1)
 
 
 def test_a_kick_after_a_step_in_mujoco():

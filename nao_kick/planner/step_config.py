@@ -24,11 +24,11 @@ class StepConfig:
     """Where the support foot may step before a kick, and how the step moves (SI units, kick frame).
 
     Attributes:
-        enabled: Whether a kick that the standing stance cannot make may step first. Off by default: nominally
-            the kicks after a step fall as rarely as the others, but under the model mismatch of the
-            benchmark's randomized condition they fall in about a third of the episodes where the kicks from
-            the standing stance do not fall (docs/results.md, *Coverage of the workspace*,
-            ``python -m studies.step_robustness``).
+        enabled: Whether a kick that the standing stance cannot make may step first. Off by default: it changes
+            the environment's and the benchmark's episodes, on which the shipped residual was trained without
+            steps; under the benchmark's randomized model mismatch the kicks after a step fall in 4 % of the
+            episodes where the kicks from the standing stance do not fall (docs/results.md, *Coverage of the
+            workspace*, ``python -m studies.step_robustness``).
         forward_range: Range of the support foot's displacement along x [m] (``(low, high)``).
         outward_range: Range of its lateral displacement away from the kicking foot [m] (negative:
             towards it).

@@ -32,7 +32,9 @@ from nao_kick_env.env import NaoKickEnv
 SOURCES: dict[str, dict[str, Callable[[mm.Mismatch], object]]] = {
     "latency": {"latency_substeps": lambda m: 0, "latency_s": lambda m: 0.0},
     "ball": {"ball_offset": lambda m: np.zeros(3)},
-    "mass_com": {"mass_scale": lambda m: np.ones_like(m.mass_scale), "com_offset": lambda m: np.zeros_like(m.com_offset)},
+    "mass_com": {
+        "mass_scale": lambda m: np.ones_like(m.mass_scale), "com_offset": lambda m: np.zeros_like(m.com_offset),
+    },
     "friction": {"friction_scale": lambda m: (1.0, 1.0)},
     "strength": {"servo_strength": lambda m: np.ones_like(m.servo_strength)},
     "no_load_speed": {"no_load_scale": lambda m: np.ones_like(m.no_load_scale)},

@@ -114,8 +114,10 @@ def main(argv: list[str] | None = None) -> int:
     for label, group in (("fell", fallen), ("stood", [r for r in stepped if not r["fell"]])):
         rep = [r["replanned"] for r in group]
         err = [r["landing_error_mm"] for r in group]
-        print(f"after a step, {label}: {len(group)}; replanned after the landing {sum(rep)}, the kick planned before"
-              f" the step {len(rep) - sum(rep)}; landing error median {np.median(err) if err else float('nan'):.1f} mm")
+        print(
+            f"after a step, {label}: {len(group)}; replanned after the landing {sum(rep)}, the kick planned before"
+            f" the step {len(rep) - sum(rep)}; landing error median {np.median(err) if err else float('nan'):.1f} mm"
+        )
     print("\n| seed | foot | replanned | landing error [mm] | fell at tick | lift-off | impact | touch-down |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in fallen:

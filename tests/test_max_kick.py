@@ -45,3 +45,35 @@ def test_the_reported_strength_is_planned_and_the_next_speed_is_not(max_kick, tm
         with pytest.raises(InfeasibleRequest) as exc:
             plan_step_kick(max_kick.request(foot, direction, round(top + 0.1, 2), place), max_kick.CONFIG)
         assert exc.value.limit == row["binding_limit"]
+
+
+def test_the_robustness_benchmark_kicks_nine_tenths_of_the_strength_under_drawn_mismatches(tmp_path, capsys):
+    """``max_kick_robustness.py`` kicks each direction's request at 90 % of its strength, at the place and with the
+    foot of the strength, once per episode, each episode with its own drawn mismatch, and counts every episode."""
+    spec = importlib.util.spec_from_file_location("max_kick_robustness", BENCHMARKS / "max_kick_robustness.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    strength = {"speed_mps": 1.0, "ball_speed_mps": 0.97, "place": [0.2, -0.055], "stepped": False, "kicks_tried": 1}
+    row = {"foot": "right", "direction_deg": 0, "planned_mps": 1.0, "binding_limit": None, "kicked": strength}
+    (tmp_path / "max_kick.json").write_text(json.dumps([row]))
+    seen = []
+    reset = bench.NaoKickEnv.reset
+
+    def recording_reset(self, *, seed=None, options=None):
+        out = reset(self, seed=seed, options=options)
+        seen.append((options["request"], self.mismatch.latency_s, tuple(self.mismatch.friction_scale)))
+        return out
+
+    bench.NaoKickEnv.reset = recording_reset
+    try:
+        assert bench.main(["--strength", str(tmp_path), "--episodes", "3"]) == 0
+    finally:
+        bench.NaoKickEnv.reset = reset
+    assert len(seen) == 3
+    for request, _, _ in seen:
+        assert request.foot == "right" and list(request.ball[:2]) == [0.2, -0.055]
+        assert request.velocity[0] == pytest.approx(0.9) and request.velocity[1] == pytest.approx(0.0)
+    assert len({friction for _, _, friction in seen}) == 3  # a mismatch drawn per episode
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("| right | +0 |"))
+    kicked, refused = (int(c) for c in line.split("|")[4:6])
+    assert kicked + refused == 3

@@ -16,14 +16,13 @@ refuses under an episode's measured stance is counted as refused, not as a fall.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import time
 from pathlib import Path
 
 import numpy as np
 
-from eval.episodes import env_config, episode_seed
+from eval.episodes import env_config, episode_seed, with_steps
 from eval.stats import wilson
 from nao_kick.constants import BALL_RADIUS
 from nao_kick.planner import KickRequest, PlannerError
@@ -35,10 +34,7 @@ SHARE = 0.9
 
 def make_env() -> NaoKickEnv:
     """The ``randomized`` benchmark environment with steps enabled (``max_kick.py``'s planner)."""
-    cfg = env_config("randomized", None)
-    planner = cfg.runner.planner
-    planner = dataclasses.replace(planner, step=dataclasses.replace(planner.step, enabled=True))
-    return NaoKickEnv(dataclasses.replace(cfg, runner=dataclasses.replace(cfg.runner, planner=planner)))
+    return NaoKickEnv(with_steps(env_config("randomized", None)))
 
 
 def kick(env: NaoKickEnv, request: KickRequest, seed: int) -> dict:

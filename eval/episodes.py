@@ -94,6 +94,21 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace")
                    randomization=RandomizationConfig(), push=push, task=task_config(tasks))  # fmt: skip
 
 
+def with_steps(cfg, **step):
+    """``cfg`` (an ``EnvConfig``) with a step of the support foot first where the stance cannot make the kick.
+
+    Args:
+        cfg: The environment configuration.
+        **step: Other ``StepConfig`` fields to set (e.g. ``lower=0.01``).
+
+    """
+    from dataclasses import replace
+
+    planner = cfg.runner.planner
+    planner = replace(planner, step=replace(planner.step, enabled=True, **step))
+    return replace(cfg, runner=replace(cfg.runner, planner=planner))
+
+
 def make_env(condition: str, policy_dir: str | None = None, tasks: str = "workspace"):
     """The environment of a benchmark condition (``env_config``)."""
     from nao_kick_env.env import NaoKickEnv

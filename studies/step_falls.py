@@ -24,7 +24,7 @@ from collections.abc import Callable
 import numpy as np
 
 import nao_kick_env.mismatch as mm
-from eval.episodes import env_config, episode_seed
+from eval.episodes import env_config, episode_seed, with_steps
 from nao_kick.planner import InfeasibleRequest
 from nao_kick_env.env import NaoKickEnv
 
@@ -46,10 +46,7 @@ SOURCES: dict[str, dict[str, Callable[[mm.Mismatch], object]]] = {
 
 def make_env() -> NaoKickEnv:
     """The ``randomized`` benchmark environment with steps enabled."""
-    cfg = env_config("randomized", None)
-    planner = cfg.runner.planner
-    planner = dataclasses.replace(planner, step=dataclasses.replace(planner.step, enabled=True))
-    return NaoKickEnv(dataclasses.replace(cfg, runner=dataclasses.replace(cfg.runner, planner=planner)))
+    return NaoKickEnv(with_steps(env_config("randomized", None)))
 
 
 def episode(env: NaoKickEnv, seed: int, nominal: tuple[str, ...] = ()) -> dict | None:

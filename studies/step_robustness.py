@@ -15,12 +15,11 @@ workspace*).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 from collections import Counter
 
 import numpy as np
 
-from eval.episodes import CONDITIONS, env_config, episode_seed, run_episode
+from eval.episodes import CONDITIONS, env_config, episode_seed, run_episode, with_steps
 from eval.stats import wilson
 from nao_kick_env.env import NaoKickEnv
 
@@ -30,11 +29,7 @@ def run(episodes: int, seed: int, condition: str, lower: float | None = None) ->
 
     ``lower``: ``StepConfig.lower`` [m] instead of the default.
     """
-    cfg = env_config(condition, None)
-    planner = cfg.runner.planner
-    step = dataclasses.replace(planner.step, enabled=True, lower=planner.step.lower if lower is None else lower)
-    planner = dataclasses.replace(planner, step=step)
-    env = NaoKickEnv(dataclasses.replace(cfg, runner=dataclasses.replace(cfg.runner, planner=planner)))
+    env = NaoKickEnv(with_steps(env_config(condition, None), **({} if lower is None else {"lower": lower})))
     counts: Counter = Counter()
     for i in range(episodes):
         e = run_episode(env, lambda obs: np.zeros(env.action_space.shape), episode_seed(seed, i))

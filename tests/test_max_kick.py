@@ -2,23 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
 
 from nao_kick.planner import InfeasibleRequest, PlannerError, plan_step_kick
 
-BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-
 
 @pytest.fixture(scope="module")
-def max_kick():
-    spec = importlib.util.spec_from_file_location("max_kick_benchmark", BENCHMARKS / "max_kick.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def max_kick(load_benchmark):
+    return load_benchmark("max_kick")
 
 
 def test_the_reported_strength_is_planned_and_the_next_speed_is_not(max_kick, tmp_path):
@@ -47,12 +40,12 @@ def test_the_reported_strength_is_planned_and_the_next_speed_is_not(max_kick, tm
         assert exc.value.limit == row["binding_limit"]
 
 
-def test_the_robustness_benchmark_kicks_nine_tenths_of_the_strength_under_drawn_mismatches(tmp_path, capsys):
+def test_the_robustness_benchmark_kicks_nine_tenths_of_the_strength_under_drawn_mismatches(
+    load_benchmark, tmp_path, capsys, monkeypatch
+):
     """``max_kick_robustness.py`` kicks each direction's request at 90 % of its strength, at the place and with the
     foot of the strength, once per episode, each episode with its own drawn mismatch, and counts every episode."""
-    spec = importlib.util.spec_from_file_location("max_kick_robustness", BENCHMARKS / "max_kick_robustness.py")
-    bench = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(bench)
+    bench = load_benchmark("max_kick_robustness")
     strength = {"speed_mps": 1.0, "ball_speed_mps": 0.97, "place": [0.2, -0.055], "stepped": False, "kicks_tried": 1}
     row = {"foot": "right", "direction_deg": 0, "planned_mps": 1.0, "binding_limit": None, "kicked": strength}
     (tmp_path / "max_kick.json").write_text(json.dumps([row]))
@@ -64,11 +57,8 @@ def test_the_robustness_benchmark_kicks_nine_tenths_of_the_strength_under_drawn_
         seen.append((options["request"], self.mismatch.latency_s, tuple(self.mismatch.friction_scale)))
         return out
 
-    bench.NaoKickEnv.reset = recording_reset
-    try:
-        assert bench.main(["--strength", str(tmp_path), "--episodes", "3"]) == 0
-    finally:
-        bench.NaoKickEnv.reset = reset
+    monkeypatch.setattr(bench.NaoKickEnv, "reset", recording_reset)
+    assert bench.main(["--strength", str(tmp_path), "--episodes", "3"]) == 0
     assert len(seen) == 3
     for request, _, _ in seen:
         assert request.foot == "right" and list(request.ball[:2]) == [0.2, -0.055]

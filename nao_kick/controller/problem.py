@@ -69,6 +69,8 @@ class RowLayout:
         shared_source: Index of the coupled joint's row of ``[M, -J_c^T]`` in the source, once per row.
         constant: The rows' constant part ``(n_ineq + n_eq, n)``: ``rows`` plus the torque-speed lines' fall.
         torque_source: Index ``(24, n)`` of the joint torque map ``[M, -J_c^T]`` (joint rows) in the source.
+        cost_diagonal: What P's diagonal ``(n,)`` adds, in this order: the posture task's ``w_posture`` on the
+            joints' accelerations, then ``w_qdd`` on ``q_dd`` and ``w_force`` on the wrenches.
 
     """
 
@@ -86,6 +88,7 @@ class RowLayout:
     shared_source: np.ndarray
     constant: np.ndarray
     torque_source: np.ndarray
+    cost_diagonal: tuple[np.ndarray, np.ndarray]
 
 
 @dataclass(frozen=True)

@@ -115,10 +115,6 @@ class QPBuilder:
         self._neg_v_limit = -self._v_limit
         self._q_limits = np.stack([robot.q_lower, robot.q_upper])
         self._v_limits = np.stack([self._neg_v_limit, self._v_limit])
-        # The torque-speed line's fall over one tick of q_dd, per motor row (one matrix per number of variables).
-        line_step = np.zeros((len(motors), nv))
-        line_step[np.arange(len(motors)), self._motor_v] = self._motor_slope * config.dt
-        self._line_steps = {nv + 6 * k: np.pad(line_step, ((0, 0), (0, 6 * k))) for k in (0, 1, 2)}
         self._ir_v = robot.idx_v(COUPLED_JOINTS[1])
         self._nv = nv
         # Wrench cone rows per sole, without and with the unloading bound f_z <= fz_max (last row).
@@ -129,12 +125,6 @@ class QPBuilder:
         self._posture_rows[np.arange(nv - 6), np.arange(nv)[self._joint_v]] = 1.0
         self._joint_diag = index_view(np.arange(nv)[self._joint_v])
         self._layouts: dict[tuple, RowLayout] = {}
-        # P's diagonal terms per number of variables: the posture task's, then the regularisation's.
-        self._diag_posture, self._diag_regular = {}, {}
-        for n in (nv, nv + 6, nv + 12):
-            self._diag_posture[n] = np.zeros(n)
-            self._diag_posture[n][self._joint_diag] = config.w_posture
-            self._diag_regular[n] = np.r_[np.full(nv, config.w_qdd), np.full(n - nv, config.w_force)]
         # The tasks of the cost in their order, without and with a swinging foot, and their weights (k, 1, 1).
         c = config
         self._task_names = {False: ("com", "torso"), True: ("kick", "kick_rot", "com", "torso")}
@@ -214,11 +204,15 @@ class QPBuilder:
         source[n_ineq + 6 : n_ineq + 6 + nj, :nv] = jac
         shared = np.concatenate([self._shared_motor * n + np.arange(n), (nm + self._shared_motor) * n + np.arange(n)])
         constant = rows.copy()
-        constant[nm : 2 * nm] += self._line_steps[n]
+        constant[nm + np.arange(nm), self._motor_v] += self._motor_slope * cfg.dt  # the line's fall over a tick
+        # P's diagonal terms: the posture task's (on the joints' accelerations), then the regularisation's.
+        posture_diagonal = np.zeros(n)
+        posture_diagonal[self._joint_diag] = cfg.w_posture
+        regular_diagonal = np.r_[np.full(nv, cfg.w_qdd), np.full(n - nv, cfg.w_force)]
         layout = RowLayout(
             n, n_ineq, 2 * nm, n_eq, rows, lower, upper, sense, tuple(cap_bounds),
             source=source, shared_rows=shared, shared_source=np.tile(motion[self._ir_v], 2), constant=constant,
-            torque_source=motion[self._joint_v],
+            torque_source=motion[self._joint_v], cost_diagonal=(posture_diagonal, regular_diagonal),
         )  # fmt: skip
         self._layouts[key] = layout
         return layout
@@ -328,9 +322,9 @@ class QPBuilder:
         np.sum(weighted_t @ jac, axis=0, out=p[:nv, :nv])  # the tasks' sum of w J^T J, in the tasks' order
         lin[:nv] = -np.sum(weighted_t @ rhs[:, :, None], axis=0)[:, 0]
         diag = p.reshape(-1)[:: n + 1]  # a view of P's diagonal
-        diag += self._diag_posture[n]  # w_posture on the joints' accelerations
+        diag += lay.cost_diagonal[0]  # w_posture on the joints' accelerations
         lin[self._joint_v] -= cfg.w_posture * post
-        diag += self._diag_regular[n]  # w_qdd on q_dd, w_force on the wrenches
+        diag += lay.cost_diagonal[1]  # w_qdd on q_dd, w_force on the wrenches
         lo, hi = self.acceleration_bounds(q, v)
         lower[:n] = -INF
         upper[:n] = INF

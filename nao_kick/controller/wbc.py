@@ -17,6 +17,15 @@ from nao_kick.controller.qp import QPBuilder, TickReference, WbcProblem, index_v
 from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS, SOLE_FRAMES, Robot
 
 
+def _all_finite(x: np.ndarray) -> bool:
+    """Whether every entry of the vector ``x`` is finite.
+
+    A finite sum of squares has finite entries only (no cancellation): one product for the common case; the
+    entries are checked one by one only where it overflows or is not finite.
+    """
+    return math.isfinite(x @ x) or bool(np.isfinite(x).all())
+
+
 @dataclass(frozen=True)
 class Command:
     """The controller's output for one tick.
@@ -94,8 +103,7 @@ class WholeBodyController:
         v = np.array(v, dtype=float)
         if q.shape != (self._nq,) or v.shape != (self._nv,):
             raise InvalidState(f"state shapes {q.shape}, {v.shape}; expected ({self._nq},), ({self._nv},)")
-        # A finite sum of squares has finite entries only (no cancellation): one reduction for the common case.
-        if not (math.isfinite(q @ q + v @ v) or (np.isfinite(q).all() and np.isfinite(v).all())):
+        if not (_all_finite(q) and _all_finite(v)):
             raise InvalidState("state contains NaN or inf")
         return q, v
 
@@ -224,6 +232,6 @@ class WholeBodyController:
             lead = self.config.velocity_lead * vj * dt / 2
             target = qj + lead + aj * dt**2 / 6 + (motor_tau + kv * (vj + aj * dt / 2)) / self._kp
         target[self._ir] = target[self._il]
-        if not (math.isfinite(target @ target) or np.isfinite(target).all()):  # see check_state
+        if not _all_finite(target):
             raise QPFailure(self.config.solver, "non-finite joint targets")
         return target

@@ -10,8 +10,9 @@ Usage::
 The workspace (kick frame: origin on the floor between the soles, x forward, y left; soles at y = +-0.05 m) is
 the ball centre x in [0.17, 0.26] m, y in [-0.10, 0.10] m, on the floor, the ball's direction in [-90, 90] deg
 and its speed in [0.3, 1.0] m/s as it leaves the foot, foot ``auto``. Every request is planned
-(``nao_kick.planner.plan_step_kick``, timed: from the standing stance, with ``--step`` after a step of the
-support foot where the stance refuses); a refusal (``InfeasibleRequest``) is a result, counted by its ``.limit``.
+(``nao_kick.planner.plan_step_kick``, timed: from the standing stance, or after a step of the support foot
+where the stance refuses; ``--no-step``: from the stance only); a refusal (``InfeasibleRequest``) is a
+result, counted by its ``.limit``.
 With ``--kick`` every planned request, with ``--kick-samples K`` a random K of them, is kicked in MuJoCo with
 the model-based kick on the nominal model (``nao_kick_env.runner.run_kick``) and its outcome measured
 (``nao_kick.outcome``: fall, direction and speed error, success; the foot's measured and planned horizontal
@@ -355,7 +356,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--kick-samples", type=int, default=None, metavar="K", help="kick K random planned requests")
     one = "plan with one impact gain G for every kick (the gain table flat) instead of the calibrated model"
     ap.add_argument("--one-gain", type=float, default=None, metavar="G", help=one)
-    ap.add_argument("--step", action="store_true", help="a step of the support foot first where the stance refuses")
+    ap.add_argument("--step", action=argparse.BooleanOptionalAction, default=True,
+                    help="a step of the support foot first where the stance refuses (default: on)")  # fmt: skip
     ap.add_argument("--out", type=Path, default=None, help="write coverage.json (and the figures) here")
     ap.add_argument("--figures", type=Path, default=None, help="write the PNGs here (default: --out)")
     ap.add_argument("--redraw", type=Path, default=None, metavar="DIR", help="only draw DIR/coverage.json again")
@@ -377,8 +379,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.one_gain is not None:
         flat = tuple((1.0,) * len(config.gain_speed_knots_mps) for _ in config.gain_angle_knots_deg)
         config = replace(config, ball_speed_gain=args.one_gain, gain_factors=flat, gain_factor_no_window=1.0)
-    if args.step:
-        config = replace(config, step=replace(config.step, enabled=True))
+    config = replace(config, step=replace(config.step, enabled=args.step))
     records, load = run(cases, kick, rng, config)
     summary = summarize(records)
     print(f"{label}, foot {args.foot}, {time.perf_counter() - t0:.0f} s\n")

@@ -87,6 +87,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--conditions", nargs="+", choices=CONDITIONS, default=list(CONDITIONS))
     ap.add_argument("--tasks", choices=TASKS, default="workspace",
                     help="requests: the whole workspace, or the natural slice (either foot, +-45 deg)")  # fmt: skip
+    ap.add_argument("--step", action=argparse.BooleanOptionalAction, default=True,
+                    help="where the stance cannot make the kick, step first (default: on)")  # fmt: skip
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--video", type=Path, default=None, help="also render one kick to this .mp4 or .gif")
     ap.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar (stderr)")
@@ -112,8 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     # Jobs of up to 25 consecutive episodes of one condition and controller (an episode's figures depend on its
     # seed alone, so how the episodes are split between processes does not change them).
     per_job = max(1, min(25, -(-args.episodes // max(1, args.workers))))
-    jobs = [(c, k, args.policy, seeds[i : i + per_job], args.tasks) for c in args.conditions for k in controllers
-            for i in range(0, args.episodes, per_job)]  # fmt: skip
+    jobs = [(c, k, args.policy, seeds[i : i + per_job], args.tasks, args.step)
+            for c in args.conditions for k in controllers for i in range(0, args.episodes, per_job)]  # fmt: skip
     t0 = time.perf_counter()
     bar = tqdm(total=len(args.conditions) * len(controllers) * args.episodes, unit="episode",
                disable=not args.progress, desc="benchmark")  # fmt: skip
@@ -141,11 +143,11 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "paired.json").write_text(json.dumps(paired_res, indent=2))
     slim = [{k: v for k, v in e.items() if k != "trace"} for e in episodes]
     (args.out / "episodes.json").write_text(json.dumps(slim, indent=1))
-    meta = {"episodes": args.episodes, "seed": args.seed, "policy": args.policy, "tasks": args.tasks, "wall_s": wall,
-            "workers": args.workers}  # fmt: skip
+    meta = {"episodes": args.episodes, "seed": args.seed, "policy": args.policy, "tasks": args.tasks,
+            "steps": args.step, "wall_s": wall, "workers": args.workers}  # fmt: skip
     write_report(args.out, results, paired_res, [e for e in episodes if not e.get("refused")], meta)
     if args.video is not None:
-        render_video(args.video, args.policy, seeds[0])
+        render_video(args.video, args.policy, seeds[0], args.step)
     for c in args.conditions:
         for k in controllers:
             r = results[c][k]

@@ -52,18 +52,20 @@ def task_config(tasks: str = "workspace"):
     raise ValueError(f"tasks: {tasks!r} is not one of {TASKS}")
 
 
-def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace"):
+def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace", steps: bool = True):
     """The environment configuration of a benchmark condition.
 
     The policy run's own env config (its residual bound, corrected joints, rewards: a run directory, or an
     exported ``.onnx`` file with its sidecar, alone evaluates it) with the model set by the condition
-    (nominal, a mismatch in every episode, or a mismatch and a push in every episode); the defaults without a
-    policy.
+    (nominal, a mismatch in every episode, or a mismatch and a push in every episode) and the tasks and steps
+    set by the benchmark; the defaults without a policy.
 
     Args:
         condition: One of :data:`CONDITIONS`.
         policy_dir: Run directory or ``.onnx`` file of the policy (``None``: none).
         tasks: The task set (:data:`TASKS`).
+        steps: Whether the support foot steps first where the stance cannot make the kick
+            (``StepConfig.enabled``), whatever the run trained with.
 
     Returns:
         ``EnvConfig``.
@@ -86,7 +88,11 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace")
     # The condition decides the model: every randomized episode gets the default mismatch, whatever the run
     # trained on (its fraction of mismatched episodes, its own ranges), and the pushes. The benchmark decides
     # the tasks: the whole workspace, a refused request counted as such (max_retries 0), whatever the run
-    # trained on.
+    # trained on, and whether a kick the stance cannot make steps first.
+    planner = base.runner.planner
+    base = replace(
+        base, runner=replace(base.runner, planner=replace(planner, step=replace(planner.step, enabled=steps)))
+    )
     push = PushConfig()
     if condition == "pushed":
         push = PushConfig(probability=1.0, force=PUSH_FORCE_N, duration=PUSH_DURATION_S, start=PUSH_START_S)
@@ -109,11 +115,11 @@ def with_steps(cfg, **step):
     return replace(cfg, runner=replace(cfg.runner, planner=planner))
 
 
-def make_env(condition: str, policy_dir: str | None = None, tasks: str = "workspace"):
+def make_env(condition: str, policy_dir: str | None = None, tasks: str = "workspace", steps: bool = True):
     """The environment of a benchmark condition (``env_config``)."""
     from nao_kick_env.env import NaoKickEnv
 
-    return NaoKickEnv(env_config(condition, policy_dir, tasks))
+    return NaoKickEnv(env_config(condition, policy_dir, tasks, steps))
 
 
 def make_policy(controller: str, policy_dir: str | None, n_actions: int):
@@ -220,7 +226,7 @@ def run_episode(env, policy, seed: int) -> dict:
 
 
 def worker(job: tuple) -> list[dict]:
-    """Run one process's share of the benchmark: ``(condition, controller, policy_dir, seeds[, tasks])``.
+    """Run one process's share of the benchmark: ``(condition, controller, policy_dir, seeds[, tasks[, steps]])``.
 
     Returns:
         The episodes' figures (``run_episode``), each tagged with its condition and controller.
@@ -242,14 +248,14 @@ def worker(job: tuple) -> list[dict]:
     return out
 
 
-def render_video(path: Path, policy_dir: str | None, seed: int) -> None:
+def render_video(path: Path, policy_dir: str | None, seed: int, steps: bool = True) -> None:
     """Render one held-out kick (residual policy if given, else model-based) to a video (``.mp4`` or ``.gif``).
 
     The kick is that of the first episode seed from ``seed`` on whose request the planner accepts.
     """
     from nao_kick_env.render import FrameRecorder
 
-    env = make_env("nominal", policy_dir)
+    env = make_env("nominal", policy_dir, steps=steps)
     controller = "residual" if policy_dir else "model_based"
     policy = make_policy(controller, policy_dir, env.action_space.shape[0])
     sim = env.unwrapped.sim

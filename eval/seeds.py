@@ -3,7 +3,7 @@
 Usage::
 
     python -m eval.seeds --policies RUN_A RUN_B RUN_C --episodes 400 --seed 0 --out DIR [--workers 2] \
-        [--conditions nominal randomized pushed] [--engine ray [--address ADDR]]
+        [--conditions nominal randomized pushed] [--engine ray [--address ADDR]] [--no-step]
 
 Runs ``eval.benchmark`` for every policy (one training seed of a recipe each) on the same held-out episodes
 (``--seed``: the test set), into ``DIR/<policy's name>/``, unless that directory already holds the results
@@ -110,6 +110,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--conditions", nargs="+", choices=CONDITIONS, default=list(CONDITIONS))
     ap.add_argument("--engine", choices=("processes", "ray"), default="processes")
     ap.add_argument("--address", default=None)
+    ap.add_argument("--step", action=argparse.BooleanOptionalAction, default=True,
+                    help="where the stance cannot make the kick, step first (default: on)")  # fmt: skip
     args = ap.parse_args(argv)
     names = [Path(p).name for p in args.policies]
     if len(set(names)) != len(names):
@@ -118,12 +120,14 @@ def main(argv: list[str] | None = None) -> int:
     for policy, name in zip(args.policies, names, strict=True):
         out = args.out / name
         meta = out / "meta.json"
-        want = {"policy": str(policy), "episodes": args.episodes, "seed": args.seed, "conditions": args.conditions}
+        want = {"policy": str(policy), "episodes": args.episodes, "seed": args.seed, "conditions": args.conditions,
+                "steps": args.step}  # fmt: skip
         if not (meta.exists() and json.loads(meta.read_text()) == want):
             extra = ["--address", args.address] if args.address else []
             code = benchmark.main(["--episodes", str(args.episodes), "--seed", str(args.seed), "--out", str(out),
                                    "--policy", str(policy), "--workers", str(args.workers), "--conditions",
-                                   *args.conditions, "--engine", args.engine, *extra])  # fmt: skip
+                                   *args.conditions, "--engine", args.engine, "--step" if args.step else "--no-step",
+                                   *extra])  # fmt: skip
             if code:
                 return code
             meta.write_text(json.dumps(want))

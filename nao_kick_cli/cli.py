@@ -28,8 +28,9 @@ x forward, y left, z up.  Units: m, m/s.
 --velocity VX VY VZ: kick velocity (direction = kick direction, norm = speed); with --ball the ball's
   velocity as it leaves the foot (the foot strikes at velocity / the impact gain), with --foot-target the
   foot's velocity at impact.
---step: where the stance cannot make a --ball kick, the support foot steps first to where it can (the
-shortest such step; the JSON's "step", null without one), and the kick starts from the stance it leaves.
+--step (the default; --no-step: from the stance only): where the stance cannot make a --ball kick, the
+support foot steps first to where it can (the shortest such step; the JSON's "step", null without one), and
+the kick starts from the stance it leaves.
 {to_point.TO_HELP}
 Exit status: 0 feasible, 3 infeasible (with --json a JSON object with feasible=false and reason
 is still printed), 2 invalid arguments.
@@ -63,7 +64,8 @@ def _add_request_args(p: argparse.ArgumentParser, to: bool = False) -> None:
         p.add_argument("--velocity", nargs=3, type=_vec3, metavar=("VX", "VY", "VZ"), required=True,
                        help=to_point.VELOCITY_HELP)  # fmt: skip
     p.add_argument("--foot", choices=("left", "right", "auto"), default="auto", help="kicking foot")
-    p.add_argument("--step", action="store_true", help="where the stance cannot make a --ball kick, step first")
+    p.add_argument("--step", action=argparse.BooleanOptionalAction, default=True,
+                   help="where the stance cannot make a --ball kick, step first (default: on)")  # fmt: skip
 
 
 def _add_plan_parser(subparsers) -> None:
@@ -246,7 +248,7 @@ def _plot_kick(sim, path: str) -> None:
     plt.close(fig)
 
 
-def _residual_kick(request, run_dir: str, seed: int, video: str | None):
+def _residual_kick(request, run_dir: str, seed: int, video: str | None, step: bool):
     """The kick with the residual policy of ``run_dir`` on top: ``(result, sim)`` as ``run_kick``'s."""
     from eval.episodes import env_config  # (imports torch before any MuJoCo GL context)
     from nao_kick.planner import PlannerError
@@ -254,7 +256,7 @@ def _residual_kick(request, run_dir: str, seed: int, video: str | None):
     from policies.residual import load_policy
 
     policy = load_policy(run_dir)
-    env = NaoKickEnv(env_config("nominal", run_dir))
+    env = NaoKickEnv(env_config("nominal", run_dir, steps=step))
     sim = env.sim
     if video is not None:
         from nao_kick_env.render import FrameRecorder
@@ -279,11 +281,11 @@ def _residual_kick(request, run_dir: str, seed: int, video: str | None):
 
 
 def _step_runner(step: bool):
-    """The runner configuration of ``--step`` (``None``: the default, no steps)."""
+    """The runner configuration of ``--step`` / ``--no-step`` (``None``: the default, with steps)."""
     from nao_kick.planner import PlannerConfig, StepConfig
     from nao_kick_env.config import RunnerConfig
 
-    return RunnerConfig(planner=PlannerConfig(step=StepConfig(enabled=True))) if step else None
+    return None if step else RunnerConfig(planner=PlannerConfig(step=StepConfig(enabled=False)))
 
 
 def _cmd_kick(args: argparse.Namespace) -> int:
@@ -304,7 +306,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
     if args.policy is not None:
         from policies.onnx_policy import missing_policy
 
-        if problem := missing_policy(args.policy) or ("--step: runs without steps" if args.step else None):
+        if problem := missing_policy(args.policy):
             print(f"nao-kick kick: --policy {args.policy}: {problem}", file=sys.stderr)
             return EXIT_INVALID
     try:
@@ -314,7 +316,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         if args.policy is None:
             result, sim = run_kick(req, _step_runner(args.step), video=args.video)
         else:
-            result, sim = _residual_kick(req, args.policy, args.seed, args.video)
+            result, sim = _residual_kick(req, args.policy, args.seed, args.video, args.step)
     except InvalidRequest as exc:
         if args.json:
             print(json.dumps({"feasible": False, "reason": str(exc), "error": "invalid"}))

@@ -159,12 +159,13 @@ def _residual(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: np.ndar
     return step
 
 
-def prepare(request: Any, policy_dir: str | None) -> tuple[Any, Callable[[], bool]]:
+def prepare(request: Any, policy_dir: str | None, step: bool = True) -> tuple[Any, Callable[[], bool]]:
     """Set up the kick: the simulation after its reset (robot settled, plan made) and its tick function.
 
     Args:
         request: The kick request (:class:`~nao_kick.planner.KickRequest`, kick frame).
         policy_dir: Run directory of a trained residual policy, or ``None`` for the model-based kick.
+        step: Whether the support foot steps first where the stance cannot make the kick.
 
     Returns:
         ``(sim, step)``: the :class:`~nao_kick_env.runner.KickSimulation`, and a function that advances
@@ -176,9 +177,15 @@ def prepare(request: Any, policy_dir: str | None) -> tuple[Any, Callable[[], boo
 
     """
     if policy_dir is None:
+        from dataclasses import replace
+
+        from nao_kick_env.config import RunnerConfig
         from nao_kick_env.runner import KickSimulation
 
-        sim = KickSimulation()
+        config = RunnerConfig()
+        sim = KickSimulation(
+            replace(config, planner=replace(config.planner, step=replace(config.planner.step, enabled=step)))
+        )
         sim.reset(request)
         return sim, _model_based(sim)
     # The residual kick is the benchmark's: its environment config and the run's policy (imports torch
@@ -188,7 +195,7 @@ def prepare(request: Any, policy_dir: str | None) -> tuple[Any, Callable[[], boo
     from policies.residual import load_policy
 
     policy = load_policy(policy_dir)
-    env = NaoKickEnv(env_config("nominal", policy_dir))
+    env = NaoKickEnv(env_config("nominal", policy_dir, steps=step))
     obs, _ = env.reset(options={"request": request})
     return env.sim, _residual(env, policy, obs)
 
@@ -251,7 +258,7 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         request = KickRequest(ball=args.ball, foot_target=args.foot_target, velocity=args.velocity, foot=args.foot)
-        sim, step = prepare(request, args.policy)
+        sim, step = prepare(request, args.policy, args.step)
     except InvalidRequest as exc:
         print(f"nao-kick view: invalid request: {exc}", file=sys.stderr)
         return EXIT_INVALID

@@ -178,13 +178,13 @@ def test_randomized_env_draws_and_restores_the_model():
 
 
 def test_push_knocks_the_robot_over_and_costs_the_fall_penalty():
-    cfg = EnvConfig(push=PushConfig(probability=1.0, force=(15.0, 15.0), duration=0.2, start=(0.0, 0.0)))
+    cfg = EnvConfig(push=PushConfig(probability=1.0, force=(20.0, 20.0), duration=0.2, start=(0.0, 0.0)))
     env = NaoKickEnv(cfg)
     steps, term, _ = _episode(env, 0, lambda o: np.zeros(11), max_steps=200)
     info = steps[-1][2]
     assert term and info["fell"] and info["metrics"]["fell"]
     assert info["reward_fall"] == -cfg.rewards.fall
-    assert np.linalg.norm(steps[0][2]["push"]["force_n"]) == pytest.approx(15.0)
+    assert np.linalg.norm(steps[0][2]["push"]["force_n"]) == pytest.approx(20.0)
 
 
 def test_controller_failure_aborts_the_episode(env, monkeypatch):

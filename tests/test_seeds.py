@@ -29,7 +29,13 @@ def test_main_aggregates_stored_benchmarks(tmp_path):
         d = out / name
         d.mkdir(parents=True)
         (d / "paired.json").write_text(json.dumps(_paired(shift)))
-        want = {"policy": str(tmp_path / name), "episodes": 10, "seed": 5, "conditions": ["nominal", "pushed"]}
+        want = {
+            "policy": str(tmp_path / name),
+            "episodes": 10,
+            "seed": 5,
+            "conditions": ["nominal", "pushed"],
+            "steps": True,
+        }
         (d / "meta.json").write_text(json.dumps(want))
     argv = ["--policies", *(str(tmp_path / n) for n in ("runA", "runB", "runC")), "--episodes", "10",
             "--seed", "5", "--out", str(out), "--conditions", "nominal", "pushed"]  # fmt: skip

@@ -24,7 +24,8 @@ from nao_kick.planner import (
 )
 from nao_kick.planner.step import check
 
-CFG = PlannerConfig(step=StepConfig(enabled=True))  # steps are off by default
+CFG = PlannerConfig(step=StepConfig(enabled=True))
+NO_STEP = PlannerConfig(step=StepConfig(enabled=False))
 SOLES = {"left": np.array([0.0, 0.05, 0.0]), "right": np.array([0.0, -0.05, 0.0])}
 HIPS = {"left": np.array([0.0, 0.05, 0.232]), "right": np.array([0.0, -0.05, 0.232])}  # standing stance
 DT, K_LIFT = 0.01, 8
@@ -166,14 +167,15 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
     assert refused >= 30 and stepped >= refused / 3, (refused, stepped)
 
 
-def test_step_kicks_are_off_by_default():
-    """Without ``step.enabled`` (the default) the stance's refusal stands; with it the kick steps first."""
+def test_step_kicks_are_on_by_default():
+    """With ``step.enabled`` (the default) a kick the stance cannot make steps first; without it the stance's
+    refusal stands, as it does for ``plan_kick`` (the standing stance alone)."""
     request = _request(0.24, 0.07, 33.0, 0.7)
     with pytest.raises(InfeasibleRequest):
         plan_kick(request)
     with pytest.raises(InfeasibleRequest):
-        plan_step_kick(request)
-    assert isinstance(plan_step_kick(request, CFG), StepKick)
+        plan_step_kick(request, NO_STEP)
+    assert isinstance(plan_step_kick(request), StepKick)
 
 
 @pytest.mark.parametrize(
@@ -228,19 +230,19 @@ def test_a_kick_after_a_step_in_mujoco():
 
 
 def test_cli_plan_reports_the_step(capsys):
-    """``nao-kick plan --step --json``: ``step`` is null for a kick the stance can make; for one it cannot
-    (refused without ``--step``), the step (which foot, where it lands, why the stance alone refused) and the
+    """``nao-kick plan --json``: ``step`` is null for a kick the stance can make; for one it cannot
+    (refused with ``--no-step``), the step (which foot, where it lands, why the stance alone refused) and the
     kick from the stance it leaves."""
     import json
 
     from nao_kick_cli.cli import main
 
-    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0", "--step", "--json"]) == 0
+    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["step"] is None
     velocity = [f"{0.7 * np.cos(np.radians(33)):.4f}", f"{0.7 * np.sin(np.radians(33)):.4f}", "0"]
-    assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--json"]) == 3  # no --step
+    assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--no-step", "--json"]) == 3
     assert json.loads(capsys.readouterr().out)["feasible"] is False
-    assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--step", "--json"]) == 0
+    assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     step = out["step"]
     assert step["swing_foot"] != out["kick_foot"] and "[" in step["direct_refusal"]

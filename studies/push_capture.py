@@ -97,6 +97,8 @@ def episode(env, policy, seed: int) -> dict | None:
     if record is None:  # the episode ended (a fall) before the push did
         record = {"support": "ended before the push's end", "outside_support_m": np.nan, "outside_feet_m": np.nan}
     record["fell"] = bool(info["fell"])
+    record["end_support"] = sim.support_at(sim.phase_tick)  # where the episode ended: the fall's support
+    record["end_after_push_s"] = sim.phase_tick * sim.dt - end
     return record
 
 
@@ -136,6 +138,17 @@ def main(argv: list[str] | None = None) -> int:
     inside_feet = sum(r["outside_feet_m"] < 0 for r in single_out)
     print(f"\nsingle support, capture point over 1 cm outside the sole: {len(single_out)} "
           f"({sum(r['fell'] for r in single_out)} fell); of those, inside both feet's hull: {inside_feet}")  # fmt: skip
+    print("\n| support at the push's end | support at the fall | falls | time from the push's end to the fall [s] |")
+    print("| --- | --- | --- | --- |")
+    falls: dict = {}
+    for r in kicked:
+        if r["fell"]:
+            falls.setdefault((r["support"], "double" if r["end_support"] == "double" else "single"), []).append(
+                r["end_after_push_s"]
+            )
+    for (at_push, at_fall), delays in sorted(falls.items()):
+        print(f"| {at_push} | {at_fall} | {len(delays)} | median {np.median(delays):.2f} "
+              f"({min(delays):.2f}-{max(delays):.2f}) |")  # fmt: skip
     return 0
 
 

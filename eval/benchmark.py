@@ -45,6 +45,7 @@ def run_on_ray(jobs: list[tuple], workers: int, address: str | None):
     import ray
 
     if address is None:
+        os.environ.setdefault("RAY_worker_niceness", "0")  # the workers at the driver's priority, not +15
         ray.init(num_cpus=max(1, workers), include_dashboard=False, log_to_driver=False)
     else:
         root = str(Path(__file__).resolve().parents[1])

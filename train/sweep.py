@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import os
 import shlex
 import sys
 from pathlib import Path
@@ -169,6 +170,7 @@ def run_on_tune(specs: list[dict[str, Any]], cpus: float, address: str | None, s
     import ray
     from ray import tune
 
+    os.environ.setdefault("RAY_worker_niceness", "0")  # a local Ray's workers at the driver's priority, not +15
     ray.init(address=address, include_dashboard=False, log_to_driver=False)
     try:
         by_name = {s["name"]: s for s in specs}

@@ -333,7 +333,11 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         result["policy"] = args.policy
     if args.export_motion is not None:
         source = "model_based" if args.policy is None else f"residual:{args.policy}"
-        motion.write_motion(motion.KickMotion.from_simulation(sim, req, source), args.export_motion)
+        try:
+            motion.write_motion(motion.KickMotion.from_simulation(sim, req, source), args.export_motion)
+        except motion.MotionExportError as exc:
+            print(f"nao-kick kick: --export-motion: {exc}", file=sys.stderr)
+            return EXIT_INVALID
     if args.plot:
         _plot_kick(sim, args.plot)
     if args.plot_joints:

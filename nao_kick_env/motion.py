@@ -48,6 +48,10 @@ FRAME = (
 )
 
 
+class MotionExportError(ValueError):
+    """A kick whose motion cannot be exported as it ran (a step of the support foot came first)."""
+
+
 @dataclass(frozen=True)
 class KickMotion:
     """One kick's servo targets per control tick.
@@ -86,7 +90,16 @@ class KickMotion:
             request: The request it kicked (kick frame).
             source: The controller that sent the targets.
 
+        Raises:
+            MotionExportError: The kick came after a step: its targets start from the stance the step left, and
+                a robot replaying them from its standing stance would kick from the wrong place.
+
         """
+        if sim.step_record is not None:
+            raise MotionExportError(
+                "the kick came after a step of the support foot; an exported motion holds a kick from the "
+                "standing stance only (with --no-step a request that needs a step is refused instead)"
+            )
         names = list(sim.robot.joint_names)
         cols = [names.index(n) for n in MOTOR_JOINTS]
         sent = np.array(sim.sent_targets, dtype=float).reshape(-1, len(names))

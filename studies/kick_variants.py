@@ -4,10 +4,10 @@ Usage::
 
     python -m studies.kick_variants [--episodes 100] [--seed 99] [--variants no_window_no_impact,strike_window,...]
 
-Runs the pure model-based kick (zero residual) on the same episodes (reset seeds of the benchmark's
-``--seed``, ``eval.episodes.episode_seed``; 99 = validation episodes) in both benchmark conditions (nominal;
-randomized with the default mismatch) and prints success rate, falls, aborted kicks, speed and direction
-error per variant. Each variant adds one part to the one before it:
+Runs the pure model-based kick (zero residual) on the same episodes (reset seeds of the benchmark's ``--seed``,
+``eval.episodes.episode_seed``; 99 = validation episodes; from the standing stance, no step first) in both
+benchmark conditions (nominal; randomized with the default mismatch) and prints success rate, falls, aborted
+kicks, speed and direction error per variant. Each variant adds one part to the one before it:
 
 - ``no_window_no_impact``: no strike window or follow-through, no impact model (the foot strikes at the
   requested speed), the servo damping fully cancelled (``damping_compensation`` 1);
@@ -52,7 +52,7 @@ def variant_config(name: str, condition: str):
     if name not in VARIANTS:
         raise SystemExit(f"--variants: unknown variant {name!r}, expected some of {list(VARIANTS)}")
     parts = list(VARIANTS).index(name)  # the parts added to the first variant
-    cfg = env_config(condition, None)
+    cfg = env_config(condition, None, steps=False)
     planner, controller = cfg.runner.planner, cfg.runner.controller
     if parts < 4:  # servo targets on the measured state alone
         controller = replace(controller, measured_blend=1.0, measured_blend_support=1.0)

@@ -7,13 +7,14 @@ Usage::
     python -m studies.latency_sweep --velocity-lead 0.5 --latencies 20
     python -m studies.latency_sweep --measured-blend 1 --latencies 20
 
-Every episode has only the latency of the default mismatch switched on, at the given value [ms] instead of
-a draw from its range (``studies.mismatch_sources``'s ``latency`` source otherwise); the episodes are the
-reset seeds of the benchmark's ``--seed`` (99: validation). Prints per latency: the model-based kick's
-success, speed error [%], median ball/requested speed, direction error [deg], falls and the episodes with a
-failed QP; with ``--policy`` the same for the residual policy on the same episodes and the paired
-speed-error difference residual - model-based with its 95 % bootstrap interval. ``--velocity-lead`` and
-``--measured-blend`` set those ``ControllerConfig`` fields for both (default: the configuration's own).
+Every episode has only the latency of the default mismatch switched on, at the given value [ms] instead of a
+draw from its range (``studies.mismatch_sources``'s ``latency`` source otherwise); the episodes are the reset
+seeds of the benchmark's ``--seed`` (99: validation), kicked from the standing stance (no step first). Prints
+per latency: the model-based kick's success, speed error [%], median ball/requested speed, direction error
+[deg], falls and the episodes with a failed QP; with ``--policy`` the same for the residual policy on the same
+episodes and the paired speed-error difference residual - model-based with its 95 % bootstrap interval.
+``--velocity-lead`` and ``--measured-blend`` set those ``ControllerConfig`` fields for both (default: the
+configuration's own).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def run(latency_ms: float, episodes: int, seed: int, policy_dir: str | None, con
 
     ``controller``: ``ControllerConfig`` fields to override.
     """
-    cfg = env_config("randomized", policy_dir)
+    cfg = env_config("randomized", policy_dir, steps=False)
     lat = latency_ms / 1000.0
     ctrl = replace(cfg.runner.controller, **controller)
     cfg = replace(cfg, randomization=replace(source_config("latency"), latency=(lat, lat)),

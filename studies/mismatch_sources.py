@@ -5,11 +5,11 @@ Usage::
     python -m studies.mismatch_sources --episodes 80 --seed 99 [--sources none,all,ball]
     python -m studies.mismatch_sources --policy policies/trained/residual_ppo --sources all,all_but_ball
 
-Runs the pure model-based kick (zero residual) on the same episodes (reset seeds of the benchmark's
-``--seed``, ``eval.episodes.episode_seed``) with only one source of ``RandomizationConfig`` switched on, and
-prints per source: success rate, falls, speed error [%], direction error [deg], the ball/requested speed
-ratio (mean and spread) and the episodes with a controller failure. ``noise`` (sensor noise) reaches only the
-policy's observation, so it leaves the model-based kick unchanged.
+Runs the pure model-based kick (zero residual) on the same episodes (reset seeds of the benchmark's ``--seed``,
+``eval.episodes.episode_seed``; kicked from the standing stance, no step first) with only one source of
+``RandomizationConfig`` switched on, and prints per source: success rate, falls, speed error [%], direction
+error [deg], the ball/requested speed ratio (mean and spread) and the episodes with a controller failure.
+``noise`` (sensor noise) reaches only the policy's observation, so it leaves the model-based kick unchanged.
 
 With ``--policy`` the residual policy kicks the same episodes too (in the environment its run config builds,
 with the source's mismatch) and the paired differences residual - model-based are printed with 95 %
@@ -59,7 +59,7 @@ def run_source(name: str, episodes: int, seed: int, policy_dir: str | None = Non
     else:
         from policies.residual import load_policy
 
-        env = NaoKickEnv(replace(env_config("randomized", policy_dir), randomization=source_config(name)))
+        env = NaoKickEnv(replace(env_config("randomized", policy_dir, steps=False), randomization=source_config(name)))
         policy = load_policy(policy_dir)
     return [run_episode(env, policy, episode_seed(seed, i)) for i in range(episodes)]
 

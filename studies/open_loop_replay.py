@@ -7,7 +7,8 @@ Usage::
 An exported kick motion (``nao-kick kick --export-motion``) is a fixed list of servo targets: played on a
 robot, nothing closes the loop. This study measures what that costs. For each episode ``i`` (reset seed
 ``eval.episodes.episode_seed(seed, i)`` of ``NaoKickRandomized-v0``, the benchmark's model-based randomized
-episode: its kick request and its model mismatch):
+episode: its kick request and its model mismatch; kicked from the standing stance, as an exported motion
+holds no step):
 
 - closed loop, nominal: the model-based kick of the request on the nominal model; its targets are recorded
   (:attr:`~nao_kick_env.runner.KickSimulation.sent_targets`, what ``--export-motion`` writes);
@@ -86,7 +87,7 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=40)
     ap.add_argument("--seed", type=int, default=99, help="benchmark seed (99: the validation episodes)")
     args = ap.parse_args()
-    env = NaoKickEnv(env_config("randomized", None))
+    env = NaoKickEnv(env_config("randomized", None, steps=False))
     nominal = KickSimulation(env.config.runner)
     eps: dict[tuple[str, str], list[dict]] = {row: [] for row in ROWS}
     for i in range(args.episodes):

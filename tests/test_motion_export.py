@@ -93,6 +93,16 @@ def test_unknown_suffix_is_an_invalid_argument(tmp_path, capsys):
     assert main([*KICK, "--policy", str(tmp_path / "no_run")]) == EXIT_INVALID
 
 
+def test_a_kick_after_a_step_is_not_exported(tmp_path, capsys):
+    """The export holds a kick from the standing stance: a kick that stepped first is refused, not cut."""
+    path = tmp_path / "kick.json"
+    velocity = [f"{0.7 * np.cos(np.radians(33)):.4f}", f"{0.7 * np.sin(np.radians(33)):.4f}", "0"]
+    argv = ["kick", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--export-motion", str(path)]
+    assert main(argv) == EXIT_INVALID
+    assert "after a step" in capsys.readouterr().err
+    assert not path.exists()
+
+
 @pytest.mark.slow
 def test_policy_export_is_the_residual_kicks_targets(tmp_path, capsys, exported):
     """With ``--policy`` the file holds the targets after the residual, as sent: they differ from the engine's,

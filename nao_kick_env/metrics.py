@@ -181,6 +181,7 @@ class KickMetrics:
         out["max_speed_over_no_load"] = float(self.max_speed_ratio)
         out["max_speed_joint"] = self.max_speed_joint
         out["qp_failures"] = int(engine.qp_failures)
+        out["qp_fallbacks"] = int(engine.qp_fallbacks)
         out["aborted"] = bool(engine.aborted)
         out["last_error"] = engine.last_error
         out["sim_time_s"] = float(sim.phase_tick * sim.dt)

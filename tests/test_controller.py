@@ -330,7 +330,8 @@ def test_dense_layout_and_qpsolvers_problem_pose_the_same_qp(robot, controller):
     ]
     for ref in cases:
         wbc = controller.builder.build(terms, ref)
-        x = controller.solve(wbc)
+        x, solver = controller.solve(wbc)
+        assert solver == "daqp"
         (rows, lower, upper, sense) = wbc.constraints
         n, ni, nt = wbc.n_variables, wbc.n_ineq, wbc.n_two_sided
         assert rows.shape == (len(upper) - n, n) and lower.shape == upper.shape == sense.shape
@@ -346,3 +347,41 @@ def test_dense_layout_and_qpsolvers_problem_pose_the_same_qp(robot, controller):
         np.testing.assert_allclose(sol.x, x, atol=1e-5 * (1 + np.abs(x).max()))
         if ref.normal_force_max:
             assert wbc.wrenches(x)["r_sole"][2] <= 5.0 + 1e-7  # the unloading cap is the cone's last row
+
+
+def _recorded_cycling_qp():
+    """A tick's QP on which daqp's active set cycles (exit flag -2): the landing of a kick after a step under
+    a model mismatch (the benchmark's randomized reset seed 1000059), recorded from the controller."""
+    from pathlib import Path
+
+    from nao_kick.controller.problem import WbcProblem
+
+    d = np.load(Path(__file__).parent / "data" / "daqp_cycling_qp.npz")
+    nv, support = int(d["nv"]), tuple(str(s) for s in d["support"])
+    return WbcProblem(
+        cost=(d["p"], d["c"]), constraints=(d["rows"], d["lower"], d["upper"], d["sense"]),
+        n_ineq=int(d["n_ineq"]), n_two_sided=int(d["n_two_sided"]), nv=nv, support=support,
+        torque_map=(np.zeros((0, 0)), np.zeros(0)), motor_map=(np.zeros((0, 0)), np.zeros(0)),
+        motor_limit=np.zeros(0), task_names=(), task_jacobians=np.zeros((0, 3, nv)), task_targets=np.zeros((0, 3)),
+        posture=(np.zeros((0, nv)), np.zeros(0)),
+    )  # fmt: skip
+
+
+def test_a_qp_daqp_cycles_on_is_solved_by_the_fallback_within_its_constraints(robot):
+    """daqp fails on the recorded QP although it is feasible; the fallback (proxqp) solves it, every row
+    satisfied to 1e-5, and says so; without a fallback the failure stands."""
+    import daqp
+
+    wbc = _recorded_cycling_qp()
+    (p, c), (rows, lower, upper, sense) = wbc.cost, wbc.constraints
+    assert daqp.solve(p, c, rows, upper, lower, sense)[2] == -2  # DAQP_EXIT_CYCLE
+    x, solver = WholeBodyController(robot).solve(wbc)
+    assert solver == "proxqp"
+    n = wbc.n_variables
+    cx = np.concatenate([x, rows @ x])
+    eq = sense == 5
+    assert np.all(cx[~eq] <= upper[~eq] + 1e-5) and np.all(cx[~eq] >= lower[~eq] - 1e-5)
+    np.testing.assert_allclose(cx[eq], upper[eq], atol=1e-5)
+    assert x.shape == (n,)
+    with pytest.raises(QPFailure):
+        WholeBodyController(robot, ControllerConfig(fallback_solver=None)).solve(wbc)

@@ -85,6 +85,10 @@ class ControllerConfig:
             There the servo's pull towards the reference adds torques that the QP's balance constraints do
             not see, so these legs keep more of the measurement than the limbs in the air.
         solver: qpsolvers backend, one of :data:`SOLVERS`.
+        fallback_solver: Backend that solves a tick's QP where ``solver`` finds no solution, or ``None``.
+            daqp's active set cycles on some degenerate but feasible QPs (exit flag -2), mostly in the
+            landing of a kick after a step under model mismatch; proxqp solves them. A tick solved so is
+            counted (:attr:`Command.solver`, ``KickEngine.qp_fallbacks``).
 
     """
 
@@ -125,6 +129,7 @@ class ControllerConfig:
     measured_blend: float = 0.3
     measured_blend_support: float = 0.6
     solver: str = "daqp"
+    fallback_solver: str | None = "proxqp"
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -133,6 +138,8 @@ class ControllerConfig:
                 value = check.choice(_OWNER, name, value, BALANCE_MODES)
             elif name == "solver":
                 value = check.choice(_OWNER, name, value, SOLVERS)
+            elif name == "fallback_solver":
+                value = None if value is None else check.choice(_OWNER, name, value, SOLVERS)
             elif name == "torque_feedforward":
                 value = check.flag(_OWNER, name, value)
             elif name == "sole_x":

@@ -39,6 +39,8 @@ class Command:
         solve_time_s: Build + solve time of the QP [s] (wall clock).
         terms: The dynamics the QP was built from.
         qp: The QP that was solved.
+        solver: The backend whose solution this is (``ControllerConfig.fallback_solver`` where the main one
+            found none).
 
     """
 
@@ -49,6 +51,7 @@ class Command:
     solve_time_s: float
     terms: DynamicsTerms
     qp: WbcProblem
+    solver: str = "daqp"
 
     def cop(self, frame: str) -> np.ndarray | None:
         """Centre of pressure ``(2,)`` [m] of a support sole in its own axes (``None`` if unloaded)."""
@@ -107,13 +110,35 @@ class WholeBodyController:
             raise InvalidState("state contains NaN or inf")
         return q, v
 
-    def solve(self, wbc: WbcProblem) -> np.ndarray:
-        """Solve a built QP; raise :class:`QPFailure` unless a finite solution was found.
+    def solve(self, wbc: WbcProblem) -> tuple[np.ndarray, str]:
+        """Solve a built QP with ``config.solver``, else with ``config.fallback_solver``.
 
-        daqp (the default) takes the problem's dense layout as it is; any other backend goes through
-        qpsolvers with :attr:`WbcProblem.problem`.
+        Returns:
+            The solution ``(n,)`` and the backend that found it.
+
+        Raises:
+            QPFailure: Neither backend found a finite solution (the main one's failure is reported).
+
         """
-        solver = self.config.solver
+        try:
+            return self.solve_with(wbc, self.config.solver), self.config.solver
+        except QPFailure:
+            fallback = self.config.fallback_solver
+            if fallback is None or fallback == self.config.solver:
+                raise
+            try:
+                return self.solve_with(wbc, fallback), fallback
+            except QPFailure:
+                pass
+            raise
+
+    @staticmethod
+    def solve_with(wbc: WbcProblem, solver: str) -> np.ndarray:
+        """Solve a built QP with one backend; raise :class:`QPFailure` unless a finite solution was found.
+
+        daqp takes the problem's dense layout as it is; any other backend goes through qpsolvers with
+        :attr:`WbcProblem.problem`.
+        """
         try:
             if solver == "daqp":
                 (p, c), (rows, lower, upper, sense) = wbc.cost, wbc.constraints
@@ -153,7 +178,7 @@ class WholeBodyController:
             tracked = ("torso",) if ref.kick_frame is None else (ref.kick_frame, "torso")
             terms = self.evaluate(q, v, local=ref.support, world=tracked)
             wbc = self.builder.build(terms, ref)
-            x = self.solve(wbc)
+            x, solver = self.solve(wbc)
             qdd = wbc.accelerations(x)
             tau = wbc.torques(x)
             qj, vj = self.servo_reference(q, v, ref.kick_frame)
@@ -165,7 +190,7 @@ class WholeBodyController:
         dt = self.config.dt
         self._reference = (qj + vj * dt + aj * dt**2 / 2, vj + aj * dt)
         elapsed = time.perf_counter() - t0
-        return Command(targets, tau, qdd, wbc.wrenches(x), elapsed, terms, wbc)
+        return Command(targets, tau, qdd, wbc.wrenches(x), elapsed, terms, wbc, solver)
 
     def servo_reference(self, q: np.ndarray, v: np.ndarray, kick_frame: str | None) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles ``(24,)`` [rad] and velocities ``(24,)`` [rad/s] the servo targets are built on.

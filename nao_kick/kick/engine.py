@@ -59,6 +59,8 @@ class KickEngine:
         tick: Plan tick of the next :meth:`step` (negative while settling).
         qp_times: Solve time of every successful QP of the kick [s].
         qp_failures: QP failures during the kick.
+        qp_fallbacks: Ticks of the kick solved by ``ControllerConfig.fallback_solver`` (the main solver
+            found no solution).
         aborted: Whether the kick was aborted.
         last_error: Message of the last QP failure.
         last_command: The controller's last successful command.
@@ -92,6 +94,7 @@ class KickEngine:
     def _reset_failures(self) -> None:
         self.qp_times: list[float] = []
         self.qp_failures = 0
+        self.qp_fallbacks = 0
         self._consecutive_failures = 0
         self.aborted = False
         self.last_error: str | None = None
@@ -270,6 +273,7 @@ class KickEngine:
                 self.aborted = True
             return self._last_targets.copy()
         self._consecutive_failures = 0
+        self.qp_fallbacks += cmd.solver != self.controller.config.solver
         self.qp_times.append(cmd.solve_time_s)
         self.last_command = cmd
         self._last_targets = cmd.joint_targets.copy()

@@ -89,10 +89,7 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
     # trained on (its fraction of mismatched episodes, its own ranges), and the pushes. The benchmark decides
     # the tasks: the whole workspace, a refused request counted as such (max_retries 0), whatever the run
     # trained on, and whether a kick the stance cannot make steps first.
-    planner = base.runner.planner
-    base = replace(
-        base, runner=replace(base.runner, planner=replace(planner, step=replace(planner.step, enabled=steps)))
-    )
+    base = with_steps(base, enabled=steps)
     push = PushConfig()
     if condition == "pushed":
         push = PushConfig(probability=1.0, force=PUSH_FORCE_N, duration=PUSH_DURATION_S, start=PUSH_START_S)
@@ -100,18 +97,19 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
                    randomization=RandomizationConfig(), push=push, task=task_config(tasks))  # fmt: skip
 
 
-def with_steps(cfg, **step):
-    """``cfg`` (an ``EnvConfig``) with a step of the support foot first where the stance cannot make the kick.
+def with_steps(cfg, enabled: bool = True, **step):
+    """``cfg`` (an ``EnvConfig``) with (``enabled``) or without a step first where the stance cannot kick.
 
     Args:
         cfg: The environment configuration.
+        enabled: ``StepConfig.enabled``.
         **step: Other ``StepConfig`` fields to set (e.g. ``lower=0.01``).
 
     """
     from dataclasses import replace
 
     planner = cfg.runner.planner
-    planner = replace(planner, step=replace(planner.step, enabled=True, **step))
+    planner = replace(planner, step=replace(planner.step, enabled=enabled, **step))
     return replace(cfg, runner=replace(cfg.runner, planner=planner))
 
 

@@ -280,14 +280,6 @@ def _residual_kick(request, run_dir: str, seed: int, video: str | None, step: bo
     return info["metrics"], sim
 
 
-def _step_runner(step: bool):
-    """The runner configuration of ``--step`` / ``--no-step`` (``None``: the default, with steps)."""
-    from nao_kick.planner import PlannerConfig, StepConfig
-    from nao_kick_env.config import RunnerConfig
-
-    return None if step else RunnerConfig(planner=PlannerConfig(step=StepConfig(enabled=False)))
-
-
 def _cmd_kick(args: argparse.Namespace) -> int:
     from nao_kick.planner import InfeasibleRequest, InvalidRequest, KickRequest, PlannerError
 
@@ -314,7 +306,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
             ball=args.ball, foot_target=args.foot_target, velocity=to_point.velocity(args), foot=args.foot
         )
         if args.policy is None:
-            result, sim = run_kick(req, _step_runner(args.step), video=args.video)
+            result, sim = run_kick(req, viewer.runner_config(args.step), video=args.video)
         else:
             result, sim = _residual_kick(req, args.policy, args.seed, args.video, args.step)
     except InvalidRequest as exc:

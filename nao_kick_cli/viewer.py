@@ -159,6 +159,14 @@ def _residual(env: Any, policy: Callable[[np.ndarray], np.ndarray], obs: np.ndar
     return step
 
 
+def runner_config(step: bool) -> Any:
+    """The model-based kick's ``RunnerConfig`` of ``--step`` / ``--no-step`` (the default one with steps)."""
+    from nao_kick.planner import PlannerConfig, StepConfig
+    from nao_kick_env.config import RunnerConfig
+
+    return RunnerConfig(planner=PlannerConfig(step=StepConfig(enabled=step)))
+
+
 def prepare(request: Any, policy_dir: str | None, step: bool = True) -> tuple[Any, Callable[[], bool]]:
     """Set up the kick: the simulation after its reset (robot settled, plan made) and its tick function.
 
@@ -177,15 +185,9 @@ def prepare(request: Any, policy_dir: str | None, step: bool = True) -> tuple[An
 
     """
     if policy_dir is None:
-        from dataclasses import replace
-
-        from nao_kick_env.config import RunnerConfig
         from nao_kick_env.runner import KickSimulation
 
-        config = RunnerConfig()
-        sim = KickSimulation(
-            replace(config, planner=replace(config.planner, step=replace(config.planner.step, enabled=step)))
-        )
+        sim = KickSimulation(runner_config(step))
         sim.reset(request)
         return sim, _model_based(sim)
     # The residual kick is the benchmark's: its environment config and the run's policy (imports torch

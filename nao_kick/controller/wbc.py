@@ -122,15 +122,14 @@ class WholeBodyController:
         """
         try:
             return self.solve_with(wbc, self.config.solver), self.config.solver
-        except QPFailure:
+        except QPFailure as failure:
             fallback = self.config.fallback_solver
             if fallback is None or fallback == self.config.solver:
                 raise
             try:
                 return self.solve_with(wbc, fallback), fallback
             except QPFailure:
-                pass
-            raise
+                raise failure from None
 
     @staticmethod
     def solve_with(wbc: WbcProblem, solver: str) -> np.ndarray:

@@ -368,20 +368,48 @@ def _recorded_cycling_qp():
 
 
 def test_a_qp_daqp_cycles_on_is_solved_by_the_fallback_within_its_constraints(robot):
-    """daqp fails on the recorded QP although it is feasible; the fallback (proxqp) solves it, every row
-    satisfied to 1e-5, and says so; without a fallback the failure stands."""
+    """daqp fails on the recorded QP although it is feasible; the fallback (clarabel) solves it, every row
+    satisfied to 1e-7, and says so; without a fallback the failure stands."""
     import daqp
 
     wbc = _recorded_cycling_qp()
     (p, c), (rows, lower, upper, sense) = wbc.cost, wbc.constraints
     assert daqp.solve(p, c, rows, upper, lower, sense)[2] == -2  # DAQP_EXIT_CYCLE
     x, solver = WholeBodyController(robot).solve(wbc)
-    assert solver == "proxqp"
+    assert solver == "clarabel"
     n = wbc.n_variables
     cx = np.concatenate([x, rows @ x])
     eq = sense == 5
-    assert np.all(cx[~eq] <= upper[~eq] + 1e-5) and np.all(cx[~eq] >= lower[~eq] - 1e-5)
-    np.testing.assert_allclose(cx[eq], upper[eq], atol=1e-5)
+    assert np.all(cx[~eq] <= upper[~eq] + 1e-7) and np.all(cx[~eq] >= lower[~eq] - 1e-7)
+    np.testing.assert_allclose(cx[eq], upper[eq], atol=1e-7)
     assert x.shape == (n,)
     with pytest.raises(QPFailure):
         WholeBodyController(robot, ControllerConfig(fallback_solver=None)).solve(wbc)
+
+
+_FALLBACK_BITS = """
+import hashlib, sys
+import numpy as np
+sys.path.insert(0, {tests!r})
+from test_controller import _recorded_cycling_qp
+from nao_kick.controller import ControllerConfig, WholeBodyController
+x = WholeBodyController.solve_with(_recorded_cycling_qp(), ControllerConfig().fallback_solver)
+junk = [np.empty(int(k)) for k in range(1, 40)]  # another allocation history before the second solve
+y = WholeBodyController.solve_with(_recorded_cycling_qp(), ControllerConfig().fallback_solver)
+print(hashlib.sha256(x.tobytes()).hexdigest(), hashlib.sha256(y.tobytes()).hexdigest())
+"""
+
+
+def test_the_fallbacks_solution_has_the_same_bits_in_every_process():
+    """Same seed, same result, bit for bit, holds through a fallback tick: the fallback's solution of the
+    recorded QP is identical in four fresh processes (each with its own hash seed and allocation history)."""
+    from pathlib import Path
+
+    code = _FALLBACK_BITS.format(tests=str(Path(__file__).parent))
+    digests = set()
+    for seed in range(4):
+        out = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True, env={"PYTHONHASHSEED": str(seed)}
+        )
+        digests.update(out.stdout.split())
+    assert len(digests) == 1, digests

@@ -10,7 +10,7 @@ from nao_kick.constants import FOOT_X_BACK, FOOT_X_TOE, FOOT_Y_INNER, FOOT_Y_OUT
 #: Balance constraint variants (see :attr:`ControllerConfig.balance`).
 BALANCE_MODES = ("cone", "strict", "fixed")
 #: qpsolvers backends the controller accepts (the installed dependencies).
-SOLVERS = ("daqp", "proxqp", "osqp")
+SOLVERS = ("daqp", "proxqp", "osqp", "clarabel")
 
 _OWNER = "ControllerConfig"
 #: Fields that must be > 0.
@@ -87,8 +87,11 @@ class ControllerConfig:
         solver: qpsolvers backend, one of :data:`SOLVERS`.
         fallback_solver: Backend that solves a tick's QP where ``solver`` finds no solution, or ``None``.
             daqp's active set cycles on some degenerate but feasible QPs (exit flag -2), mostly in the
-            landing of a kick after a step under model mismatch; proxqp solves them. A tick solved so is
-            counted (:attr:`Command.solver`, ``KickEngine.qp_fallbacks``).
+            landing of a kick after a step under model mismatch, where a sole's normal-force ramp is at zero
+            and its twelve wrench-cone rows are all active on six variables. Clarabel's interior point
+            solves them, and gives the same bits in every process (proxqp's solution varies in its last
+            digits from one process to the next). A tick solved so is counted (:attr:`Command.solver`,
+            ``KickEngine.qp_fallbacks``).
 
     """
 
@@ -129,7 +132,7 @@ class ControllerConfig:
     measured_blend: float = 0.3
     measured_blend_support: float = 0.6
     solver: str = "daqp"
-    fallback_solver: str | None = "proxqp"
+    fallback_solver: str | None = "clarabel"
 
     def __post_init__(self) -> None:
         for f in fields(self):

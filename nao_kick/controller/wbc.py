@@ -4,17 +4,34 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass
 
 import daqp
 import numpy as np
 import qpsolvers
+import scipy.sparse
 
 from nao_kick.controller.config import ControllerConfig
 from nao_kick.controller.dynamics import DynamicsEvaluator, DynamicsTerms
 from nao_kick.controller.errors import InvalidState, QPFailure
-from nao_kick.controller.qp import QPBuilder, TickReference, WbcProblem, index_view
+from nao_kick.controller.qp import INF, QPBuilder, TickReference, WbcProblem, index_view
 from nao_kick.robot import COUPLED_JOINTS, LEG_JOINTS, SOLE_FRAMES, Robot
+
+#: Backends that take the QP's matrices in CSC form only (qpsolvers converts, and warns, otherwise), and read
+#: an infinite bound as none: the builder's finite stand-in (:data:`~.qp.INF`) would be a constraint to them, and
+#: clarabel's interior point declares some feasible ticks infeasible on it.
+SPARSE_SOLVERS = frozenset({"osqp", "clarabel"})
+
+
+def _sparse(problem: qpsolvers.Problem) -> qpsolvers.Problem:
+    """``problem`` with its matrices ``P``, ``G``, ``A`` in CSC form and its bounds at :data:`~.qp.INF` infinite."""
+    lb = np.where(problem.lb <= -INF, -np.inf, problem.lb)
+    ub = np.where(problem.ub >= INF, np.inf, problem.ub)
+    return qpsolvers.Problem(
+        P=scipy.sparse.csc_matrix(problem.P), q=problem.q, G=scipy.sparse.csc_matrix(problem.G), h=problem.h,
+        A=scipy.sparse.csc_matrix(problem.A), b=problem.b, lb=lb, ub=ub,
+    )  # fmt: skip
 
 
 def _all_finite(x: np.ndarray) -> bool:
@@ -136,20 +153,26 @@ class WholeBodyController:
         """Solve a built QP with one backend; raise :class:`QPFailure` unless a finite solution was found.
 
         daqp takes the problem's dense layout as it is; any other backend goes through qpsolvers with
-        :attr:`WbcProblem.problem`.
+        :attr:`WbcProblem.problem`, its matrices in CSC form for the backends that take no other
+        (:data:`SPARSE_SOLVERS`). What a backend warns of is not printed but named in the failure.
         """
-        try:
-            if solver == "daqp":
-                (p, c), (rows, lower, upper, sense) = wbc.cost, wbc.constraints
-                x, _, exitflag, _ = daqp.solve(p, c, rows, upper, lower, sense)
-                found = exitflag > 0
-            else:
-                solution = qpsolvers.solve_problem(wbc.problem, solver=solver)
-                x, found = solution.x, solution.found
-        except Exception as exc:  # a backend error is a failure of this tick, reported as such
-            raise QPFailure(solver, f"{type(exc).__name__}: {exc}") from exc
+        with warnings.catch_warnings(record=True) as said:
+            warnings.simplefilter("always")
+            try:
+                if solver == "daqp":
+                    (p, c), (rows, lower, upper, sense) = wbc.cost, wbc.constraints
+                    x, _, exitflag, _ = daqp.solve(p, c, rows, upper, lower, sense)
+                    found, status = exitflag > 0, f"exit flag {exitflag}"
+                else:
+                    problem = wbc.problem
+                    if solver in SPARSE_SOLVERS:
+                        problem = _sparse(problem)
+                    solution = qpsolvers.solve_problem(problem, solver=solver)
+                    x, found, status = solution.x, solution.found, "; ".join(str(w.message) for w in said)
+            except Exception as exc:  # a backend error is a failure of this tick, reported as such
+                raise QPFailure(solver, f"{type(exc).__name__}: {exc}") from exc
         if not found or x is None:
-            raise QPFailure(solver, "no solution found (infeasible or not converged)")
+            raise QPFailure(solver, f"no solution found (infeasible or not converged; {status or 'no status'})")
         x = np.asarray(x)
         if not np.isfinite(x).all():
             raise QPFailure(solver, "non-finite solution")

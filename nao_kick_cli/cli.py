@@ -158,8 +158,9 @@ _KICK_EPILOG = _PLAN_EPILOG.replace(
     "deterministic; --seed is recorded in the output.\n\n"
     "--policy RUN_DIR adds a trained residual policy to the engine's targets (the Gymnasium environment,\n"
     "nominal model, the run's own env config). --export-motion FILE writes the servo targets sent at each\n"
-    "10 ms tick (23 motors, NAOqi names, rad, s): .json in the arguments of ALMotion.angleInterpolation,\n"
-    ".csv one row per tick.\n\n"
+    "10 ms tick from the standing stance on, a step of the support foot first where the kick needs one\n"
+    "(23 motors, NAOqi names, rad, s): .json in the arguments of ALMotion.angleInterpolation (with\n"
+    "step_ticks, the step's number of ticks), .csv one row per tick.\n\n"
     "Exit status: 0 kicked without falling, 1 fell, 3 infeasible request, 2 invalid arguments.",
 )
 
@@ -325,11 +326,7 @@ def _cmd_kick(args: argparse.Namespace) -> int:
         result["policy"] = args.policy
     if args.export_motion is not None:
         source = "model_based" if args.policy is None else f"residual:{args.policy}"
-        try:
-            motion.write_motion(motion.KickMotion.from_simulation(sim, req, source), args.export_motion)
-        except motion.MotionExportError as exc:
-            print(f"nao-kick kick: --export-motion: {exc}", file=sys.stderr)
-            return EXIT_INVALID
+        motion.write_motion(motion.KickMotion.from_simulation(sim, req, source), args.export_motion)
     if args.plot:
         _plot_kick(sim, args.plot)
     if args.plot_joints:

@@ -1,7 +1,9 @@
 """Exported kick motions: the servo targets a simulated kick sent, one per 10 ms control tick.
 
 A :class:`KickMotion` holds what :meth:`~nao_kick_env.runner.KickSimulation.apply` sent at each tick of one
-kick (:attr:`~nao_kick_env.runner.KickSimulation.sent_targets`), for the 23 motors NAOqi drives
+kick, from the standing stance on: the step of the support foot where the kick needed one
+(:attr:`~nao_kick_env.runner.KickSimulation.step_targets`, the first :attr:`KickMotion.step_ticks` rows), then
+the kick (:attr:`~nao_kick_env.runner.KickSimulation.sent_targets`); for the 23 motors NAOqi drives
 (:data:`MOTOR_JOINTS`: ``RHipYawPitch`` has no motor of its own, it follows ``LHipYawPitch``). Joint names
 are NAOqi's, angles in rad, times in s.
 
@@ -9,7 +11,7 @@ Two file formats, chosen by the suffix (:func:`write_motion`, :func:`read_motion
 
 - ``.json``: the arguments of NAOqi's ``ALMotion.angleInterpolation(names, angleLists, timeLists,
   isAbsolute)``: ``{"names": [23], "angleLists": [23][T], "timeLists": [23][T], "isAbsolute": true}`` plus
-  the metadata ``request``, ``frame``, ``dt``, ``source`` and ``ticks``, so that
+  the metadata ``request``, ``frame``, ``dt``, ``source``, ``ticks`` and ``step_ticks``, so that
   ``motion.angleInterpolation(d["names"], d["angleLists"], d["timeLists"], d["isAbsolute"])`` plays it.
 - ``.csv``: header ``time_s,<23 joint names>``, one row per tick.
 
@@ -48,10 +50,6 @@ FRAME = (
 )
 
 
-class MotionExportError(ValueError):
-    """A kick whose motion cannot be exported as it ran (a step of the support foot came first)."""
-
-
 @dataclass(frozen=True)
 class KickMotion:
     """One kick's servo targets per control tick.
@@ -63,6 +61,7 @@ class KickMotion:
             planned ``kick_foot``.
         source: The controller that sent the targets (``"model_based"``, or ``"residual:<run dir>"``).
         names: Joint names ``(23,)`` (NAOqi's).
+        step_ticks: How many of the first rows are the support foot's step before the kick (0: none).
 
     """
 
@@ -71,6 +70,7 @@ class KickMotion:
     request: dict = field(default_factory=dict)
     source: str = "model_based"
     names: tuple[str, ...] = MOTOR_JOINTS
+    step_ticks: int = 0
 
     @property
     def times(self) -> np.ndarray:
@@ -79,30 +79,22 @@ class KickMotion:
 
     @classmethod
     def from_simulation(cls, sim: KickSimulation, request: KickRequest, source: str = "model_based") -> KickMotion:
-        """The targets the simulation's servos received during its last kick.
+        """The targets the simulation's servos received during its last kick, the step before it included.
 
-        These are :attr:`KickSimulation.sent_targets` clamped to each actuator's ``ctrlrange`` (the joint's
-        range), as MuJoCo clamps them before the servo acts: a target may lie beyond the joint's range when it
-        carries the QP's torque as feed-forward, and a NAO's motion API clamps it the same way.
+        These are :attr:`KickSimulation.step_targets` and :attr:`KickSimulation.sent_targets` clamped to each
+        actuator's ``ctrlrange`` (the joint's range), as MuJoCo clamps them before the servo acts: a target may
+        lie beyond the joint's range when it carries the QP's torque as feed-forward, and a NAO's motion API
+        clamps it the same way.
 
         Args:
             sim: The simulation after the kick.
             request: The request it kicked (kick frame).
             source: The controller that sent the targets.
 
-        Raises:
-            MotionExportError: The kick came after a step: its targets start from the stance the step left, and
-                a robot replaying them from its standing stance would kick from the wrong place.
-
         """
-        if sim.step_record is not None:
-            raise MotionExportError(
-                "the kick came after a step of the support foot; an exported motion holds a kick from the "
-                "standing stance only (with --no-step a request that needs a step is refused instead)"
-            )
         names = list(sim.robot.joint_names)
         cols = [names.index(n) for n in MOTOR_JOINTS]
-        sent = np.array(sim.sent_targets, dtype=float).reshape(-1, len(names))
+        sent = np.array([*sim.step_targets, *sim.sent_targets], dtype=float).reshape(-1, len(names))
         model = sim.model
         for col, name in enumerate(names):
             if name in MOTOR_JOINTS:
@@ -111,7 +103,7 @@ class KickMotion:
         req = {key: None if (v := getattr(request, key)) is None else np.asarray(v, dtype=float).tolist()
                for key in ("ball", "foot_target", "velocity")}  # fmt: skip
         req.update(foot=request.foot, kick_foot=None if sim.plan is None else sim.plan.kick_foot)
-        return cls(sent[:, cols], float(sim.dt), req, source)
+        return cls(sent[:, cols], float(sim.dt), req, source, step_ticks=len(sim.step_targets))
 
     def targets(self, joint_names: Sequence[str] = JOINT_NAMES) -> np.ndarray:
         """All joints' targets ``(T, len(joint_names))`` [rad] in ``joint_names`` order (the slaved one = its master).
@@ -138,6 +130,7 @@ class KickMotion:
             "frame": FRAME,
             "dt": self.dt,
             "ticks": len(self.angles),
+            "step_ticks": self.step_ticks,
             "source": self.source,
         }
 
@@ -196,24 +189,37 @@ def read_motion(path: Path | str) -> tuple[list[str], np.ndarray, np.ndarray]:
     return rows[0][1:], data[:, 0], data[:, 1:]
 
 
-def replay(sim: KickSimulation, request: KickRequest, targets: np.ndarray) -> dict:
+def replay(sim: KickSimulation, request: KickRequest, targets: np.ndarray, step_ticks: int = 0) -> dict:
     """Replay joint targets open loop: the same targets tick by tick, no controller.
 
     The simulation is reset as for a closed-loop kick (stand, settle under the engine, plan from the measured
-    state, place the ball; any mismatch already put into ``sim`` stays); then ``targets[k]`` is sent at tick
-    ``k`` whatever the robot does, until they run out or the robot falls.
+    state, place the ball; any mismatch already put into ``sim`` stays); the first ``step_ticks`` targets are
+    sent during the support foot's step where the kick needs one (the engine plans the kick after it from the
+    stance it measures: that plan scores the kick, it sends nothing); then ``targets[k]`` is sent at the kick's
+    tick ``k`` whatever the robot does, until they run out or the robot falls.
 
     Args:
         sim: The simulation (nominal, or with a mismatch applied by :func:`nao_kick_env.mismatch.apply`).
         request: The kick request (kick frame): it places the ball and defines the kick's outcome.
         targets: Joint targets ``(T, 24)`` [rad] in ``JOINT_NAMES`` order (e.g. :meth:`KickMotion.targets`).
+        step_ticks: How many of the first targets are the step's (:attr:`KickMotion.step_ticks`).
 
     Returns:
         The kick's measured figures (:meth:`KickSimulation.result`).
 
+    Raises:
+        ValueError: The motion has a step and the request needs none here, or the other way round, or the
+            step's length differs from the one planned.
+
     """
-    sim.reset(request)
-    for target in targets:
+    targets = np.asarray(targets, dtype=float)
+    sim.reset(request, step_targets=targets[:step_ticks] if step_ticks else None)
+    if bool(step_ticks) != bool(sim.step_targets):
+        raise ValueError(
+            f"the motion has {step_ticks} step ticks, but here the kick "
+            + ("needs a step first" if sim.step_targets else "is made from the standing stance")
+        )
+    for target in targets[step_ticks:]:
         if sim.fell:
             break
         sim.apply(target)

@@ -2,9 +2,9 @@
 
 Stand, shift the weight, kick the ball, return, stand. :class:`KickSimulation` owns the physics only: it
 steps MuJoCo (whose ``dcmotor`` actuators delay the servo targets by the actuation latency, reading them
-from their history), applies pushes, subdivides the timesteps
-around the ball's impact, and feeds the measured state to the MuJoCo-free
-:class:`~nao_kick.kick.KickEngine`; :class:`~nao_kick_env.metrics.KickMetrics` measures the kick.
+from their history), applies pushes, subdivides the timesteps around the ball's impact, and feeds the
+measured state to the MuJoCo-free :class:`~nao_kick.kick.KickEngine`; :class:`~nao_kick_env.metrics.KickMetrics`
+measures the kick.
 
 It is stepwise (``reset`` / ``baseline`` / ``apply``) so that the Gymnasium environment can add residual
 corrections between the engine's targets and the servos; :func:`run_kick` runs a whole kick with the pure
@@ -57,6 +57,7 @@ class KickSimulation:
         sent_targets: The joint targets ``(24,)`` [rad, joint name order] that :meth:`apply` sent at each tick
             of the current kick (from plan tick 0 on; the settling before it is not kept), as sent: with any
             residual correction the caller added. ``sent_targets[k]`` is tick ``k``'s, sent at ``k * dt``.
+        step_targets: The targets ``(24,)`` sent at each tick of the step before the current kick (or none).
 
     """
 
@@ -88,6 +89,7 @@ class KickSimulation:
         self.phase_tick = 0
         self.tick = 0
         self.sent_targets: list[np.ndarray] = []
+        self.step_targets: list[np.ndarray] = []
         self._start_soles: dict[str, np.ndarray] = {}
         #: Counts state changes (reset, ball placement, ticks): the key of the per-state caches below.
         self._state_version = 0
@@ -107,7 +109,6 @@ class KickSimulation:
         self.model.opt.timestep = self._timestep = timestep
         self.substeps = substeps
 
-    # ------------------------------------------------------------------ state
     @property
     def latency(self) -> float:
         """Actuation latency [s]: the servos act on the targets sent this long ago (MuJoCo's actuator delay)."""
@@ -142,8 +143,7 @@ class KickSimulation:
         """World points ``(..., 3)`` to kick-frame coordinates."""
         return self.frame.to_kick(p_world)
 
-    # ------------------------------------------------------------------ reset
-    def reset(self, request: KickRequest) -> KickPlan:
+    def reset(self, request: KickRequest, step_targets: np.ndarray | None = None) -> KickPlan:
         """Stand in ``stand``, settle under the engine, plan the kick from the measured state.
 
         Where that stance cannot make a ball kick and ``planner.step.enabled``, the support foot steps first
@@ -153,6 +153,8 @@ class KickSimulation:
         Args:
             request: The kick request in the kick frame; its start soles and CoM are replaced by the
                 measured ones. The ball is put at the plan's ball plus :attr:`ball_offset`.
+            step_targets: Joint targets ``(T, 24)`` [rad] sent during the step instead of the engine's (an
+                open-loop replay, :func:`~nao_kick_env.motion.replay`).
 
         Returns:
             The plan (kick frame).
@@ -183,6 +185,7 @@ class KickSimulation:
             self.apply(self.baseline())
         self.recorder = recorder
         self.step_record = None
+        self.step_targets = []
         try:
             plan = self.engine.start(request, *self.state(), self.sole_position("left"), self.sole_position("right"))
             if plan.ball is not None:
@@ -190,7 +193,7 @@ class KickSimulation:
         except InfeasibleRequest:
             if not self.engine.planner_config.step.enabled or request.ball is None:
                 raise
-            plan, self.step_record = step_first(self, request)
+            plan, self.step_record = step_first(self, request, step_targets)
         self.request = request
         self.phase_tick = 0
         self.metrics.reset()
@@ -261,7 +264,6 @@ class KickSimulation:
         """Torso height [m] and orientation ``(3, 3)`` (world from torso)."""
         return float(self.data.xpos[self._torso][2]), self.data.xmat[self._torso].reshape(3, 3)
 
-    # ------------------------------------------------------------------ plan
     @property
     def plan_length(self) -> int:
         """Number of plan samples (0 before a plan exists)."""
@@ -276,7 +278,6 @@ class KickSimulation:
         """Support state (``"double"``, ``"left"``, ``"right"``) at plan tick ``k``."""
         return self.engine.support_at(k)
 
-    # ------------------------------------------------------------------ stepping
     def baseline(self) -> np.ndarray:
         """The model-based engine's joint targets ``(24,)`` for the current tick (see :meth:`KickEngine.step`).
 

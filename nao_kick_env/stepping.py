@@ -20,12 +20,16 @@ if TYPE_CHECKING:
     from nao_kick_env.runner import KickSimulation
 
 
-def step_first(sim: KickSimulation, request: KickRequest) -> tuple[KickPlan, dict]:
+def step_first(sim: KickSimulation, request: KickRequest, targets: np.ndarray | None = None) -> tuple[KickPlan, dict]:
     """Step the support foot where the kick can be made, then plan the kick from the measured stance.
+
+    The targets sent at each tick of the step are kept in ``sim.step_targets``.
 
     Args:
         sim: The simulation, settled, at phase tick 0.
         request: The ball-form kick request (kick frame).
+        targets: Joint targets ``(T, 24)`` [rad] to send instead of the engine's, one per tick of the planned
+            step (an open-loop replay); the engine still runs, so that it plans the kick after the step.
 
     Returns:
         ``(plan, record)``: the kick's plan and the step's record: the step's summary
@@ -35,16 +39,22 @@ def step_first(sim: KickSimulation, request: KickRequest) -> tuple[KickPlan, dic
 
     Raises:
         PlannerError: Neither the stance nor a step makes the kick (nothing simulated).
+        ValueError: ``targets`` has another number of ticks than the planned step.
 
     """
     left, right = sim.sole_position("left"), sim.sole_position("right")
     found = sim.engine.start_step(request, *sim.state(), left, right)
     sim.place_ball(sim.to_world(np.asarray(request.ball) + sim.ball_offset))
     ticks = sim.engine.plan_length
+    if targets is not None and len(targets) != ticks:
+        raise ValueError(f"step targets: {len(targets)} ticks given, the planned step has {ticks}")
     sim.phase_tick = -ticks - 1  # before the kick's tick 0, as the settling
     fell = False
-    for _ in range(ticks):
-        sim.apply(sim.engine.step(*sim.state()))
+    for k in range(ticks):
+        command = sim.engine.step(*sim.state())
+        sent = command if targets is None else np.asarray(targets[k], dtype=float)
+        sim.apply(sent)
+        sim.step_targets.append(sent.copy())
         fell = fell or fallen(sim)
     plan = sim.engine.start_after_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
     landed = sim.to_kick(sim.sole_position(found.step.swing_foot)) - found.step.target_position

@@ -57,8 +57,8 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
 
     The policy run's own env config (its residual bound, corrected joints, rewards: a run directory, or an
     exported ``.onnx`` file with its sidecar, alone evaluates it) with the model set by the condition
-    (nominal, a mismatch in every episode, or a mismatch and a push in every episode) and the tasks and steps
-    set by the benchmark; the defaults without a policy.
+    (nominal, a mismatch in every episode, or a mismatch and a push in every episode) and the tasks, steps and
+    the QP's fallback backend set by the benchmark; the defaults without a policy.
 
     Args:
         condition: One of :data:`CONDITIONS`.
@@ -73,6 +73,7 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
     """
     from dataclasses import replace
 
+    from nao_kick.controller import ControllerConfig
     from nao_kick_env.config import EnvConfig, PushConfig, RandomizationConfig
 
     if condition not in CONDITIONS:
@@ -88,8 +89,11 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
     # The condition decides the model: every randomized episode gets the default mismatch, whatever the run
     # trained on (its fraction of mismatched episodes, its own ranges), and the pushes. The benchmark decides
     # the tasks: the whole workspace, a refused request counted as such (max_retries 0), whatever the run
-    # trained on, and whether a kick the stance cannot make steps first.
+    # trained on, and whether a kick the stance cannot make steps first. The QP's fallback backend is the
+    # product's (it gives the same bits in every process), whatever backend the run recorded.
     base = with_steps(base, enabled=steps)
+    controller = replace(base.runner.controller, fallback_solver=ControllerConfig().fallback_solver)
+    base = replace(base, runner=replace(base.runner, controller=controller))
     push = PushConfig()
     if condition == "pushed":
         push = PushConfig(probability=1.0, force=PUSH_FORCE_N, duration=PUSH_DURATION_S, start=PUSH_START_S)

@@ -210,7 +210,7 @@ def load_run_config(run_dir: Path | str) -> dict:
 
 
 def policy_env_dict(policy: Path | str) -> dict | None:
-    """The environment config (``EnvConfig.to_dict`` form) a policy was trained in, or ``None`` if unknown.
+    """The environment config (``dataclasses.asdict`` form) a policy was trained in, or ``None`` if unknown.
 
     Args:
         policy: A run directory (its ``config.json``'s ``env``) or an ``.onnx`` file (its sidecar's ``env``).

@@ -79,3 +79,21 @@ def test_episodes_do_not_depend_on_how_they_are_split(tmp_path):
 def test_address_needs_ray(tmp_path):
     with pytest.raises(SystemExit):
         benchmark.main(["--episodes", "1", "--out", str(tmp_path), "--address", "127.0.0.1:6379"])
+
+
+def test_a_run_is_evaluated_with_the_products_qp_fallback(tmp_path):
+    """A run that recorded another fallback backend is evaluated with the product's (the same bits in every
+    process); the rest of its controller config stays the run's."""
+    import json
+    from dataclasses import asdict, replace
+
+    from nao_kick.controller import ControllerConfig
+    from nao_kick_env.config import EnvConfig
+
+    env = EnvConfig()
+    controller = replace(env.runner.controller, fallback_solver="proxqp", measured_blend=0.4)
+    env = replace(env, runner=replace(env.runner, controller=controller))
+    (tmp_path / "config.json").write_text(json.dumps({"env": asdict(env)}))
+    evaluated = env_config("randomized", str(tmp_path)).runner.controller
+    assert evaluated.fallback_solver == ControllerConfig().fallback_solver != "proxqp"
+    assert evaluated.measured_blend == 0.4

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 
 def test_shipped_policy_runs_in_the_environment_its_config_builds():
@@ -22,7 +23,8 @@ def test_shipped_policy_runs_in_the_environment_its_config_builds():
     assert e["steps"] > 100 and np.isfinite(e["return"]) and 0 < e["mean_sq_action"] <= 1
 
 
-def test_shipped_policy_was_trained_with_the_recipe_its_command_names():
+@pytest.mark.parametrize("name", ["residual_ppo", "residual_ppo_stance"])
+def test_shipped_policy_was_trained_with_the_recipe_its_command_names(name):
     """``command.txt`` names a config file of this repository whose settings (with the command's seed) are the
     run's saved ones (loaded as a run directory is: a setting the run's file lacks takes its default)."""
     import dataclasses
@@ -33,7 +35,7 @@ def test_shipped_policy_was_trained_with_the_recipe_its_command_names():
     from train.config import TrainConfig
 
     root = Path(__file__).resolve().parents[1]
-    shipped = root / "policies" / "trained" / "residual_ppo"
+    shipped = root / "policies" / "trained" / name
     argv = shlex.split((shipped / "command.txt").read_text())
     overrides = {k.removeprefix("--").replace("-", "_"): int(argv[argv.index(k) + 1])
                  for k in ("--seed", "--total-timesteps") if k in argv}  # fmt: skip

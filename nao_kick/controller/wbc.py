@@ -156,22 +156,23 @@ class WholeBodyController:
         :attr:`WbcProblem.problem`, its matrices in CSC form for the backends that take no other
         (:data:`SPARSE_SOLVERS`). What a backend warns of is not printed but named in the failure.
         """
-        with warnings.catch_warnings(record=True) as said:
-            warnings.simplefilter("always")
-            try:
-                if solver == "daqp":
-                    (p, c), (rows, lower, upper, sense) = wbc.cost, wbc.constraints
-                    x, _, exitflag, _ = daqp.solve(p, c, rows, upper, lower, sense)
-                    found, status = exitflag > 0, f"exit flag {exitflag}"
-                else:
-                    problem = wbc.problem
-                    if solver in SPARSE_SOLVERS:
-                        problem = _sparse(problem)
+        try:
+            if solver == "daqp":  # every tick: nothing around the call
+                (p, c), (rows, lower, upper, sense) = wbc.cost, wbc.constraints
+                x, _, exitflag, _ = daqp.solve(p, c, rows, upper, lower, sense)
+                found = exitflag > 0
+            else:
+                problem = wbc.problem
+                if solver in SPARSE_SOLVERS:
+                    problem = _sparse(problem)
+                with warnings.catch_warnings(record=True) as said:
+                    warnings.simplefilter("always")
                     solution = qpsolvers.solve_problem(problem, solver=solver)
-                    x, found, status = solution.x, solution.found, "; ".join(str(w.message) for w in said)
-            except Exception as exc:  # a backend error is a failure of this tick, reported as such
-                raise QPFailure(solver, f"{type(exc).__name__}: {exc}") from exc
+                x, found = solution.x, solution.found
+        except Exception as exc:  # a backend error is a failure of this tick, reported as such
+            raise QPFailure(solver, f"{type(exc).__name__}: {exc}") from exc
         if not found or x is None:
+            status = f"exit flag {exitflag}" if solver == "daqp" else "; ".join(str(w.message) for w in said)
             raise QPFailure(solver, f"no solution found (infeasible or not converged; {status or 'no status'})")
         x = np.asarray(x)
         if not np.isfinite(x).all():

@@ -127,7 +127,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({**plan.to_json_dict(), "step": None if step is None else step.to_json_dict(), **extra}))
     else:
-        if step is not None:
+        if step is not None and step.second is not None:
+            took = step.step.duration_s + step.second.duration_s
+            print(f"first a walk-up: the {step.step.swing_foot}, then the {step.second.swing_foot} foot by "
+                  f"{step.offset.round(3).tolist()} m (forward, outward of the support foot), {took:.2f} s; "
+                  f"the stance alone: {step.direct_refusal}")  # fmt: skip
+        elif step is not None:
             print(f"first a step of the {step.step.swing_foot} foot by {step.offset.round(3).tolist()} m (forward, "
                   f"outward), {step.step.duration_s:.2f} s; the stance alone: {step.direct_refusal}")  # fmt: skip
         if extra:

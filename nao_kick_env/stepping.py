@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 
 
 def step_first(sim: KickSimulation, request: KickRequest, targets: np.ndarray | None = None) -> tuple[KickPlan, dict]:
-    """Step the support foot where the kick can be made, then plan the kick from the measured stance.
+    """Step the support foot (or walk up: both feet) where the kick can be made, then plan the kick from there.
 
     The targets sent at each tick of the step are kept in ``sim.step_targets``.
 
@@ -29,35 +29,55 @@ def step_first(sim: KickSimulation, request: KickRequest, targets: np.ndarray | 
         sim: The simulation, settled, at phase tick 0.
         request: The ball-form kick request (kick frame).
         targets: Joint targets ``(T, 24)`` [rad] to send instead of the engine's, one per tick of the planned
-            step (an open-loop replay); the engine still runs, so that it plans the kick after the step.
+            steps (an open-loop replay); the engine still runs, so that it plans the kick after them.
 
     Returns:
         ``(plan, record)``: the kick's plan and the step's record: the step's summary
         (:meth:`~nao_kick.planner.StepKick.to_json_dict` without its planning times) with ``fell``,
         ``ticks``, ``replanned`` (:attr:`~nao_kick.kick.KickEngine.replanned`) and ``landing_error_m``, the
-        stepped sole's horizontal distance from its target [m].
+        stepped sole's horizontal distance from its target [m] (of a walk-up's two steps, the larger).
 
     Raises:
         PlannerError: Neither the stance nor a step makes the kick (nothing simulated).
-        ValueError: ``targets`` has another number of ticks than the planned step.
+        ValueError: ``targets`` has another number of ticks than the planned steps.
 
     """
     left, right = sim.sole_position("left"), sim.sole_position("right")
     found = sim.engine.start_step(request, *sim.state(), left, right)
     sim.place_ball(sim.to_world(np.asarray(request.ball) + sim.ball_offset))
-    ticks = sim.engine.plan_length
+    fell, ticks = _run(sim, targets, 0), sim.engine.plan_length
+    second = sim.engine.start_second_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
+    if second is not None:
+        fell = _run(sim, targets, ticks) or fell
+        ticks += sim.engine.plan_length
     if targets is not None and len(targets) != ticks:
-        raise ValueError(f"step targets: {len(targets)} ticks given, the planned step has {ticks}")
+        raise ValueError(f"step targets: {len(targets)} ticks given, the planned steps have {ticks}")
+    plan = sim.engine.start_after_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
+    landed = [
+        sim.to_kick(sim.sole_position(s.swing_foot)) - s.target_position for s in (found.step, second) if s is not None
+    ]
+    record = {k: v for k, v in found.to_json_dict().items() if not k.endswith("time_ms")}  # outcomes only
+    record.get("second_step", {}).pop("solve_time_ms", None)
+    record |= {"fell": fell, "ticks": ticks, "replanned": sim.engine.replanned}
+    return plan, record | {"landing_error_m": max(float(np.hypot(d[0], d[1])) for d in landed)}
+
+
+def _run(sim: KickSimulation, targets: np.ndarray | None, first: int) -> bool:
+    """Run the engine's current step to its end, sending ``targets[first:]`` where given; whether it fell.
+
+    Raises:
+        ValueError: ``targets`` ends before the step does.
+
+    """
+    ticks = sim.engine.plan_length
+    if targets is not None and len(targets) < first + ticks:
+        raise ValueError(f"step targets: {len(targets)} ticks given, the planned steps have at least {first + ticks}")
     sim.phase_tick = -ticks - 1  # before the kick's tick 0, as the settling
     fell = False
     for k in range(ticks):
         command = sim.engine.step(*sim.state())
-        sent = command if targets is None else np.asarray(targets[k], dtype=float)
+        sent = command if targets is None else np.asarray(targets[first + k], dtype=float)
         sim.apply(sent)
         sim.step_targets.append(sent.copy())
         fell = fell or fallen(sim)
-    plan = sim.engine.start_after_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
-    landed = sim.to_kick(sim.sole_position(found.step.swing_foot)) - found.step.target_position
-    record = {k: v for k, v in found.to_json_dict().items() if not k.endswith("time_ms")}  # outcomes only
-    record |= {"fell": fell, "ticks": ticks, "replanned": sim.engine.replanned}
-    return plan, record | {"landing_error_m": float(np.hypot(landed[0], landed[1]))}
+    return fell

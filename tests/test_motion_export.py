@@ -93,21 +93,27 @@ def test_unknown_suffix_is_an_invalid_argument(tmp_path, capsys):
     assert main([*KICK, "--policy", str(tmp_path / "no_run")]) == EXIT_INVALID
 
 
-def test_a_kick_after_a_step_is_exported_with_its_step_and_replays_exactly(tmp_path, capsys):
-    """A kick that needs a step is exported from the standing stance on: the step's targets, then the kick's,
-    as the runner sent them; replayed open loop on the nominal model they repeat the kick's ball velocity to
-    the last bit. A replay that leaves the step out is refused."""
+@pytest.mark.parametrize(
+    ("ball", "deg", "speed", "walk_up"),
+    [((0.24, 0.07), 33.0, 0.7, False), ((0.203, 0.039), -70.57, 0.468, True)],
+    ids=["step", "walk-up"],
+)
+def test_a_kick_after_a_step_is_exported_with_its_step_and_replays_exactly(tmp_path, capsys, ball, deg, speed, walk_up):
+    """A kick that needs a step (or a walk-up: two) is exported from the standing stance on: the steps' targets,
+    then the kick's, as the runner sent them; replayed open loop on the nominal model they repeat the kick's ball
+    velocity to the last bit. A replay that leaves the steps out is refused."""
     path = tmp_path / "kick.json"
-    velocity = [f"{0.7 * np.cos(np.radians(33)):.4f}", f"{0.7 * np.sin(np.radians(33)):.4f}", "0"]
-    argv = ["kick", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--export-motion", str(path), "--json"]
+    velocity = [f"{speed * np.cos(np.radians(deg)):.4f}", f"{speed * np.sin(np.radians(deg)):.4f}", "0"]
+    where = [str(ball[0]), str(ball[1]), "0.05"]
+    argv = ["kick", "--ball", *where, "--velocity", *velocity, "--export-motion", str(path), "--json"]
     capsys.readouterr()
     assert main(argv) == 0
     result = json.loads(capsys.readouterr().out)
-    assert result["step"] is not None
+    assert result["step"] is not None and ("second_step" in result["step"]) == walk_up
     d = json.loads(path.read_text())
     step_ticks, angles = d["step_ticks"], np.array(d["angleLists"]).T
     assert step_ticks == result["step"]["ticks"] > 0 and d["ticks"] == len(angles) > step_ticks
-    request = KickRequest(ball=(0.24, 0.07, 0.05), velocity=[float(v) for v in velocity])
+    request = KickRequest(ball=(*ball, 0.05), velocity=[float(v) for v in velocity])
     motion = KickMotion(angles, d["dt"], step_ticks=step_ticks)
     again = replay(KickSimulation(), request, motion.targets(), motion.step_ticks)
     assert again["ball_velocity"] == result["ball_velocity"] and again["fell"] is False

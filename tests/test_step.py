@@ -25,6 +25,7 @@ from nao_kick.planner import (
 from nao_kick.planner.step import check
 
 CFG = PlannerConfig(step=StepConfig(enabled=True))
+ONE_STEP = PlannerConfig(step=StepConfig(enabled=True, walk_up=False))
 NO_STEP = PlannerConfig(step=StepConfig(enabled=False))
 SOLES = {"left": np.array([0.0, 0.05, 0.0]), "right": np.array([0.0, -0.05, 0.0])}
 HIPS = {"left": np.array([0.0, 0.05, 0.232]), "right": np.array([0.0, -0.05, 0.232])}  # standing stance
@@ -148,11 +149,11 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
         except InfeasibleRequest:
             refused += 1
         try:
-            found = plan_step_kick(request, CFG)
+            found = plan_step_kick(request, ONE_STEP)
         except InfeasibleRequest as exc:
-            assert "no step of the support foot" in str(exc)
+            assert "no step of the support foot" in str(exc) and "walk-up" not in str(exc)
             continue
-        assert isinstance(found, StepKick)
+        assert isinstance(found, StepKick) and found.second is None
         stepped += 1
         step, kick = found.step, found.kick
         assert step.swing_foot == kick.support_foot
@@ -187,6 +188,8 @@ def test_step_kicks_are_on_by_default():
         ("lower", 0.2, InvalidRequest),
         ("a_max", (4.0, -1.0, 4.0), InvalidRequest),
         ("dwell_time", -0.1, InvalidRequest),
+        ("walk_up", "yes", TypeError),
+        ("walk_outward_range", (0.0, 0.3), InvalidRequest),
     ],
 )
 def test_step_config_is_validated(field, value, error):

@@ -20,6 +20,7 @@ from nao_kick.controller import Command, ControllerConfig, ControllerError, Tick
 from nao_kick.kick.frame import KickFrame
 from nao_kick.kick.references import plan_reference, standing_reference, support_at
 from nao_kick.planner import (
+    ConstraintViolation,
     InfeasibleRequest,
     KickPlan,
     KickRequest,
@@ -27,7 +28,9 @@ from nao_kick.planner import (
     StepKick,
     StepPlan,
     after_step,
+    kick_hip,
     plan_kick,
+    plan_step,
     plan_step_kick,
     stance_hips,
 )
@@ -195,6 +198,44 @@ class KickEngine:
         self._reset_failures()
         return found
 
+    def start_second_step(
+        self, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray
+    ) -> StepPlan | None:
+        """Plan the second step of a walk-up (:attr:`StepKick.second`) from the stance measured after the first.
+
+        The step goes to its planned target from where its foot stands, around the foot that landed where it
+        was measured; where that is infeasible the step planned before runs as planned. The next :meth:`step`
+        is its tick 0.
+
+        Returns:
+            The step that runs, or ``None`` when the current step is not the first of a walk-up.
+
+        Raises:
+            RuntimeError: No step was planned.
+
+        """
+        found = self.step_kick
+        if found is None:
+            raise RuntimeError("start_second_step: no step was planned (call start_step first)")
+        planned = found.second
+        if planned is None or self.plan is planned:
+            return None
+        soles = {"left": self.frame.to_kick(left_sole), "right": self.frame.to_kick(right_sole)}
+        for side in soles:
+            soles[side][2] = 0.0
+        com = self.frame.to_kick(self.controller.evaluate(q, v).com)
+        try:
+            step = plan_step(
+                self.planner_config, planned.swing_foot, soles[planned.swing_foot], planned.target_position,
+                soles[planned.support_foot], com, planned.ball, lower=0.0,
+            )  # fmt: skip
+        except (InfeasibleRequest, ConstraintViolation):
+            step = planned
+        self.plan = step
+        self.tick = 0
+        self._reset_failures()
+        return step
+
     def start_after_step(self, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray) -> KickPlan:
         """Plan the kick of :meth:`start_step` from the stance measured after the step; then as :meth:`start`.
 
@@ -214,7 +255,10 @@ class KickEngine:
         foot = found.kick.kick_foot
         support = self.frame.to_kick(left_sole if foot == "right" else right_sole)
         step = self.planner_config.step
-        hip = stance_hips(self.planner_config, foot, support, step.lower, step.hip_shift_y)[0]
+        if found.second is None:
+            hip = stance_hips(self.planner_config, foot, support, step.lower, step.hip_shift_y)[0]
+        else:  # a walk-up: the standing stance moved
+            hip = kick_hip(self.planner_config, foot, support)
         self.stand(q, v, self.frame)
         request = dataclasses.replace(found.request, foot=foot, hip_position=hip)
         try:

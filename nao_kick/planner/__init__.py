@@ -20,6 +20,7 @@ from .step_config import StepConfig
 from .step_kick import StepKick, after_step, plan_step_kick
 from .types import KickPlan, KickRequest
 from .verify import check, verify
+from .walk import kick_hip, plan_walk_up
 
 __all__ = [
     "A_MAX_DEFAULT",
@@ -36,12 +37,14 @@ __all__ = [
     "StepPlan",
     "build_problem",
     "check",
+    "kick_hip",
     "lower_bound_steps",
     "phase_specs",
     "plan_kick",
     "plan_step",
     "after_step",
     "plan_step_kick",
+    "plan_walk_up",
     "search_min_steps",
     "solve_checked",
     "solve_phase",

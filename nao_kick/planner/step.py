@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from .config import PlannerConfig
-from .errors import ConstraintViolation, InfeasibleRequest
+from .errors import ConstraintViolation, InfeasibleRequest, InvalidRequest
 from .integrator import integrate
 from .kick import quintic
 from .outline import ball_gap
@@ -139,6 +139,7 @@ def plan_step(
     support: np.ndarray,
     com_start: np.ndarray,
     ball: np.ndarray | None = None,
+    lower: float | None = None,
 ) -> StepPlan:
     """Plan a step of ``foot`` from ``start`` to ``target`` while the other foot stands at ``support``.
 
@@ -153,6 +154,8 @@ def plan_step(
         support: The standing sole point [m], (3,).
         com_start: The CoM now [m], (3,).
         ball: A ball to step around [m], (3,), or ``None``.
+        lower: How much the CoM lowers from ``com_start`` [m] (``None``: ``StepConfig.lower``; 0 for a step
+            that starts from a stance already lowered by one).
 
     Returns:
         A :class:`StepPlan` that has passed :func:`check`.
@@ -196,8 +199,11 @@ def plan_step(
     support_foot = "right" if foot == "left" else "left"
     offs = np.asarray(getattr(cfg, f"com_offset_{support_foot}"))
     com0 = np.asarray(com_start, dtype=float)
-    com_on = np.array([support[0] + offs[0], support[1] + offs[1], com0[2] - sc.lower])
-    com_end = com0 + 0.5 * (target - start) * (1.0, 1.0, 0.0) - np.array([0.0, 0.0, sc.lower])
+    drop = sc.lower if lower is None else lower
+    if not 0.0 <= drop <= 0.05:
+        raise InvalidRequest(f"plan_step: lower must lie within [0, 0.05] m, got {lower!r}")
+    com_on = np.array([support[0] + offs[0], support[1] + offs[1], com0[2] - drop])
+    com_end = com0 + 0.5 * (target - start) * (1.0, 1.0, 0.0) - np.array([0.0, 0.0, drop])
     com = [np.empty((n_tot, 3)), np.zeros((n_tot, 3)), np.zeros((n_tot, 3))]
     for arr, seg in zip(com, quintic(com0, com_on, ns, dt), strict=True):
         arr[: ns + 1] = seg

@@ -48,6 +48,12 @@ class StepConfig:
             a step of this duration.
         a_max: Per-axis bound on the stepping foot's acceleration [m/s^2], (3,): below the kick's, so that the
             step moves the support CoP little.
+        walk_up: Whether a kick that neither the stance nor a step of the support foot can make may walk up
+            first: both feet step by the same displacement (:mod:`.walk`), and the kick starts from the standing
+            stance so moved (side kicks and balls far to the side, where the kicking foot's own start is out of
+            its hip's reach once the support foot alone has stepped).
+        walk_outward_range: Range of a walk-up's lateral displacement, away from the kicking foot [m] (negative:
+            towards it); along x it is ``forward_range``.
         dwell_time: How long the kick after a step holds the CoM over its support foot between the weight
             shift and the unloading before lift-off [s] (``PlannerConfig.dwell_time`` of that kick). The
             stance after a step is wider than the standing one, the weight shift longer (8-9 cm against 5),
@@ -67,11 +73,14 @@ class StepConfig:
     swing_time: float = 0.30
     a_max: tuple[float, float, float] = (4.0, 4.0, 4.0)
     dwell_time: float = 0.40
+    walk_up: bool = True
+    walk_outward_range: tuple[float, float] = (-0.12, 0.12)
 
     def __post_init__(self) -> None:
         err = InvalidRequest
         object.__setattr__(self, "enabled", check.flag(_OWNER, "enabled", self.enabled))
-        for name in ("forward_range", "outward_range"):
+        object.__setattr__(self, "walk_up", check.flag(_OWNER, "walk_up", self.walk_up))
+        for name in ("forward_range", "outward_range", "walk_outward_range"):
             object.__setattr__(self, name, check.interval(_OWNER, name, getattr(self, name), -0.2, 0.2, error=err))
         lower = check.number(_OWNER, "lower", self.lower, lo=0.0, hi=0.05, error=err)
         object.__setattr__(self, "lower", lower)

@@ -23,6 +23,7 @@ from .outline import outline_gap
 from .phases import DEFAULT_CONFIG
 from .step import StepPlan, plan_step, stance_hips
 from .types import KickPlan, KickRequest
+from .walk import plan_walk_up
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,8 @@ class StepKick:
         direct_refusal: Why the standing stance could not make the kick.
         candidates: Stances tried before one was feasible.
         solve_time_ms: Planning wall time of the whole search [ms].
+        second: The second step of a walk-up (:mod:`.walk`: both feet step by ``offset``, ``step`` is the
+            first of the two), or ``None`` for a step of the support foot alone.
 
     """
 
@@ -48,11 +51,14 @@ class StepKick:
     direct_refusal: str
     candidates: int
     solve_time_ms: float
+    second: StepPlan | None = None
 
     def to_json_dict(self) -> dict:
         """A JSON-serialisable summary of the step (the kick's plan has its own)."""
         out = self.step.to_json_dict()
         out |= {"offset_m": self.offset.tolist(), "direct_refusal": self.direct_refusal}
+        if self.second is not None:
+            out["second_step"] = self.second.to_json_dict()
         return out | {"candidates": self.candidates, "search_time_ms": self.solve_time_ms}
 
 
@@ -164,10 +170,22 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
                 step=step, kick=kick, request=kick_request, offset=np.array([dx, out]), direct_refusal=str(refusal),
                 candidates=tried, solve_time_ms=(time.perf_counter() - t_start) * 1e3,
             )  # fmt: skip
+    walk = "" if not cfg.step.walk_up else f", nor a walk-up of both feet (outward {cfg.step.walk_outward_range} m)"
+    if cfg.step.walk_up:
+        request = dataclasses.replace(request, left_sole=soles["left"], right_sole=soles["right"], com_start=com0)
+        found = plan_walk_up(request, cfg, kick_cfg, feet)
+        if found is not None:
+            (first_step, second), kick, kick_request, move, more = found
+            why = f"{kick.kick_foot}: after a walk-up of both feet, the shortest that makes a kick feasible"
+            object.__setattr__(kick, "foot_choice", why)
+            return StepKick(
+                step=first_step, kick=kick, request=kick_request, offset=move, direct_refusal=str(refusal),
+                candidates=tried + more, solve_time_ms=(time.perf_counter() - t_start) * 1e3, second=second,
+            )  # fmt: skip
     raise InfeasibleRequest(
         refusal.limit,
         f"{refusal}; and no step of the support foot (x {cfg.step.forward_range} m, outward "
-        f"{cfg.step.outward_range} m, every {cfg.step.grid} m: {tried} stances) makes the kick feasible",
+        f"{cfg.step.outward_range} m, every {cfg.step.grid} m: {tried} stances){walk} makes the kick feasible",
         refusal.value,
         refusal.bound,
     ) from refusal

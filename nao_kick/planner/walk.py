@@ -1,0 +1,148 @@
+"""A walk-up before a kick: both feet step by the same displacement, then the standing stance's kick.
+
+Where neither the standing stance nor a step of the support foot can make a kick (side kicks, balls far to the
+side or far ahead), one foot's step is not enough: once the support foot has stepped out or ahead, the pelvis
+stands over it and the kicking foot's own start is out of its hip's reach (docs/results.md, *Coverage of the
+workspace*). The robot then moves its whole stance: one foot steps by a displacement, the other by the same
+one, and the kick starts from the standing stance so moved. Its hips are those of a kick after a step
+(:func:`kick_hip`: ``StepConfig.lower`` lower, ``StepConfig.hip_shift_y`` towards the support foot): after two
+steps the pelvis goes over the support foot as after one (measured in MuJoCo at lift-off: 6.5 cm towards it);
+planned with the standing stance's hips instead, 9 of 12 walk-up kicks fell (docs/results.md, *Walk-up*).
+
+:func:`plan_walk_up` tries the displacements of :func:`displacements` in order of length (both feet for
+``foot="auto"``), the support foot's step first and, where that one is infeasible, the kicking foot's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .config import PlannerConfig
+from .errors import ConstraintViolation, InfeasibleRequest
+from .geometry import strike_geometry
+from .kick import plan_one_foot
+from .outline import outline_gap
+from .step import StepPlan, plan_step, stance_hips
+from .types import KickPlan, KickRequest
+
+
+def displacements(cfg: PlannerConfig) -> np.ndarray:
+    """A walk-up's candidate displacements ``(m, 2)`` [m] (x, away from the kicking foot), shortest first.
+
+    Along x ``StepConfig.forward_range``, laterally ``StepConfig.walk_outward_range``, every ``StepConfig.grid``;
+    (0, 0) left out.
+    """
+    sc = cfg.step
+
+    def axis(lo: float, hi: float) -> np.ndarray:
+        k0, k1 = int(np.ceil(lo / sc.grid - 1e-9)), int(np.floor(hi / sc.grid + 1e-9))
+        return np.arange(k0, k1 + 1) * sc.grid
+
+    grid = np.array([(x, y) for x in axis(*sc.forward_range) for y in axis(*sc.walk_outward_range)])
+    grid = grid[np.hypot(grid[:, 0], grid[:, 1]) > 1e-9]
+    return grid[np.lexsort((grid[:, 1], grid[:, 0], np.hypot(grid[:, 0], grid[:, 1])))]
+
+
+def kick_hip(cfg: PlannerConfig, foot: str, support_sole: np.ndarray) -> np.ndarray:
+    """The kicking hip joint centre [m], (3,), over ``support_sole`` as in a kick after a step (`stance_hips`)."""
+    return stance_hips(cfg, foot, support_sole, cfg.step.lower, cfg.step.hip_shift_y)[0]
+
+
+def _may_kick(cfg: PlannerConfig, request: KickRequest, foot: str, start: np.ndarray, moves: np.ndarray) -> np.ndarray:
+    """Which moves ``(m, 3)`` of the stance pass the kick's impact pre-checks (outlines apart, reach), (m,) bool.
+
+    The start's checks do not change with a move of the whole stance (the hips move with it). The same
+    necessary conditions as :func:`~.phases.prepare`, with a little slack: a move it rules out would be refused
+    there, so only the planning time changes.
+    """
+    side = 1.0 if foot == "left" else -1.0
+    velocity = np.asarray(request.velocity, dtype=float)
+    speed = float(np.hypot(velocity[0], velocity[1]))
+    if speed < 1e-9:
+        return np.ones(len(moves), dtype=bool)  # prepare() refuses it with its own message
+    target, _ = strike_geometry(np.asarray(request.ball, dtype=float), velocity * (1, 1, 0) / speed, side, cfg)
+    other = "right" if foot == "left" else "left"
+    support = np.asarray(request.left_sole if other == "left" else request.right_sole, dtype=float)
+    supports = support[None, :] + moves
+    hips = stance_hips(cfg, foot, supports, cfg.step.lower, cfg.step.hip_shift_y)[0]
+    off = np.array([0.0, 0.0, cfg.ankle_height])
+    ok = outline_gap(target[None, :2] - supports[:, :2], cfg, side) >= cfg.foot_margin - 1e-9
+    return ok & (np.linalg.norm(target + off - hips, axis=1) <= cfg.reach_max - cfg.reach_cut_margin + 1e-9)
+
+
+def two_steps(
+    cfg: PlannerConfig, foot: str, soles: dict, moved: dict, com: np.ndarray, ball: np.ndarray
+) -> tuple[StepPlan, StepPlan] | None:
+    """The two steps of a walk-up: the support foot's then the kicking foot's, or the other way round.
+
+    Args:
+        cfg: Planner configuration.
+        foot: The kicking foot.
+        soles: The sole points now, by foot [m], (3,) each.
+        moved: Where each lands [m], (3,) each.
+        com: The CoM now [m], (3,).
+        ball: The ball's centre [m], (3,), which both steps go around.
+
+    Returns:
+        The first and the second step, or ``None`` when neither order is feasible.
+
+    """
+    support = "right" if foot == "left" else "left"
+    for first, second in ((support, foot), (foot, support)):
+        try:
+            a = plan_step(cfg, first, soles[first], moved[first], soles[second], com, ball)
+            b = plan_step(cfg, second, soles[second], moved[second], moved[first], a.com_position[-1], ball, lower=0.0)
+        except (InfeasibleRequest, ConstraintViolation):
+            continue
+        return a, b
+    return None
+
+
+def plan_walk_up(
+    request: KickRequest, cfg: PlannerConfig, kick_cfg: PlannerConfig, feet: tuple[str, ...]
+) -> tuple[tuple[StepPlan, StepPlan], KickPlan, KickRequest, np.ndarray, int] | None:
+    """The shortest walk-up whose kick and steps are feasible.
+
+    Args:
+        request: The ball-form request from the stance now (its soles and CoM set).
+        cfg: Planner configuration (``cfg.step``: the displacements and the steps' motion).
+        kick_cfg: The configuration the kick after the steps is planned with.
+        feet: The kicking feet to try, in order.
+
+    Returns:
+        ``(steps, kick, kick_request, displacement (x, outward) [m], candidates tried)``, or ``None``.
+
+    """
+    moves = displacements(cfg)
+    soles = {"left": np.asarray(request.left_sole, dtype=float), "right": np.asarray(request.right_sole, dtype=float)}
+    com = np.asarray(request.com_start, dtype=float)
+    ball = np.asarray(request.ball, dtype=float)
+    world = {}
+    for foot in feet:
+        side = 1.0 if foot == "left" else -1.0
+        world[foot] = np.stack([moves[:, 0], -side * moves[:, 1], 0.0 * moves[:, 0]], axis=1)
+    may = {foot: _may_kick(cfg, request, foot, soles[foot], world[foot]) for foot in feet}
+    tried = 0
+    for i in range(len(moves)):
+        for foot in feet:
+            tried += 1
+            if not may[foot][i]:
+                continue
+            support = "right" if foot == "left" else "left"
+            move = world[foot][i]
+            moved = {side: soles[side] + move for side in soles}
+            kick_request = dataclasses.replace(
+                request, foot=foot, left_sole=moved["left"], right_sole=moved["right"],
+                com_start=com + move - np.array([0.0, 0.0, cfg.step.lower]),
+                hip_position=kick_hip(cfg, foot, moved[support]),
+            )  # fmt: skip
+            try:
+                kick = plan_one_foot(kick_request, kick_cfg)
+            except (InfeasibleRequest, ConstraintViolation):
+                continue
+            steps = two_steps(cfg, foot, soles, moved, com, ball)
+            if steps is not None:
+                return steps, kick, kick_request, moves[i], tried
+    return None

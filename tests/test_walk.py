@@ -1,0 +1,115 @@
+"""The walk-up before a kick: both feet step by one displacement, at every sample apart, and the kick after it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_planner import MARGIN, outline_points
+from test_step import _hip, _request
+
+from nao_kick.planner import (
+    InfeasibleRequest,
+    InvalidRequest,
+    PlannerConfig,
+    StepConfig,
+    StepKick,
+    plan_step,
+    plan_step_kick,
+)
+from nao_kick.planner.step import check
+from nao_kick.planner.walk import displacements
+
+CFG = PlannerConfig()
+ONE_STEP = PlannerConfig(step=StepConfig(walk_up=False))
+SOLES = {"left": np.array([0.0, 0.05, 0.0]), "right": np.array([0.0, -0.05, 0.0])}
+#: A ball 20 cm ahead, 4 cm left, to be kicked 70.6 deg to the right: neither the stance nor one step can.
+WALK = (0.203, 0.039, -70.57, 0.468)
+
+
+def _outline_gap(a: np.ndarray, side_a: float, b: np.ndarray, side_b: float) -> float:
+    """Smallest distance [m] between two feet's outline points at sole points ``a`` and ``b`` (plan view)."""
+    pa, pb = outline_points(side_a) + a[:2], outline_points(side_b) + b[:2]
+    return float(np.min(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)))
+
+
+def test_a_walk_up_moves_both_feet_by_one_displacement():
+    """A kick that the stance and every step of the support foot refuse: both feet step by the same
+    displacement, one after the other, the second around the first where it landed, the CoM lowered once; the
+    kick starts from the standing stance so moved, with the hip that stance puts over the support foot, and
+    every sample of both steps keeps the feet's outlines apart (checked on the outlines' points)."""
+    request = _request(*WALK)
+    with pytest.raises(InfeasibleRequest) as exc:
+        plan_step_kick(request, ONE_STEP)
+    assert "walk-up" not in str(exc.value)
+    found = plan_step_kick(request, CFG)
+    assert isinstance(found, StepKick) and found.second is not None
+    first, second, kick = found.step, found.second, found.kick
+    assert {first.swing_foot, second.swing_foot} == {"left", "right"}
+    move = first.target_position - first.start_position
+    np.testing.assert_allclose(second.target_position - second.start_position, move, atol=1e-12)
+    assert np.linalg.norm(move) > 0.01 and move[2] == 0.0
+    np.testing.assert_allclose(first.start_position, SOLES[first.swing_foot], atol=1e-12)
+    np.testing.assert_allclose(second.start_position, SOLES[second.swing_foot], atol=1e-12)
+    np.testing.assert_allclose(second.support_position, first.target_position, atol=1e-12)
+    np.testing.assert_allclose(kick.start_position, SOLES[kick.kick_foot] + move, atol=1e-12)
+    np.testing.assert_allclose(kick.support_position, SOLES[kick.support_foot] + move, atol=1e-12)
+    np.testing.assert_allclose(kick.hip_position, _hip(kick.kick_foot, kick.support_position, 0.02, 0.055), atol=1e-12)
+    side = 1.0 if kick.kick_foot == "left" else -1.0
+    np.testing.assert_allclose(found.offset, [move[0], -side * move[1]], atol=1e-12)
+    lowered = CFG.com_height - CFG.step.lower
+    np.testing.assert_allclose(first.com_position[first.lift_index :, 2], lowered, atol=1e-12)
+    np.testing.assert_allclose(second.com_position[:, 2], lowered, atol=1e-12)
+    np.testing.assert_allclose(kick.com_position[0], second.com_position[-1], atol=1e-9)
+    for step in (first, second):
+        assert check(step) == []
+        s_move = 1.0 if step.swing_foot == "left" else -1.0
+        gaps = [_outline_gap(p, s_move, step.support_position, -s_move) for p in step.position[step.lift_index :: 3]]
+        assert min(gaps) >= MARGIN - 2e-3, min(gaps)  # the outline points are 1 mm apart
+    json = found.to_json_dict()
+    assert json["second_step"]["swing_foot"] == second.swing_foot
+
+
+def test_a_request_no_walk_up_can_make_names_it():
+    """A side kick far beyond the legs' reach: refused, the message naming the stance's limit, the steps of the
+    support foot and the walk-ups tried."""
+    with pytest.raises(InfeasibleRequest) as exc:
+        plan_step_kick(_request(0.26, -0.10, 90.0, 1.0), CFG)
+    assert exc.value.limit in ("reach", "support_foot_clearance") and "walk-up" in str(exc.value)
+
+
+def test_walk_up_displacements_are_the_grid_shortest_first():
+    """Every displacement of the configured ranges on the grid, (0, 0) left out, in order of length."""
+    moves = displacements(CFG)
+    sc = CFG.step
+    assert len(moves) == 9 * 13 - 1
+    lengths = np.hypot(moves[:, 0], moves[:, 1])
+    assert np.all(np.diff(lengths) >= -1e-12) and lengths[0] > 0
+    assert moves[:, 0].min() == pytest.approx(sc.forward_range[0]) and moves[:, 0].max() == pytest.approx(0.10)
+    assert moves[:, 1].min() == pytest.approx(-0.12) and moves[:, 1].max() == pytest.approx(0.12)
+
+
+def test_a_step_lowers_the_com_by_what_it_is_told():
+    """``plan_step(lower=0)`` keeps the CoM at its start height; a negative ``lower`` is refused by name."""
+    com = np.array([0.0, 0.0, 0.2])
+    step = plan_step(CFG, "left", SOLES["left"], SOLES["left"] + [0.02, 0.0, 0.0], SOLES["right"], com, lower=0.0)
+    np.testing.assert_allclose(step.com_position[:, 2], 0.2, atol=1e-12)
+    with pytest.raises(InvalidRequest, match="lower"):
+        plan_step(CFG, "left", SOLES["left"], SOLES["left"] + [0.02, 0.0, 0.0], SOLES["right"], com, lower=-0.01)
+
+
+def test_a_walk_up_kick_in_mujoco():
+    """In MuJoCo both feet step, each landing within 5 mm of its target, without a fall; the kick planned from
+    the stance measured then sends the ball as asked (within 5 deg and 12 %) without a fall or a QP failure."""
+    from nao_kick_env.config import RunnerConfig
+    from nao_kick_env.runner import run_kick
+
+    result, sim = run_kick(_request(*WALK), RunnerConfig(planner=CFG))
+    step = result["step"]
+    assert step is not None and "second_step" in step and not step["fell"], step
+    assert step["landing_error_m"] < 0.005
+    for s in (step, step["second_step"]):
+        landed = sim.to_kick(sim.sole_position(s["swing_foot"]))
+        assert np.hypot(*(landed - s["target_position"])[:2]) < 0.005
+    assert not result["fell"] and result["qp_failures"] == 0
+    assert result["direction_error_deg"] < 5.0
+    assert abs(result["ball_speed_mps"] / WALK[3] - 1.0) < 0.12

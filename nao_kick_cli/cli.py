@@ -127,10 +127,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({**plan.to_json_dict(), "step": None if step is None else step.to_json_dict(), **extra}))
     else:
-        if step is not None and step.second is not None:
-            took = step.step.duration_s + step.second.duration_s
-            print(f"first a walk-up: the {step.step.swing_foot}, then the {step.second.swing_foot} foot by "
-                  f"{step.offset.round(3).tolist()} m (forward, outward of the support foot), {took:.2f} s; "
+        if step is not None and step.walk:
+            took = step.step.duration_s + sum(s.duration_s for s in step.walk)
+            feet = ", ".join(s.swing_foot for s in (step.step, *step.walk))
+            print(f"first a walk-up of {len(step.walk) + 1} steps ({feet}) by {step.offset.round(3).tolist()} m "
+                  f"(forward, outward of the support foot), {took:.2f} s; "
                   f"the stance alone: {step.direct_refusal}")  # fmt: skip
         elif step is not None:
             print(f"first a step of the {step.step.swing_foot} foot by {step.offset.round(3).tolist()} m (forward, "

@@ -1,8 +1,10 @@
-"""The step before a kick, in MuJoCo: the support foot steps, then the kick is planned from where it landed.
+"""The steps before a kick, in MuJoCo: the support foot steps (or both walk up), then the kick is planned from there.
 
 Where the stance after settling cannot make the kick, :func:`step_first` has the engine plan a step of the
-support foot (:func:`nao_kick.planner.plan_step_kick`), runs it in the simulation with the ball in place,
-and plans the kick from the stance it then measures (:meth:`nao_kick.kick.KickEngine.start_after_step`).
+support foot or a walk-up of both (:func:`nao_kick.planner.plan_step_kick`), runs it in the simulation with the
+ball in place, each step of a walk planned again from the stance measured before it
+(:meth:`nao_kick.kick.KickEngine.start_next_step`), and plans the kick from the stance it then measures
+(:meth:`nao_kick.kick.KickEngine.start_after_step`).
 The step runs before the kick's tick 0, like the settling: the episode (and a residual policy) starts with
 the kick. A fall during the step is the kick's fall.
 """
@@ -35,7 +37,7 @@ def step_first(sim: KickSimulation, request: KickRequest, targets: np.ndarray | 
         ``(plan, record)``: the kick's plan and the step's record: the step's summary
         (:meth:`~nao_kick.planner.StepKick.to_json_dict` without its planning times) with ``fell``,
         ``ticks``, ``replanned`` (:attr:`~nao_kick.kick.KickEngine.replanned`) and ``landing_error_m``, the
-        stepped sole's horizontal distance from its target [m] (of a walk-up's two steps, the larger).
+        stepped sole's horizontal distance from its target [m] (of a walk-up's steps, the largest).
 
     Raises:
         PlannerError: Neither the stance nor a step makes the kick (nothing simulated).
@@ -45,25 +47,25 @@ def step_first(sim: KickSimulation, request: KickRequest, targets: np.ndarray | 
     left, right = sim.sole_position("left"), sim.sole_position("right")
     found = sim.engine.start_step(request, *sim.state(), left, right)
     sim.place_ball(sim.to_world(np.asarray(request.ball) + sim.ball_offset))
-    fell, ticks = _run(sim, targets, 0), sim.engine.plan_length
-    second = sim.engine.start_second_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
-    if second is not None:
-        fell = _run(sim, targets, ticks) or fell
+    landed = []
+    fell, ticks = _run(sim, targets, 0, landed), sim.engine.plan_length
+    while sim.engine.start_next_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right")) is not None:
+        fell = _run(sim, targets, ticks, landed) or fell
         ticks += sim.engine.plan_length
     if targets is not None and len(targets) != ticks:
         raise ValueError(f"step targets: {len(targets)} ticks given, the planned steps have {ticks}")
     plan = sim.engine.start_after_step(*sim.state(), sim.sole_position("left"), sim.sole_position("right"))
-    landed = [
-        sim.to_kick(sim.sole_position(s.swing_foot)) - s.target_position for s in (found.step, second) if s is not None
-    ]
     record = {k: v for k, v in found.to_json_dict().items() if not k.endswith("time_ms")}  # outcomes only
-    record.get("second_step", {}).pop("solve_time_ms", None)
+    for step in record.get("walk_steps", []):
+        step.pop("solve_time_ms", None)
     record |= {"fell": fell, "ticks": ticks, "replanned": sim.engine.replanned}
-    return plan, record | {"landing_error_m": max(float(np.hypot(d[0], d[1])) for d in landed)}
+    return plan, record | {"landing_error_m": max(landed)}
 
 
-def _run(sim: KickSimulation, targets: np.ndarray | None, first: int) -> bool:
+def _run(sim: KickSimulation, targets: np.ndarray | None, first: int, landed: list) -> bool:
     """Run the engine's current step to its end, sending ``targets[first:]`` where given; whether it fell.
+
+    The stepped sole's horizontal distance from its target then [m] is appended to ``landed``.
 
     Raises:
         ValueError: ``targets`` ends before the step does.
@@ -80,4 +82,7 @@ def _run(sim: KickSimulation, targets: np.ndarray | None, first: int) -> bool:
         sim.apply(sent)
         sim.step_targets.append(sent.copy())
         fell = fell or fallen(sim)
+    step = sim.engine.plan
+    error = sim.to_kick(sim.sole_position(step.swing_foot)) - step.target_position
+    landed.append(float(np.hypot(error[0], error[1])))
     return fell

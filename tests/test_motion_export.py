@@ -109,7 +109,7 @@ def test_a_kick_after_a_step_is_exported_with_its_step_and_replays_exactly(tmp_p
     capsys.readouterr()
     assert main(argv) == 0
     result = json.loads(capsys.readouterr().out)
-    assert result["step"] is not None and ("second_step" in result["step"]) == walk_up
+    assert result["step"] is not None and ("walk_steps" in result["step"]) == walk_up
     d = json.loads(path.read_text())
     step_ticks, angles = d["step_ticks"], np.array(d["angleLists"]).T
     assert step_ticks == result["step"]["ticks"] > 0 and d["ticks"] == len(angles) > step_ticks

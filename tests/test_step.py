@@ -153,7 +153,7 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
         except InfeasibleRequest as exc:
             assert "no step of the support foot" in str(exc) and "walk-up" not in str(exc)
             continue
-        assert isinstance(found, StepKick) and found.second is None
+        assert isinstance(found, StepKick) and found.walk == ()
         stepped += 1
         step, kick = found.step, found.kick
         assert step.swing_foot == kick.support_foot

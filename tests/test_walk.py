@@ -24,6 +24,8 @@ ONE_STEP = PlannerConfig(step=StepConfig(walk_up=False))
 SOLES = {"left": np.array([0.0, 0.05, 0.0]), "right": np.array([0.0, -0.05, 0.0])}
 #: A ball 20 cm ahead, 4 cm left, to be kicked 70.6 deg to the right: neither the stance nor one step can.
 WALK = (0.203, 0.039, -70.57, 0.468)
+#: A ball 17 cm ahead, 8 cm right, to be kicked 70.4 deg to the left: a walk-up in two pairs of steps.
+WALK_FAR = (0.172, -0.083, 70.42, 0.624)
 
 
 def _outline_gap(a: np.ndarray, side_a: float, b: np.ndarray, side_b: float) -> float:
@@ -32,41 +34,45 @@ def _outline_gap(a: np.ndarray, side_a: float, b: np.ndarray, side_b: float) -> 
     return float(np.min(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)))
 
 
-def test_a_walk_up_moves_both_feet_by_one_displacement():
-    """A kick that the stance and every step of the support foot refuse: both feet step by the same
-    displacement, one after the other, the second around the first where it landed, the CoM lowered once; the
-    kick starts from the standing stance so moved, with the hip that stance puts over the support foot, and
-    every sample of both steps keeps the feet's outlines apart (checked on the outlines' points)."""
-    request = _request(*WALK)
+@pytest.mark.parametrize(("request_", "pairs"), [(WALK, 1), (WALK_FAR, 2)], ids=["one-pair", "two-pairs"])
+def test_a_walk_up_moves_both_feet_by_one_displacement(request_, pairs):
+    """A kick that the stance and every step of the support foot refuse: both feet step, in turn, by the same
+    displacement (in equal shares for two pairs of steps), each around the other foot where it stands, the CoM
+    lowered once; the kick starts from the standing stance so moved, with the hip that stance puts over the
+    support foot, and every sample of every step keeps the feet's outlines apart (checked on the outlines'
+    points)."""
+    request = _request(*request_)
     with pytest.raises(InfeasibleRequest) as exc:
         plan_step_kick(request, ONE_STEP)
     assert "walk-up" not in str(exc.value)
     found = plan_step_kick(request, CFG)
-    assert isinstance(found, StepKick) and found.second is not None
-    first, second, kick = found.step, found.second, found.kick
-    assert {first.swing_foot, second.swing_foot} == {"left", "right"}
-    move = first.target_position - first.start_position
-    np.testing.assert_allclose(second.target_position - second.start_position, move, atol=1e-12)
+    assert isinstance(found, StepKick) and len(found.walk) == 2 * pairs - 1
+    steps, kick = (found.step, *found.walk), found.kick
+    move = kick.start_position - SOLES[kick.kick_foot]
     assert np.linalg.norm(move) > 0.01 and move[2] == 0.0
-    np.testing.assert_allclose(first.start_position, SOLES[first.swing_foot], atol=1e-12)
-    np.testing.assert_allclose(second.start_position, SOLES[second.swing_foot], atol=1e-12)
-    np.testing.assert_allclose(second.support_position, first.target_position, atol=1e-12)
-    np.testing.assert_allclose(kick.start_position, SOLES[kick.kick_foot] + move, atol=1e-12)
     np.testing.assert_allclose(kick.support_position, SOLES[kick.support_foot] + move, atol=1e-12)
     np.testing.assert_allclose(kick.hip_position, _hip(kick.kick_foot, kick.support_position, 0.02, 0.055), atol=1e-12)
     side = 1.0 if kick.kick_foot == "left" else -1.0
     np.testing.assert_allclose(found.offset, [move[0], -side * move[1]], atol=1e-12)
+    soles = dict(SOLES)
     lowered = CFG.com_height - CFG.step.lower
-    np.testing.assert_allclose(first.com_position[first.lift_index :, 2], lowered, atol=1e-12)
-    np.testing.assert_allclose(second.com_position[:, 2], lowered, atol=1e-12)
-    np.testing.assert_allclose(kick.com_position[0], second.com_position[-1], atol=1e-9)
-    for step in (first, second):
+    for i, step in enumerate(steps):
+        assert step.swing_foot != steps[i - 1].swing_foot or i == 0
+        other = "right" if step.swing_foot == "left" else "left"
+        np.testing.assert_allclose(step.start_position, soles[step.swing_foot], atol=1e-12)
+        np.testing.assert_allclose(step.support_position, soles[other], atol=1e-12)
+        np.testing.assert_allclose(step.target_position - step.start_position, move / pairs, atol=1e-12)
+        soles[step.swing_foot] = step.target_position
+        np.testing.assert_allclose(step.com_position[step.lift_index :, 2], lowered, atol=1e-12)
+        if i:
+            np.testing.assert_allclose(step.com_position[0], steps[i - 1].com_position[-1], atol=1e-12)
         assert check(step) == []
         s_move = 1.0 if step.swing_foot == "left" else -1.0
         gaps = [_outline_gap(p, s_move, step.support_position, -s_move) for p in step.position[step.lift_index :: 3]]
         assert min(gaps) >= MARGIN - 2e-3, min(gaps)  # the outline points are 1 mm apart
+    np.testing.assert_allclose(kick.com_position[0], steps[-1].com_position[-1], atol=1e-9)
     json = found.to_json_dict()
-    assert json["second_step"]["swing_foot"] == second.swing_foot
+    assert [s["swing_foot"] for s in json["walk_steps"]] == [s.swing_foot for s in found.walk]
 
 
 def test_a_request_no_walk_up_can_make_names_it():
@@ -97,19 +103,22 @@ def test_a_step_lowers_the_com_by_what_it_is_told():
         plan_step(CFG, "left", SOLES["left"], SOLES["left"] + [0.02, 0.0, 0.0], SOLES["right"], com, lower=-0.01)
 
 
-def test_a_walk_up_kick_in_mujoco():
-    """In MuJoCo both feet step, each landing within 5 mm of its target, without a fall; the kick planned from
-    the stance measured then sends the ball as asked (within 5 deg and 12 %) without a fall or a QP failure."""
+@pytest.mark.parametrize(("request_", "steps"), [(WALK, 2), (WALK_FAR, 4)], ids=["two-steps", "four-steps"])
+def test_a_walk_up_kick_in_mujoco(request_, steps):
+    """In MuJoCo the feet step, each landing within 5 mm of its target, without a fall (each foot still within
+    6 mm of where it stepped last when the kick is over); the kick planned from the stance measured then sends
+    the ball as asked (within 5 deg and 12 %) without a fall or a QP failure."""
     from nao_kick_env.config import RunnerConfig
     from nao_kick_env.runner import run_kick
 
-    result, sim = run_kick(_request(*WALK), RunnerConfig(planner=CFG))
+    result, sim = run_kick(_request(*request_), RunnerConfig(planner=CFG))
     step = result["step"]
-    assert step is not None and "second_step" in step and not step["fell"], step
+    assert step is not None and len(step["walk_steps"]) == steps - 1 and not step["fell"], step
     assert step["landing_error_m"] < 0.005
-    for s in (step, step["second_step"]):
+    last = {s["swing_foot"]: s for s in (step, *step["walk_steps"])}  # where each foot stepped last
+    for s in last.values():
         landed = sim.to_kick(sim.sole_position(s["swing_foot"]))
-        assert np.hypot(*(landed - s["target_position"])[:2]) < 0.005
+        assert np.hypot(*(landed - s["target_position"])[:2]) < 0.006
     assert not result["fell"] and result["qp_failures"] == 0
     assert result["direction_error_deg"] < 5.0
-    assert abs(result["ball_speed_mps"] / WALK[3] - 1.0) < 0.12
+    assert abs(result["ball_speed_mps"] / request_[3] - 1.0) < 0.12

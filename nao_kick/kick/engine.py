@@ -86,6 +86,7 @@ class KickEngine:
         self._weight = robot.total_mass * GRAVITY
         self.plan: KickPlan | StepPlan | None = None
         self.step_kick: StepKick | None = None
+        self._walked = 0  # steps of the walk-up started (start_next_step)
         self.replanned = True
         self.frame = KickFrame(np.zeros(3), np.eye(3))
         self.tick = 0
@@ -194,21 +195,22 @@ class KickEngine:
             raise InfeasibleRequest("step_not_needed", "the stance now can make the kick: call start()")
         self.plan = found.step
         self.step_kick = found
+        self._walked = 0
         self.tick = 0
         self._reset_failures()
         return found
 
-    def start_second_step(
+    def start_next_step(
         self, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray
     ) -> StepPlan | None:
-        """Plan the second step of a walk-up (:attr:`StepKick.second`) from the stance measured after the first.
+        """Plan the next step of a walk-up (:attr:`StepKick.walk`) from the stance measured after the last one.
 
-        The step goes to its planned target from where its foot stands, around the foot that landed where it
-        was measured; where that is infeasible the step planned before runs as planned. The next :meth:`step`
-        is its tick 0.
+        The step goes to its planned target from where its foot stands, around the other foot where it was
+        measured; where that is infeasible the step planned before runs as planned. The next :meth:`step` is
+        its tick 0.
 
         Returns:
-            The step that runs, or ``None`` when the current step is not the first of a walk-up.
+            The step that runs, or ``None`` when no step of the walk is left (or there is no walk).
 
         Raises:
             RuntimeError: No step was planned.
@@ -216,10 +218,11 @@ class KickEngine:
         """
         found = self.step_kick
         if found is None:
-            raise RuntimeError("start_second_step: no step was planned (call start_step first)")
-        planned = found.second
-        if planned is None or self.plan is planned:
+            raise RuntimeError("start_next_step: no step was planned (call start_step first)")
+        if self._walked >= len(found.walk):
             return None
+        planned = found.walk[self._walked]
+        self._walked += 1
         soles = {"left": self.frame.to_kick(left_sole), "right": self.frame.to_kick(right_sole)}
         for side in soles:
             soles[side][2] = 0.0
@@ -255,7 +258,7 @@ class KickEngine:
         foot = found.kick.kick_foot
         support = self.frame.to_kick(left_sole if foot == "right" else right_sole)
         step = self.planner_config.step
-        if found.second is None:
+        if not found.walk:
             hip = stance_hips(self.planner_config, foot, support, step.lower, step.hip_shift_y)[0]
         else:  # a walk-up: the standing stance moved
             hip = kick_hip(self.planner_config, foot, support)

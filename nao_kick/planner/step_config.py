@@ -54,6 +54,7 @@ class StepConfig:
             its hip's reach once the support foot alone has stepped).
         walk_outward_range: Range of a walk-up's lateral displacement, away from the kicking foot [m] (negative:
             towards it); along x it is ``forward_range``.
+        walk_pairs: The most pairs of steps a walk-up may take (each pair moves the stance by an equal share).
         dwell_time: How long the kick after a step holds the CoM over its support foot between the weight
             shift and the unloading before lift-off [s] (``PlannerConfig.dwell_time`` of that kick). The
             stance after a step is wider than the standing one, the weight shift longer (8-9 cm against 5),
@@ -75,11 +76,14 @@ class StepConfig:
     dwell_time: float = 0.40
     walk_up: bool = True
     walk_outward_range: tuple[float, float] = (-0.12, 0.12)
+    walk_pairs: int = 2
 
     def __post_init__(self) -> None:
         err = InvalidRequest
         object.__setattr__(self, "enabled", check.flag(_OWNER, "enabled", self.enabled))
         object.__setattr__(self, "walk_up", check.flag(_OWNER, "walk_up", self.walk_up))
+        pairs = check.integer(_OWNER, "walk_pairs", self.walk_pairs, lo=1, hi=4, error=err)
+        object.__setattr__(self, "walk_pairs", pairs)
         for name in ("forward_range", "outward_range", "walk_outward_range"):
             object.__setattr__(self, name, check.interval(_OWNER, name, getattr(self, name), -0.2, 0.2, error=err))
         lower = check.number(_OWNER, "lower", self.lower, lo=0.0, hi=0.05, error=err)

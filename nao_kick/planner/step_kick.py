@@ -5,6 +5,7 @@ length (both feet as the kicking foot for ``foot="auto"``, in :func:`~.geometry.
 length) and takes the first whose kick, planned from the stance after the step, and whose step are both
 feasible. The kick's hip is that of the new stance (:func:`~.step.stance_hips`). A robot's loop plans the
 kick once more from the stance it measures after the step (:meth:`nao_kick.kick.KickEngine.start_after_step`).
+Where no such step makes the kick, both feet walk up (:mod:`.walk`) where ``StepConfig.walk_up`` allows it.
 """
 
 from __future__ import annotations
@@ -39,8 +40,8 @@ class StepKick:
         direct_refusal: Why the standing stance could not make the kick.
         candidates: Stances tried before one was feasible.
         solve_time_ms: Planning wall time of the whole search [ms].
-        second: The second step of a walk-up (:mod:`.walk`: both feet step by ``offset``, ``step`` is the
-            first of the two), or ``None`` for a step of the support foot alone.
+        walk: The steps after ``step`` of a walk-up (:mod:`.walk`: both feet step by ``offset``, in pairs), or
+            ``()`` for a step of the support foot alone.
 
     """
 
@@ -51,14 +52,14 @@ class StepKick:
     direct_refusal: str
     candidates: int
     solve_time_ms: float
-    second: StepPlan | None = None
+    walk: tuple[StepPlan, ...] = ()
 
     def to_json_dict(self) -> dict:
         """A JSON-serialisable summary of the step (the kick's plan has its own)."""
         out = self.step.to_json_dict()
         out |= {"offset_m": self.offset.tolist(), "direct_refusal": self.direct_refusal}
-        if self.second is not None:
-            out["second_step"] = self.second.to_json_dict()
+        if self.walk:
+            out["walk_steps"] = [step.to_json_dict() for step in self.walk]
         return out | {"candidates": self.candidates, "search_time_ms": self.solve_time_ms}
 
 
@@ -175,12 +176,12 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
         request = dataclasses.replace(request, left_sole=soles["left"], right_sole=soles["right"], com_start=com0)
         found = plan_walk_up(request, cfg, kick_cfg, feet)
         if found is not None:
-            (first_step, second), kick, kick_request, move, more = found
-            why = f"{kick.kick_foot}: after a walk-up of both feet, the shortest that makes a kick feasible"
+            (first_step, *walk), kick, kick_request, move, more = found
+            why = f"{kick.kick_foot}: after a walk-up of both feet ({len(walk) + 1} steps), the shortest that makes it"
             object.__setattr__(kick, "foot_choice", why)
             return StepKick(
                 step=first_step, kick=kick, request=kick_request, offset=move, direct_refusal=str(refusal),
-                candidates=tried + more, solve_time_ms=(time.perf_counter() - t_start) * 1e3, second=second,
+                candidates=tried + more, solve_time_ms=(time.perf_counter() - t_start) * 1e3, walk=tuple(walk),
             )  # fmt: skip
     raise InfeasibleRequest(
         refusal.limit,

@@ -4,13 +4,15 @@ Where neither the standing stance nor a step of the support foot can make a kick
 side or far ahead), one foot's step is not enough: once the support foot has stepped out or ahead, the pelvis
 stands over it and the kicking foot's own start is out of its hip's reach (docs/results.md, *Coverage of the
 workspace*). The robot then moves its whole stance: one foot steps by a displacement, the other by the same
-one, and the kick starts from the standing stance so moved. Its hips are those of a kick after a step
+one (a pair of steps, or several pairs for a longer way), and the kick starts from the standing stance so
+moved. Its hips are those of a kick after a step
 (:func:`kick_hip`: ``StepConfig.lower`` lower, ``StepConfig.hip_shift_y`` towards the support foot): after two
 steps the pelvis goes over the support foot as after one (measured in MuJoCo at lift-off: 6.5 cm towards it);
 planned with the standing stance's hips instead, 9 of 12 walk-up kicks fell (docs/results.md, *Walk-up*).
 
 :func:`plan_walk_up` tries the displacements of :func:`displacements` in order of length (both feet for
-``foot="auto"``), the support foot's step first and, where that one is infeasible, the kicking foot's.
+``foot="auto"``); each in one pair of steps (the support foot's step first and, where that one is infeasible,
+the kicking foot's), else in more (:func:`walk_steps`).
 """
 
 from __future__ import annotations
@@ -73,9 +75,9 @@ def _may_kick(cfg: PlannerConfig, request: KickRequest, foot: str, start: np.nda
 
 
 def two_steps(
-    cfg: PlannerConfig, foot: str, soles: dict, moved: dict, com: np.ndarray, ball: np.ndarray
+    cfg: PlannerConfig, foot: str, soles: dict, moved: dict, com: np.ndarray, ball: np.ndarray, lowered: bool = False
 ) -> tuple[StepPlan, StepPlan] | None:
-    """The two steps of a walk-up: the support foot's then the kicking foot's, or the other way round.
+    """Two steps that move the stance: the support foot's then the kicking foot's, or the other way round.
 
     Args:
         cfg: Planner configuration.
@@ -84,6 +86,7 @@ def two_steps(
         moved: Where each lands [m], (3,) each.
         com: The CoM now [m], (3,).
         ball: The ball's centre [m], (3,), which both steps go around.
+        lowered: Whether the CoM stands lowered already (by an earlier step), so that it stays at its height.
 
     Returns:
         The first and the second step, or ``None`` when neither order is feasible.
@@ -92,7 +95,7 @@ def two_steps(
     support = "right" if foot == "left" else "left"
     for first, second in ((support, foot), (foot, support)):
         try:
-            a = plan_step(cfg, first, soles[first], moved[first], soles[second], com, ball)
+            a = plan_step(cfg, first, soles[first], moved[first], soles[second], com, ball, 0.0 if lowered else None)
             b = plan_step(cfg, second, soles[second], moved[second], moved[first], a.com_position[-1], ball, lower=0.0)
         except (InfeasibleRequest, ConstraintViolation):
             continue
@@ -100,9 +103,38 @@ def two_steps(
     return None
 
 
+def walk_steps(
+    cfg: PlannerConfig, foot: str, soles: dict, move: np.ndarray, com: np.ndarray, ball: np.ndarray
+) -> tuple[StepPlan, ...] | None:
+    """The steps of a walk-up by ``move`` [m], (3,): one pair of steps (:func:`two_steps`), else more.
+
+    With ``k`` pairs (up to ``StepConfig.walk_pairs``) each pair moves the stance by ``move / k``, the fewest
+    that are feasible taken: a foot steps at most about 4 cm outward of the stance beside the other (the leg's
+    reach from a hip over the standing foot) and less towards it (the outlines), so a stance moves further
+    laterally in more steps.
+
+    Returns:
+        The steps in order (``2 k``), or ``None`` when none of the walks is feasible.
+
+    """
+    for pairs in range(1, cfg.step.walk_pairs + 1):
+        steps: list[StepPlan] = []
+        now, c = dict(soles), com
+        for i in range(1, pairs + 1):
+            nxt = {side: soles[side] + move * (i / pairs) for side in soles}
+            pair = two_steps(cfg, foot, now, nxt, c, ball, lowered=i > 1)
+            if pair is None:
+                break
+            steps += pair
+            now, c = nxt, pair[1].com_position[-1]
+        else:
+            return tuple(steps)
+    return None
+
+
 def plan_walk_up(
     request: KickRequest, cfg: PlannerConfig, kick_cfg: PlannerConfig, feet: tuple[str, ...]
-) -> tuple[tuple[StepPlan, StepPlan], KickPlan, KickRequest, np.ndarray, int] | None:
+) -> tuple[tuple[StepPlan, ...], KickPlan, KickRequest, np.ndarray, int] | None:
     """The shortest walk-up whose kick and steps are feasible.
 
     Args:
@@ -142,7 +174,7 @@ def plan_walk_up(
                 kick = plan_one_foot(kick_request, kick_cfg)
             except (InfeasibleRequest, ConstraintViolation):
                 continue
-            steps = two_steps(cfg, foot, soles, moved, com, ball)
+            steps = walk_steps(cfg, foot, soles, move, com, ball)
             if steps is not None:
                 return steps, kick, kick_request, moves[i], tried
     return None

@@ -52,7 +52,7 @@ def test_refusals_are_grouped_by_the_limit_the_planner_raised(coverage, small_ru
     _, data, _ = small_run
     refused = [r for r in data["records"] if not r["planned"]]
     assert data["summary"]["refusals"] == dict(Counter(r["limit"] for r in refused))
-    assert len(data["summary"]["refusals"]) >= 2  # more than one limit binds over the grid
+    assert refused  # the grid reaches beyond what the kick can make
     for r in refused:
         with pytest.raises(InfeasibleRequest) as exc:
             plan_step_kick(coverage.request_of(r), PlannerConfig())

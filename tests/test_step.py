@@ -32,7 +32,7 @@ HIPS = {"left": np.array([0.0, 0.05, 0.232]), "right": np.array([0.0, -0.05, 0.2
 DT, K_LIFT = 0.01, 8
 
 
-def _hip(foot: str, support_sole: np.ndarray, drop: float, shift: float) -> np.ndarray:
+def moved_hip(foot: str, support_sole: np.ndarray, drop: float, shift: float) -> np.ndarray:
     """The moving leg's hip: the standing stance's, carried by the support sole's displacement, lowered and
     moved ``shift`` towards the support foot (recomputed here from the stance's numbers)."""
     other = "right" if foot == "left" else "left"
@@ -41,7 +41,7 @@ def _hip(foot: str, support_sole: np.ndarray, drop: float, shift: float) -> np.n
     return HIPS[foot] + np.array([d[0], d[1] + towards * shift, -drop])
 
 
-def _request(x: float, y: float, deg: float, speed: float, foot: str = "auto") -> KickRequest:
+def kick_request(x: float, y: float, deg: float, speed: float, foot: str = "auto") -> KickRequest:
     a = np.radians(deg)
     return KickRequest(ball=[x, y, BALL_RADIUS], velocity=[speed * np.cos(a), speed * np.sin(a), 0.0], foot=foot)
 
@@ -55,7 +55,7 @@ def test_stance_hips_carry_the_standing_hips_with_the_support_sole():
         np.testing.assert_allclose(support, HIPS[other], atol=1e-12)
         sole = SOLES[other] + np.array([0.04, -0.03, 0.0])
         moving, support = stance_hips(CFG, foot, sole, 0.02, 0.055)
-        np.testing.assert_allclose(moving, _hip(foot, sole, 0.02, 0.055), atol=1e-12)
+        np.testing.assert_allclose(moving, moved_hip(foot, sole, 0.02, 0.055), atol=1e-12)
         np.testing.assert_allclose(support - moving, HIPS[other] - HIPS[foot], atol=1e-12)
 
 
@@ -93,7 +93,7 @@ def test_step_meets_every_constraint_at_every_sample(foot, dx, out):
         gap = np.linalg.norm((moving + x[k, :2])[:, None] - (standing_pts + support[:2])[None], axis=2).min()
         assert gap >= MARGIN - 1e-6, (k, gap)
         assert np.linalg.norm(moving + x[k, :2] - ball[:2], axis=1).min() >= BALL_RADIUS - 1e-4, k
-    hip = _hip(foot, support, 0.02, 0.055)
+    hip = moved_hip(foot, support, 0.02, 0.055)
     np.testing.assert_allclose(plan.hip_position, hip, atol=1e-12)
     assert np.linalg.norm(x + [0.0, 0.0, ANKLE] - hip, axis=1).max() <= R_MAX + 1e-6
     assert np.linalg.norm(x + [0.0, 0.0, ANKLE] - hip, axis=1).max() < THIGH + TIBIA
@@ -129,7 +129,7 @@ def test_step_refuses_by_name():
 
 def test_a_kick_the_stance_can_make_takes_no_step():
     """A request the stance can make is planned as without steps, to the sample."""
-    request = _request(0.2, -0.055, 0.0, 1.0)
+    request = kick_request(0.2, -0.055, 0.0, 1.0)
     got, ref = plan_step_kick(request, CFG), plan_kick(request)
     assert isinstance(got, KickPlan)
     np.testing.assert_array_equal(got.position, ref.position)
@@ -142,7 +142,8 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
     rng = np.random.default_rng(7)
     refused = stepped = 0
     for _ in range(60):
-        request = _request(rng.uniform(0.17, 0.26), rng.uniform(-0.1, 0.1), rng.uniform(-90, 90), rng.uniform(0.3, 1))
+        x, y = rng.uniform(0.17, 0.26), rng.uniform(-0.1, 0.1)
+        request = kick_request(x, y, rng.uniform(-90, 90), rng.uniform(0.3, 1))
         try:
             plan_kick(request)
             continue
@@ -159,7 +160,7 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
         assert step.swing_foot == kick.support_foot
         np.testing.assert_allclose(kick.support_position, step.target_position, atol=1e-12)
         np.testing.assert_allclose(kick.start_position, SOLES[kick.kick_foot], atol=1e-12)
-        np.testing.assert_allclose(kick.hip_position, _hip(kick.kick_foot, step.target_position, 0.02, 0.055))
+        np.testing.assert_allclose(kick.hip_position, moved_hip(kick.kick_foot, step.target_position, 0.02, 0.055))
         np.testing.assert_allclose(kick.com_position[0], step.com_position[-1], atol=1e-9)
         side = 1.0 if kick.kick_foot == "left" else -1.0
         out = side * (SOLES[step.swing_foot][1] - step.target_position[1])
@@ -171,7 +172,7 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
 def test_step_kicks_are_on_by_default():
     """With ``step.enabled`` (the default) a kick the stance cannot make steps first; without it the stance's
     refusal stands, as it does for ``plan_kick`` (the standing stance alone)."""
-    request = _request(0.24, 0.07, 33.0, 0.7)
+    request = kick_request(0.24, 0.07, 33.0, 0.7)
     with pytest.raises(InfeasibleRequest):
         plan_kick(request)
     with pytest.raises(InfeasibleRequest):
@@ -190,6 +191,8 @@ def test_step_kicks_are_on_by_default():
         ("dwell_time", -0.1, InvalidRequest),
         ("walk_up", "yes", TypeError),
         ("walk_outward_range", (0.0, 0.3), InvalidRequest),
+        ("walk_pairs", 0, InvalidRequest),
+        ("walk_dwell_time", -0.1, InvalidRequest),
     ],
 )
 def test_step_config_is_validated(field, value, error):
@@ -202,14 +205,14 @@ def test_a_kick_after_a_step_dwells_over_its_support_foot():
     over the support foot (the configured CoM offset from the sole point) and its foot at rest all that time;
     the stance's kick lifts off as its shift ends. A negative dwell is refused by name."""
     ns, nd = round(CFG.shift_time / DT), round(CFG.step.dwell_time / DT)
-    kick = plan_step_kick(_request(0.24, 0.07, 33.0, 0.7), CFG).kick
+    kick = plan_step_kick(kick_request(0.24, 0.07, 33.0, 0.7), CFG).kick
     assert nd > 0 and kick.lift_index == ns + nd
     held = slice(ns, kick.lift_index + 1)
     offset = CFG.com_offset_left if kick.support_foot == "left" else CFG.com_offset_right
     np.testing.assert_allclose(kick.com_position[held, :2], np.tile(kick.support_position[:2] + offset, (nd + 1, 1)))
     assert np.all(kick.com_velocity[held] == 0.0) and np.all(kick.com_acceleration[held] == 0.0)
     assert np.all(kick.position[: kick.lift_index + 1] == kick.start_position)
-    assert plan_kick(_request(0.2, -0.055, 0.0, 1.0)).lift_index == ns
+    assert plan_kick(kick_request(0.2, -0.055, 0.0, 1.0)).lift_index == ns
     with pytest.raises(InvalidRequest, match="PlannerConfig.dwell_time"):
         PlannerConfig(dwell_time=-0.1)
 
@@ -221,7 +224,7 @@ def test_a_kick_after_a_step_in_mujoco():
     from nao_kick_env.config import RunnerConfig
     from nao_kick_env.runner import run_kick
 
-    result, sim = run_kick(_request(0.24, 0.07, 33.0, 0.7), RunnerConfig(planner=CFG))
+    result, sim = run_kick(kick_request(0.24, 0.07, 33.0, 0.7), RunnerConfig(planner=CFG))
     step = result["step"]
     assert step is not None and not step["fell"] and step["replanned"], step
     assert step["landing_error_m"] < 0.005

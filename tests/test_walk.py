@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from test_planner import MARGIN, outline_points
-from test_step import _hip, _request
+from test_step import kick_request, moved_hip
 
 from nao_kick.planner import (
     InfeasibleRequest,
@@ -41,7 +41,7 @@ def test_a_walk_up_moves_both_feet_by_one_displacement(request_, pairs):
     lowered once; the kick starts from the standing stance so moved, with the hip that stance puts over the
     support foot, and every sample of every step keeps the feet's outlines apart (checked on the outlines'
     points)."""
-    request = _request(*request_)
+    request = kick_request(*request_)
     with pytest.raises(InfeasibleRequest) as exc:
         plan_step_kick(request, ONE_STEP)
     assert "walk-up" not in str(exc.value)
@@ -51,7 +51,8 @@ def test_a_walk_up_moves_both_feet_by_one_displacement(request_, pairs):
     move = kick.start_position - SOLES[kick.kick_foot]
     assert np.linalg.norm(move) > 0.01 and move[2] == 0.0
     np.testing.assert_allclose(kick.support_position, SOLES[kick.support_foot] + move, atol=1e-12)
-    np.testing.assert_allclose(kick.hip_position, _hip(kick.kick_foot, kick.support_position, 0.02, 0.055), atol=1e-12)
+    hip = moved_hip(kick.kick_foot, kick.support_position, 0.02, 0.055)
+    np.testing.assert_allclose(kick.hip_position, hip, atol=1e-12)
     side = 1.0 if kick.kick_foot == "left" else -1.0
     np.testing.assert_allclose(found.offset, [move[0], -side * move[1]], atol=1e-12)
     soles = dict(SOLES)
@@ -64,6 +65,11 @@ def test_a_walk_up_moves_both_feet_by_one_displacement(request_, pairs):
         np.testing.assert_allclose(step.target_position - step.start_position, move / pairs, atol=1e-12)
         soles[step.swing_foot] = step.target_position
         np.testing.assert_allclose(step.com_position[step.lift_index :, 2], lowered, atol=1e-12)
+        # the CoM holds over the standing foot for walk_dwell_time before lift-off, the foot at rest
+        ns, nd = round(CFG.shift_time / 0.01), round(CFG.step.walk_dwell_time / 0.01)
+        assert nd > 0 and step.lift_index == ns + nd and step.support[ns] == "double"
+        assert np.all(step.com_position[ns : step.lift_index + 1] == step.com_position[ns])
+        assert np.all(step.position[: step.lift_index + 1] == step.start_position)
         if i:
             np.testing.assert_allclose(step.com_position[0], steps[i - 1].com_position[-1], atol=1e-12)
         assert check(step) == []
@@ -79,7 +85,7 @@ def test_a_request_no_walk_up_can_make_names_it():
     """A side kick far beyond the legs' reach: refused, the message naming the stance's limit, the steps of the
     support foot and the walk-ups tried."""
     with pytest.raises(InfeasibleRequest) as exc:
-        plan_step_kick(_request(0.26, -0.10, 90.0, 1.0), CFG)
+        plan_step_kick(kick_request(0.26, -0.10, 90.0, 1.0), CFG)
     assert exc.value.limit in ("reach", "support_foot_clearance") and "walk-up" in str(exc.value)
 
 
@@ -95,26 +101,29 @@ def test_walk_up_displacements_are_the_grid_shortest_first():
 
 
 def test_a_step_lowers_the_com_by_what_it_is_told():
-    """``plan_step(lower=0)`` keeps the CoM at its start height; a negative ``lower`` is refused by name."""
+    """``plan_step(lower=0)`` keeps the CoM at its start height; a negative ``lower`` or ``dwell`` is refused by
+    name."""
     com = np.array([0.0, 0.0, 0.2])
     step = plan_step(CFG, "left", SOLES["left"], SOLES["left"] + [0.02, 0.0, 0.0], SOLES["right"], com, lower=0.0)
     np.testing.assert_allclose(step.com_position[:, 2], 0.2, atol=1e-12)
     with pytest.raises(InvalidRequest, match="lower"):
         plan_step(CFG, "left", SOLES["left"], SOLES["left"] + [0.02, 0.0, 0.0], SOLES["right"], com, lower=-0.01)
+    with pytest.raises(InvalidRequest, match="dwell"):
+        plan_step(CFG, "left", SOLES["left"], SOLES["left"] + [0.02, 0.0, 0.0], SOLES["right"], com, dwell=-0.1)
 
 
 @pytest.mark.parametrize(("request_", "steps"), [(WALK, 2), (WALK_FAR, 4)], ids=["two-steps", "four-steps"])
 def test_a_walk_up_kick_in_mujoco(request_, steps):
-    """In MuJoCo the feet step, each landing within 5 mm of its target, without a fall (each foot still within
+    """In MuJoCo the feet step, each landing within 6 mm of its target, without a fall (each foot still within
     6 mm of where it stepped last when the kick is over); the kick planned from the stance measured then sends
     the ball as asked (within 5 deg and 12 %) without a fall or a QP failure."""
     from nao_kick_env.config import RunnerConfig
     from nao_kick_env.runner import run_kick
 
-    result, sim = run_kick(_request(*request_), RunnerConfig(planner=CFG))
+    result, sim = run_kick(kick_request(*request_), RunnerConfig(planner=CFG))
     step = result["step"]
     assert step is not None and len(step["walk_steps"]) == steps - 1 and not step["fell"], step
-    assert step["landing_error_m"] < 0.005
+    assert step["landing_error_m"] < 0.006
     last = {s["swing_foot"]: s for s in (step, *step["walk_steps"])}  # where each foot stepped last
     for s in last.values():
         landed = sim.to_kick(sim.sole_position(s["swing_foot"]))

@@ -228,9 +228,10 @@ class KickEngine:
             soles[side][2] = 0.0
         com = self.frame.to_kick(self.controller.evaluate(q, v).com)
         try:
+            cfg = self.planner_config
             step = plan_step(
-                self.planner_config, planned.swing_foot, soles[planned.swing_foot], planned.target_position,
-                soles[planned.support_foot], com, planned.ball, lower=0.0,
+                cfg, planned.swing_foot, soles[planned.swing_foot], planned.target_position,
+                soles[planned.support_foot], com, planned.ball, lower=0.0, dwell=cfg.step.walk_dwell_time,
             )  # fmt: skip
         except (InfeasibleRequest, ConstraintViolation):
             step = planned

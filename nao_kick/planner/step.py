@@ -140,6 +140,7 @@ def plan_step(
     com_start: np.ndarray,
     ball: np.ndarray | None = None,
     lower: float | None = None,
+    dwell: float = 0.0,
 ) -> StepPlan:
     """Plan a step of ``foot`` from ``start`` to ``target`` while the other foot stands at ``support``.
 
@@ -156,6 +157,7 @@ def plan_step(
         ball: A ball to step around [m], (3,), or ``None``.
         lower: How much the CoM lowers from ``com_start`` [m] (``None``: ``StepConfig.lower``; 0 for a step
             that starts from a stance already lowered by one).
+        dwell: How long the CoM holds over the standing foot after the weight shift, before lift-off [s].
 
     Returns:
         A :class:`StepPlan` that has passed :func:`check`.
@@ -191,10 +193,11 @@ def plan_step(
     dt = cfg.dt
     ns = max(1, int(round(cfg.shift_time / dt)))
     nb = max(1, int(round(cfg.shift_back_time / dt)))
-    i_td = ns + n_a + n_b
+    i_lift = ns + int(round(dwell / dt))
+    i_td = i_lift + n_a + n_b
     n_tot = i_td + nb + 1
     acc = np.zeros((n_tot, 3))
-    acc[ns : ns + n_a], acc[ns + n_a : i_td] = acc_a, acc_b
+    acc[i_lift : i_lift + n_a], acc[i_lift + n_a : i_td] = acc_a, acc_b
     pos, vel = integrate(start, np.zeros(3), acc[:-1], dt)
     support_foot = "right" if foot == "left" else "left"
     offs = np.asarray(getattr(cfg, f"com_offset_{support_foot}"))
@@ -202,6 +205,8 @@ def plan_step(
     drop = sc.lower if lower is None else lower
     if not 0.0 <= drop <= 0.05:
         raise InvalidRequest(f"plan_step: lower must lie within [0, 0.05] m, got {lower!r}")
+    if not 0.0 <= dwell <= 2.0:
+        raise InvalidRequest(f"plan_step: dwell must lie within [0, 2] s, got {dwell!r}")
     com_on = np.array([support[0] + offs[0], support[1] + offs[1], com0[2] - drop])
     com_end = com0 + 0.5 * (target - start) * (1.0, 1.0, 0.0) - np.array([0.0, 0.0, drop])
     com = [np.empty((n_tot, 3)), np.zeros((n_tot, 3)), np.zeros((n_tot, 3))]
@@ -212,19 +217,19 @@ def plan_step(
         arr[i_td:] = seg
     k = np.arange(n_tot)
     phase = np.full(n_tot, "step", dtype="<U10")
-    phase[k < ns] = "shift"
-    phase[(k >= ns) & (k < ns + cfg.k_lift)] = "lift"
+    phase[k < i_lift] = "shift"
+    phase[(k >= i_lift) & (k < i_lift + cfg.k_lift)] = "lift"
     phase[(k >= i_td - cfg.k_lift) & (k <= i_td)] = "land"
     phase[k > i_td] = "shift_back"
     sup = np.full(n_tot, "double", dtype="<U6")
-    sup[(k >= ns) & (k < i_td)] = support_foot
+    sup[(k >= i_lift) & (k < i_td)] = support_foot
     t = np.arange(n_tot) * dt
     for arr in (t, pos, vel, acc, *com, phase, sup):
         arr.setflags(write=False)
     plan = StepPlan(
         t=t, position=pos, velocity=vel, acceleration=acc,
         com_position=com[0], com_velocity=com[1], com_acceleration=com[2], phase=phase, support=sup,
-        swing_foot=foot, support_foot=support_foot, lift_index=ns, touchdown_index=i_td,
+        swing_foot=foot, support_foot=support_foot, lift_index=i_lift, touchdown_index=i_td,
         start_position=start, target_position=target, support_position=support,
         hip_position=hip, support_hip_position=support_hip, ball=None if ball is None else np.array(ball, dtype=float),
         duration_s=float(t[-1]), solve_time_ms=0.0, config=cfg,

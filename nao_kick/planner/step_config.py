@@ -55,6 +55,10 @@ class StepConfig:
         walk_outward_range: Range of a walk-up's lateral displacement, away from the kicking foot [m] (negative:
             towards it); along x it is ``forward_range``.
         walk_pairs: The most pairs of steps a walk-up may take (each pair moves the stance by an equal share).
+        walk_dwell_time: How long each step of a walk-up holds the CoM over the standing foot before lift-off [s]:
+            a step that follows another starts before the CoM has settled, and under an actuation latency of
+            14-20 ms the robot fell in 8 of 19 randomized walk-ups of four steps without it (docs/results.md,
+            *Walk-up*).
         dwell_time: How long the kick after a step holds the CoM over its support foot between the weight
             shift and the unloading before lift-off [s] (``PlannerConfig.dwell_time`` of that kick). The
             stance after a step is wider than the standing one, the weight shift longer (8-9 cm against 5),
@@ -77,6 +81,7 @@ class StepConfig:
     walk_up: bool = True
     walk_outward_range: tuple[float, float] = (-0.12, 0.12)
     walk_pairs: int = 2
+    walk_dwell_time: float = 0.6
 
     def __post_init__(self) -> None:
         err = InvalidRequest
@@ -94,5 +99,6 @@ class StepConfig:
             value = check.number(_OWNER, name, getattr(self, name), lo=0.0, lo_open=True, error=err)
             object.__setattr__(self, name, value)
         object.__setattr__(self, "a_max", check.vector(_OWNER, "a_max", self.a_max, 3, positive=True, error=err))
-        dwell = check.number(_OWNER, "dwell_time", self.dwell_time, lo=0.0, hi=2.0, error=err)
-        object.__setattr__(self, "dwell_time", dwell)
+        for name in ("dwell_time", "walk_dwell_time"):
+            dwell = check.number(_OWNER, name, getattr(self, name), lo=0.0, hi=2.0, error=err)
+            object.__setattr__(self, name, dwell)

@@ -95,8 +95,11 @@ def two_steps(
     support = "right" if foot == "left" else "left"
     for first, second in ((support, foot), (foot, support)):
         try:
-            a = plan_step(cfg, first, soles[first], moved[first], soles[second], com, ball, 0.0 if lowered else None)
-            b = plan_step(cfg, second, soles[second], moved[second], moved[first], a.com_position[-1], ball, lower=0.0)
+            dwell = cfg.step.walk_dwell_time
+            a = plan_step(
+                cfg, first, soles[first], moved[first], soles[second], com, ball, 0.0 if lowered else None, dwell
+            )
+            b = plan_step(cfg, second, soles[second], moved[second], moved[first], a.com_position[-1], ball, 0.0, dwell)
         except (InfeasibleRequest, ConstraintViolation):
             continue
         return a, b

@@ -177,6 +177,12 @@ def refusal(seed: int, exc) -> dict:
             "trace": []}  # fmt: skip
 
 
+def _walk_up_steps(record: dict | None) -> int:
+    """The number of steps of a walk-up before the kick (0: none, or one step of the support foot)."""
+    walk = [] if record is None else record.get("walk_steps", [])
+    return 1 + len(walk) if walk else 0
+
+
 def run_episode(env, policy, seed: int) -> dict:
     """Run one episode; return its figures (and the foot trace for plots), or its refusal (:func:`refusal`)."""
     from nao_kick.planner import InfeasibleRequest
@@ -221,6 +227,7 @@ def run_episode(env, policy, seed: int) -> dict:
         "max_speed_over_no_load": m.get("max_speed_over_no_load"),
         "kick_foot": m.get("kick_foot"),
         "stepped": sim.step_record is not None,
+        "walk_up_steps": _walk_up_steps(sim.step_record),
         "mean_sq_action": float(np.mean(residual)) if residual else 0.0,
         "steps": len(residual),
         "trace": [(t, p.tolist(), pd.tolist()) for t, p, pd in sim.metrics.foot_trace],

@@ -54,11 +54,15 @@ class StepConfig:
             its hip's reach once the support foot alone has stepped).
         walk_outward_range: Range of a walk-up's lateral displacement, away from the kicking foot [m] (negative:
             towards it); along x it is ``forward_range``.
+        walk_hip_shift_y: How far towards the supporting foot the pelvis stands in the kick after a walk-up [m],
+            beyond the standing stance's hips (lowered by ``lower`` as after any step): measured in MuJoCo at such a
+            kick's lift-off, 6.5 cm; with the standing stance's 0, 9 of 12 walk-up kicks fell, where none fell
+            with 5.5 cm (``python -m studies.walk_up --part hips``).
         walk_pairs: The most pairs of steps a walk-up may take (each pair moves the stance by an equal share).
         walk_dwell_time: How long each step of a walk-up holds the CoM over the standing foot before lift-off [s]:
             a step that follows another starts before the CoM has settled, and under an actuation latency of
             14-20 ms the robot fell in 8 of 19 randomized walk-ups of four steps without it (docs/results.md,
-            *Walk-up*).
+            *Walk-up*; ``python -m studies.walk_up --part dwell``).
         dwell_time: How long the kick after a step holds the CoM over its support foot between the weight
             shift and the unloading before lift-off [s] (``PlannerConfig.dwell_time`` of that kick). The
             stance after a step is wider than the standing one, the weight shift longer (8-9 cm against 5),
@@ -80,6 +84,7 @@ class StepConfig:
     dwell_time: float = 0.40
     walk_up: bool = True
     walk_outward_range: tuple[float, float] = (-0.12, 0.12)
+    walk_hip_shift_y: float = 0.055
     walk_pairs: int = 2
     walk_dwell_time: float = 0.6
 
@@ -93,8 +98,9 @@ class StepConfig:
             object.__setattr__(self, name, check.interval(_OWNER, name, getattr(self, name), -0.2, 0.2, error=err))
         lower = check.number(_OWNER, "lower", self.lower, lo=0.0, hi=0.05, error=err)
         object.__setattr__(self, "lower", lower)
-        shift = check.number(_OWNER, "hip_shift_y", self.hip_shift_y, lo=0.0, hi=0.1, error=err)
-        object.__setattr__(self, "hip_shift_y", shift)
+        for name in ("hip_shift_y", "walk_hip_shift_y"):
+            shift = check.number(_OWNER, name, getattr(self, name), lo=0.0, hi=0.1, error=err)
+            object.__setattr__(self, name, shift)
         for name in ("grid", "height", "swing_time"):
             value = check.number(_OWNER, name, getattr(self, name), lo=0.0, lo_open=True, error=err)
             object.__setattr__(self, name, value)

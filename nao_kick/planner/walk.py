@@ -6,9 +6,9 @@ stands over it and the kicking foot's own start is out of its hip's reach (docs/
 workspace*). The robot then moves its whole stance: one foot steps by a displacement, the other by the same
 one (a pair of steps, or several pairs for a longer way), and the kick starts from the standing stance so
 moved. Its hips are those of a kick after a step
-(:func:`kick_hip`: ``StepConfig.lower`` lower, ``StepConfig.hip_shift_y`` towards the support foot): after two
-steps the pelvis goes over the support foot as after one (measured in MuJoCo at lift-off: 6.5 cm towards it);
-planned with the standing stance's hips instead, 9 of 12 walk-up kicks fell (docs/results.md, *Walk-up*).
+(:func:`kick_hip`: ``StepConfig.lower`` lower, ``StepConfig.walk_hip_shift_y`` towards the support foot): after
+the steps the pelvis goes over the support foot as after one (measured in MuJoCo at lift-off: 6.5 cm towards
+it); planned with the standing stance's hips instead, most walk-up kicks fell (docs/results.md, *Walk-up*).
 
 :func:`plan_walk_up` tries the displacements of :func:`displacements` in order of length (both feet for
 ``foot="auto"``); each in one pair of steps (the support foot's step first and, where that one is infeasible,
@@ -49,7 +49,7 @@ def displacements(cfg: PlannerConfig) -> np.ndarray:
 
 def kick_hip(cfg: PlannerConfig, foot: str, support_sole: np.ndarray) -> np.ndarray:
     """The kicking hip joint centre [m], (3,), over ``support_sole`` as in a kick after a step (`stance_hips`)."""
-    return stance_hips(cfg, foot, support_sole, cfg.step.lower, cfg.step.hip_shift_y)[0]
+    return stance_hips(cfg, foot, support_sole, cfg.step.lower, cfg.step.walk_hip_shift_y)[0]
 
 
 def _may_kick(cfg: PlannerConfig, request: KickRequest, foot: str, start: np.ndarray, moves: np.ndarray) -> np.ndarray:
@@ -68,7 +68,7 @@ def _may_kick(cfg: PlannerConfig, request: KickRequest, foot: str, start: np.nda
     other = "right" if foot == "left" else "left"
     support = np.asarray(request.left_sole if other == "left" else request.right_sole, dtype=float)
     supports = support[None, :] + moves
-    hips = stance_hips(cfg, foot, supports, cfg.step.lower, cfg.step.hip_shift_y)[0]
+    hips = stance_hips(cfg, foot, supports, cfg.step.lower, cfg.step.walk_hip_shift_y)[0]
     off = np.array([0.0, 0.0, cfg.ankle_height])
     ok = outline_gap(target[None, :2] - supports[:, :2], cfg, side) >= cfg.foot_margin - 1e-9
     return ok & (np.linalg.norm(target + off - hips, axis=1) <= cfg.reach_max - cfg.reach_cut_margin + 1e-9)

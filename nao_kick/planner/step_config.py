@@ -56,13 +56,13 @@ class StepConfig:
             towards it); along x it is ``forward_range``.
         walk_hip_shift_y: How far towards the supporting foot the pelvis stands in the kick after a walk-up [m],
             beyond the standing stance's hips (lowered by ``lower`` as after any step): measured in MuJoCo at such a
-            kick's lift-off, 6.5 cm; with the standing stance's 0, 9 of 12 walk-up kicks fell, where none fell
-            with 5.5 cm (``python -m studies.walk_up --part hips``).
+            kick's lift-off, 6.5 cm; with the standing stance's 0, 38 of 95 walk-up kicks fell on the nominal
+            model, 5 of 80 with 5.5 cm (``python -m studies.walk_up --part hips``).
         walk_pairs: The most pairs of steps a walk-up may take (each pair moves the stance by an equal share).
         walk_dwell_time: How long each step of a walk-up holds the CoM over the standing foot before lift-off [s]:
-            a step that follows another starts before the CoM has settled, and under an actuation latency of
-            14-20 ms the robot fell in 8 of 19 randomized walk-ups of four steps without it (docs/results.md,
-            *Walk-up*; ``python -m studies.walk_up --part dwell``).
+            a step that follows another starts before the CoM has settled, and under the randomized model
+            mismatch (its actuation latency above all) 11 of 23 walk-ups fell during the steps without it, 2
+            with it (docs/results.md, *Walk-up*; ``python -m studies.walk_up --part dwell``).
         dwell_time: How long the kick after a step holds the CoM over its support foot between the weight
             shift and the unloading before lift-off [s] (``PlannerConfig.dwell_time`` of that kick). The
             stance after a step is wider than the standing one, the weight shift longer (8-9 cm against 5),

@@ -108,7 +108,10 @@ def after_step(config: PlannerConfig) -> PlannerConfig:
 
 
 def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:
-    """Plan the kick from the standing stance, or where that is refused, a step of the support foot first.
+    """Plan the kick from the standing stance, else after a step of the support foot, else after a walk-up.
+
+    The walk-up (:mod:`.walk`, ``config.step.walk_up``) moves both feet where no step of the support foot alone
+    makes the kick.
 
     Args:
         request: A ball-form kick request (its soles and CoM: the stance now).
@@ -119,8 +122,8 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
 
     Raises:
         InvalidRequest: A malformed request or configuration.
-        InfeasibleRequest: Neither the stance nor any allowed step makes the kick feasible; ``limit`` is the
-            stance's refusal, the message says that no step helped.
+        InfeasibleRequest: Neither the stance nor any allowed step or walk-up makes the kick feasible; ``limit``
+            is the stance's refusal, the message says that no step helped.
 
     """
     t_start = time.perf_counter()

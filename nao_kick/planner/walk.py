@@ -8,7 +8,8 @@ one (a pair of steps, or several pairs for a longer way), and the kick starts fr
 moved. Its hips are those of a kick after a step
 (:func:`kick_hip`: ``StepConfig.lower`` lower, ``StepConfig.walk_hip_shift_y`` towards the support foot): after
 the steps the pelvis goes over the support foot as after one (measured in MuJoCo at lift-off: 6.5 cm towards
-it); planned with the standing stance's hips instead, most walk-up kicks fell (docs/results.md, *Walk-up*).
+it); planned with the standing stance's hips instead, two walk-up kicks in five fell (docs/results.md,
+*Walk-up*).
 
 :func:`plan_walk_up` tries the displacements of :func:`displacements` in order of length (both feet for
 ``foot="auto"``); each in one pair of steps (the support foot's step first and, where that one is infeasible,

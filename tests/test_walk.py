@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_planner import MARGIN, outline_points
+from test_planner import ANKLE, MARGIN, R_MAX, outline_points
 from test_step import kick_request, moved_hip
 
 from nao_kick.planner import (
@@ -15,6 +15,7 @@ from nao_kick.planner import (
     StepKick,
     plan_step,
     plan_step_kick,
+    verify,
 )
 from nao_kick.planner.step import check
 from nao_kick.planner.walk import displacements
@@ -131,3 +132,37 @@ def test_a_walk_up_kick_in_mujoco(request_, steps):
     assert not result["fell"] and result["qp_failures"] == 0
     assert result["direction_error_deg"] < 5.0
     assert abs(result["ball_speed_mps"] / request_[3] - 1.0) < 0.12
+
+
+def test_every_walk_up_over_the_workspace_moves_the_stance_and_keeps_the_feet_apart():
+    """Over 40 uniform workspace draws (foot auto): every walk-up's steps alternate feet, each from where its
+    foot stands around the other foot where it stands, together moving both feet by the same displacement, and
+    meet their constraints at every sample; the kick after them stays within the leg's reach of its hip at
+    every sample (recomputed) and passes the planner's verification. At least five draws walk up."""
+    rng = np.random.default_rng(11)
+    walked = 0
+    for _ in range(40):
+        x, y = rng.uniform(0.17, 0.26), rng.uniform(-0.10, 0.10)
+        try:
+            found = plan_step_kick(kick_request(x, y, rng.uniform(-90, 90), rng.uniform(0.3, 1.0)), CFG)
+        except InfeasibleRequest:
+            continue
+        if not (isinstance(found, StepKick) and found.walk):
+            continue
+        walked += 1
+        steps = (found.step, *found.walk)
+        assert all(a.swing_foot != b.swing_foot for a, b in zip(steps, steps[1:], strict=False))
+        soles = dict(SOLES)
+        for step in steps:
+            other = "right" if step.swing_foot == "left" else "left"
+            np.testing.assert_allclose(step.start_position, soles[step.swing_foot], atol=1e-12)
+            np.testing.assert_allclose(step.support_position, soles[other], atol=1e-12)
+            assert check(step) == []
+            soles[step.swing_foot] = step.target_position
+        np.testing.assert_allclose(soles["left"] - SOLES["left"], soles["right"] - SOLES["right"], atol=1e-12)
+        kick = found.kick
+        np.testing.assert_allclose(kick.start_position, soles[kick.kick_foot], atol=1e-12)
+        reach = np.linalg.norm(kick.position + np.array([0.0, 0.0, ANKLE]) - kick.hip_position, axis=1)
+        assert reach.max() <= R_MAX + 1e-6
+        verify(kick)
+    assert walked >= 5, walked

@@ -26,8 +26,9 @@ class StepConfig:
     Attributes:
         enabled: Whether a kick that the standing stance cannot make may step first (the shortest step of
             the support foot that makes it feasible). A request the stance can make is planned from the stance
-            either way; with steps 63 % of the workspace's requests are planned, 25 % from the stance alone
-            (docs/results.md, *Coverage of the workspace*).
+            either way; with steps and walk-ups 91 % of the workspace's requests are planned (63 % with one
+            step of the support foot at most), 25 % from the stance alone (docs/results.md, *Coverage of the
+            workspace*).
         forward_range: Range of the support foot's displacement along x [m] (``(low, high)``).
         outward_range: Range of its lateral displacement away from the kicking foot [m] (negative:
             towards it).

@@ -56,6 +56,21 @@ def stance_hips(
     return np.asarray(getattr(cfg, f"hip_{foot}")) + move, np.asarray(getattr(cfg, f"hip_{other}")) + move
 
 
+def displacement_grid(grid: float, forward: tuple[float, float], lateral: tuple[float, float]) -> np.ndarray:
+    """Displacements ``(m, 2)`` [m] on a grid of spacing ``grid`` within the ranges, shortest first, (0, 0) left out.
+
+    Ties in length are ordered by x, then by the lateral component.
+    """
+
+    def axis(lo: float, hi: float) -> np.ndarray:
+        k0, k1 = int(np.ceil(lo / grid - 1e-9)), int(np.floor(hi / grid + 1e-9))
+        return np.arange(k0, k1 + 1) * grid
+
+    pts = np.array([(x, y) for x in axis(*forward) for y in axis(*lateral)])
+    pts = pts[np.hypot(pts[:, 0], pts[:, 1]) > 1e-9]
+    return pts[np.lexsort((pts[:, 1], pts[:, 0], np.hypot(pts[:, 0], pts[:, 1])))]
+
+
 @dataclass(frozen=True)
 class StepPlan:
     """A planned step, sampled at the control period (kick frame).

@@ -22,7 +22,7 @@ from .geometry import choose_foot, strike_geometry
 from .kick import plan_kick, plan_one_foot
 from .outline import outline_gap
 from .phases import DEFAULT_CONFIG
-from .step import StepPlan, plan_step, stance_hips
+from .step import StepPlan, displacement_grid, plan_step, stance_hips
 from .types import KickPlan, KickRequest
 from .walk import plan_walk_up
 
@@ -65,15 +65,7 @@ class StepKick:
 
 def offsets(cfg: PlannerConfig) -> np.ndarray:
     """The support foot's candidate displacements ``(m, 2)`` [m] (x, outward), shortest first, (0, 0) left out."""
-    sc = cfg.step
-
-    def axis(lo: float, hi: float) -> np.ndarray:
-        k0, k1 = int(np.ceil(lo / sc.grid - 1e-9)), int(np.floor(hi / sc.grid + 1e-9))
-        return np.arange(k0, k1 + 1) * sc.grid
-
-    grid = np.array([(x, y) for x in axis(*sc.forward_range) for y in axis(*sc.outward_range)])
-    grid = grid[np.hypot(grid[:, 0], grid[:, 1]) > 1e-9]
-    return grid[np.lexsort((grid[:, 1], grid[:, 0], np.hypot(grid[:, 0], grid[:, 1])))]
+    return displacement_grid(cfg.step.grid, cfg.step.forward_range, cfg.step.outward_range)
 
 
 def _may_kick(

@@ -27,7 +27,7 @@ from .errors import ConstraintViolation, InfeasibleRequest
 from .geometry import strike_geometry
 from .kick import plan_one_foot
 from .outline import outline_gap
-from .step import StepPlan, plan_step, stance_hips
+from .step import StepPlan, displacement_grid, plan_step, stance_hips
 from .types import KickPlan, KickRequest
 
 
@@ -37,15 +37,7 @@ def displacements(cfg: PlannerConfig) -> np.ndarray:
     Along x ``StepConfig.forward_range``, laterally ``StepConfig.walk_outward_range``, every ``StepConfig.grid``;
     (0, 0) left out.
     """
-    sc = cfg.step
-
-    def axis(lo: float, hi: float) -> np.ndarray:
-        k0, k1 = int(np.ceil(lo / sc.grid - 1e-9)), int(np.floor(hi / sc.grid + 1e-9))
-        return np.arange(k0, k1 + 1) * sc.grid
-
-    grid = np.array([(x, y) for x in axis(*sc.forward_range) for y in axis(*sc.walk_outward_range)])
-    grid = grid[np.hypot(grid[:, 0], grid[:, 1]) > 1e-9]
-    return grid[np.lexsort((grid[:, 1], grid[:, 0], np.hypot(grid[:, 0], grid[:, 1])))]
+    return displacement_grid(cfg.step.grid, cfg.step.forward_range, cfg.step.walk_outward_range)
 
 
 def kick_hip(cfg: PlannerConfig, foot: str, support_sole: np.ndarray) -> np.ndarray:
@@ -53,7 +45,7 @@ def kick_hip(cfg: PlannerConfig, foot: str, support_sole: np.ndarray) -> np.ndar
     return stance_hips(cfg, foot, support_sole, cfg.step.lower, cfg.step.walk_hip_shift_y)[0]
 
 
-def _may_kick(cfg: PlannerConfig, request: KickRequest, foot: str, start: np.ndarray, moves: np.ndarray) -> np.ndarray:
+def _may_kick(cfg: PlannerConfig, request: KickRequest, foot: str, moves: np.ndarray) -> np.ndarray:
     """Which moves ``(m, 3)`` of the stance pass the kick's impact pre-checks (outlines apart, reach), (m,) bool.
 
     The start's checks do not change with a move of the whole stance (the hips move with it). The same
@@ -159,7 +151,7 @@ def plan_walk_up(
     for foot in feet:
         side = 1.0 if foot == "left" else -1.0
         world[foot] = np.stack([moves[:, 0], -side * moves[:, 1], 0.0 * moves[:, 0]], axis=1)
-    may = {foot: _may_kick(cfg, request, foot, soles[foot], world[foot]) for foot in feet}
+    may = {foot: _may_kick(cfg, request, foot, world[foot]) for foot in feet}
     tried = 0
     for i in range(len(moves)):
         for foot in feet:

@@ -12,8 +12,12 @@ import math
 import numpy as np
 
 from .config import PlannerConfig
+from .outline import outline_gap
 from .qp import PhaseSpec
 from .solve import solve_phase
+
+#: The four corners of a box of half-sizes ``(hx, hy)``, as multipliers.
+_CORNERS = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
 
 
 def min_time_1d(x0: float, v0: float, xf: float, vf: float, amax: float) -> float:
@@ -47,6 +51,27 @@ def lower_bound_steps(spec: PhaseSpec, cfg: PlannerConfig) -> int:
     return max(cfg.k_lift + 1, int(math.ceil(t / cfg.dt - 1e-9)))
 
 
+def enters_support_foot(spec: PhaseSpec, cfg: PlannerConfig) -> bool:
+    """Whether every trajectory of the phase brings the foot's outline within ``foot_margin`` of the support foot's.
+
+    A proof of infeasibility for every number of steps the search tries: at sample ``k`` (``1 <= k`` below the
+    closed-form lower bound, so present in every trial) the sole is within ``v0 t_k +- a_max t_k^2 / 2`` per
+    horizontal axis of its start (the double integrator with ``|a| <= a_max``), a box; where all four corners
+    are within the margin of the support foot's outline, so is the whole box (the set of such points is convex),
+    and no trajectory meets the clearance at that sample. It catches a phase that starts close to the support
+    foot and moving towards it too fast to brake (a return after a kick across the body).
+    """
+    k = np.arange(1, lower_bound_steps(spec, cfg))
+    if k.size == 0:
+        return False
+    t = k * cfg.dt
+    centre = spec.x0[:2] + spec.v0[:2] * t[:, None] - spec.support[:2]
+    half = 0.5 * np.asarray(cfg.a_max[:2]) * t[:, None] ** 2
+    corners = (centre[:, None, :] + half[:, None, :] * _CORNERS[None]).reshape(-1, 2)
+    gap = outline_gap(corners, cfg, spec.side).reshape(-1, 4)
+    return bool(np.any(np.all(gap < cfg.foot_margin - 1e-6, axis=1)))
+
+
 def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) -> tuple[int, np.ndarray] | None:
     """Minimum-time search over the number of steps.
 
@@ -55,9 +80,11 @@ def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) ->
 
     Returns:
         ``(n, acc)`` for the smallest feasible ``n`` found, or ``None`` if no ``n <= max_steps`` is
-        feasible.
+        feasible (at once where :func:`enters_support_foot` proves it).
 
     """
+    if enters_support_foot(spec, cfg):
+        return None
     lo = lower_bound_steps(spec, cfg) - 1  # known (assumed) infeasible
     n = lo + 1
     step = 1

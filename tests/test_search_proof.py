@@ -1,0 +1,59 @@
+"""The search's infeasibility proof: a phase that must enter the support foot's outline is refused at once."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_planner import MARGIN, outline_points
+
+import nao_kick.planner.search as search
+from nao_kick.planner import PhaseSpec, PlannerConfig, lower_bound_steps, search_min_steps
+from nao_kick.planner.integrator import integrate
+
+CFG = PlannerConfig()
+SUPPORT = np.array([0.0, -0.05, 0.0])  # the right sole; the left foot moves
+
+
+def _return(y0: float, vy: float) -> PhaseSpec:
+    """A return of the left foot from beside the support foot, moving towards it at ``vy`` [m/s], to its start."""
+    return PhaseSpec(
+        x0=np.array([0.0, y0, 0.02]), v0=np.array([0.0, vy, 0.0]), xf=np.array([0.0, 0.05, 0.0]), vf=np.zeros(3),
+        fixed_xy="end", clear_from=0, clear_to_end=CFG.k_lift, ball=None, side=1.0, support=SUPPORT,
+        hip=np.array([0.0, 0.05, 0.232]),
+    )  # fmt: skip
+
+
+def _gap(p: np.ndarray) -> float:
+    """Outline distance [m] with the left sole at ``p``, from the outlines' points (2 mm apart)."""
+    a, b = outline_points(1.0, 0.002) + p[:2], outline_points(-1.0, 0.002) + SUPPORT[:2]
+    return float(np.min(np.linalg.norm(a[:, None] - b[None], axis=2)))
+
+
+def test_a_foot_too_fast_to_brake_before_the_support_foot_is_refused_at_once(monkeypatch):
+    """Starting 1.7 cm from the support foot's outline and moving towards it at 0.7 m/s (braking takes 4 cm at
+    6 m/s^2): proven infeasible; the QP search, run without the proof, finds no trajectory either; and 40 random
+    trajectories within the acceleration bound (bang-bang included) all come within the margin at an early
+    sample, measured on the outlines' points."""
+    spec = _return(0.043, -0.7)
+    assert search.enters_support_foot(spec, CFG)
+    counter = [0]
+    assert search_min_steps(_return(0.043, -0.7), CFG, counter) is None and counter[0] == 0
+    monkeypatch.setattr(search, "enters_support_foot", lambda spec, cfg: False)
+    counter = [0]
+    assert search_min_steps(_return(0.043, -0.7), CFG, counter) is None and counter[0] > 0
+    rng = np.random.default_rng(0)
+    n = lower_bound_steps(spec, CFG)
+    amax = np.asarray(CFG.a_max)
+    for i in range(40):
+        acc = rng.uniform(-1, 1, (n, 3)) if i % 2 else rng.choice([-1.0, 1.0], (n, 3))
+        pos, _ = integrate(spec.x0, spec.v0, acc * amax, CFG.dt)
+        assert min(_gap(p) for p in pos[1:n]) < MARGIN - 2e-3
+
+
+@pytest.mark.parametrize(("y0", "vy"), [(0.05, 0.0), (0.05, -0.2), (0.06, -0.5)])
+def test_a_foot_that_can_brake_or_is_far_is_not_refused(y0, vy):
+    """From the standing stance at rest, or moving towards the support foot slowly enough to stop: no proof, and
+    the search finds the return."""
+    spec = _return(y0, vy)
+    assert not search.enters_support_foot(spec, CFG)
+    assert search_min_steps(spec, CFG, [0]) is not None

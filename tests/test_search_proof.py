@@ -50,6 +50,21 @@ def test_a_foot_too_fast_to_brake_before_the_support_foot_is_refused_at_once(mon
         assert min(_gap(p) for p in pos[1:n]) < MARGIN - 2e-3
 
 
+def test_a_foot_that_must_arrive_from_within_the_margin_is_refused_at_once(monkeypatch):
+    """Ending 1.7 cm from the support foot's outline and moving away from it at 0.7 m/s (the time reverse of the
+    case above): the foot must have come from within the margin; proven infeasible, and the QP search without
+    the proof finds no trajectory either."""
+    spec = PhaseSpec(
+        x0=np.array([0.0, 0.05, 0.0]), v0=np.zeros(3), xf=np.array([0.0, 0.043, 0.02]), vf=np.array([0.0, 0.7, 0.0]),
+        fixed_xy="start", clear_from=CFG.k_lift, clear_to_end=0, ball=None, side=1.0, support=SUPPORT,
+        hip=np.array([0.0, 0.05, 0.232]),
+    )  # fmt: skip
+    assert search.enters_support_foot(spec, CFG)
+    monkeypatch.setattr(search, "enters_support_foot", lambda spec, cfg: False)
+    counter = [0]
+    assert search_min_steps(spec, CFG, counter) is None and counter[0] > 0
+
+
 @pytest.mark.parametrize(("y0", "vy"), [(0.05, 0.0), (0.05, -0.2), (0.06, -0.5)])
 def test_a_foot_that_can_brake_or_is_far_is_not_refused(y0, vy):
     """From the standing stance at rest, or moving towards the support foot slowly enough to stop: no proof, and

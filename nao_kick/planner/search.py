@@ -56,17 +56,21 @@ def enters_support_foot(spec: PhaseSpec, cfg: PlannerConfig) -> bool:
 
     A proof of infeasibility for every number of steps the search tries: at sample ``k`` (``1 <= k`` below the
     closed-form lower bound, so present in every trial) the sole is within ``v0 t_k +- a_max t_k^2 / 2`` per
-    horizontal axis of its start (the double integrator with ``|a| <= a_max``), a box; where all four corners
-    are within the margin of the support foot's outline, so is the whole box (the set of such points is convex),
-    and no trajectory meets the clearance at that sample. It catches a phase that starts close to the support
-    foot and moving towards it too fast to brake (a return after a kick across the body).
+    horizontal axis of its start (the double integrator with ``|a| <= a_max``), a box, and ``k`` samples before
+    the end within ``-vf t_k +- a_max t_k^2 / 2`` of its end; where all four corners of a box are within the
+    margin of the support foot's outline, so is the whole box (the set of such points is convex), and no
+    trajectory meets the clearance at that sample. It catches a phase that starts close to the support foot
+    and moving towards it too fast to brake (a return after a kick across the body), or that must arrive at
+    its end from within the margin.
     """
     k = np.arange(1, lower_bound_steps(spec, cfg))
     if k.size == 0:
         return False
     t = k * cfg.dt
-    centre = spec.x0[:2] + spec.v0[:2] * t[:, None] - spec.support[:2]
-    half = 0.5 * np.asarray(cfg.a_max[:2]) * t[:, None] ** 2
+    after_start = spec.x0[:2] + spec.v0[:2] * t[:, None]
+    before_end = spec.xf[:2] - spec.vf[:2] * t[:, None]
+    centre = np.concatenate([after_start, before_end]) - spec.support[:2]
+    half = np.tile(0.5 * np.asarray(cfg.a_max[:2]) * t[:, None] ** 2, (2, 1))
     corners = (centre[:, None, :] + half[:, None, :] * _CORNERS[None]).reshape(-1, 2)
     gap = outline_gap(corners, cfg, spec.side).reshape(-1, 4)
     return bool(np.any(np.all(gap < cfg.foot_margin - 1e-6, axis=1)))

@@ -154,14 +154,21 @@ class KickEngine:
         self._reset_failures()
         return plan
 
-    def _measured(
-        self, request: KickRequest, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray
-    ) -> KickRequest:
-        """``request`` with the measured soles (on the floor) and CoM, in the kick frame."""
+    def _stance(
+        self, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray
+    ) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """The measured soles (on the floor) by foot and the CoM, in the kick frame [m], (3,) each."""
         soles = {"left": self.frame.to_kick(left_sole), "right": self.frame.to_kick(right_sole)}
         com = self.frame.to_kick(self.controller.evaluate(q, v).com)
         for side in soles:
             soles[side][2] = 0.0
+        return soles, com
+
+    def _measured(
+        self, request: KickRequest, q: np.ndarray, v: np.ndarray, left_sole: np.ndarray, right_sole: np.ndarray
+    ) -> KickRequest:
+        """``request`` with the measured soles (on the floor) and CoM, in the kick frame."""
+        soles, com = self._stance(q, v, left_sole, right_sole)
         return KickRequest(
             velocity=request.velocity, ball=request.ball, foot_target=request.foot_target, foot=request.foot,
             left_sole=soles["left"], right_sole=soles["right"], com_start=com, hip_position=request.hip_position,
@@ -223,10 +230,7 @@ class KickEngine:
             return None
         planned = found.walk[self._walked]
         self._walked += 1
-        soles = {"left": self.frame.to_kick(left_sole), "right": self.frame.to_kick(right_sole)}
-        for side in soles:
-            soles[side][2] = 0.0
-        com = self.frame.to_kick(self.controller.evaluate(q, v).com)
+        soles, com = self._stance(q, v, left_sole, right_sole)
         try:
             cfg = self.planner_config
             step = plan_step(

@@ -18,10 +18,10 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import ConstraintViolation, InfeasibleRequest
-from .geometry import choose_foot, strike_geometry
+from .geometry import choose_foot
 from .kick import plan_kick, plan_one_foot
-from .outline import outline_gap
 from .phases import DEFAULT_CONFIG
+from .stance_check import may_kick
 from .step import StepPlan, displacement_grid, plan_step, stance_hips
 from .types import KickPlan, KickRequest
 from .walk import plan_walk_up
@@ -66,29 +66,6 @@ class StepKick:
 def offsets(cfg: PlannerConfig) -> np.ndarray:
     """The support foot's candidate displacements ``(m, 2)`` [m] (x, outward), shortest first, (0, 0) left out."""
     return displacement_grid(cfg.step.grid, cfg.step.forward_range, cfg.step.outward_range)
-
-
-def _may_kick(
-    cfg: PlannerConfig, request: KickRequest, foot: str, start: np.ndarray, supports: np.ndarray
-) -> np.ndarray:
-    """Which stances ``supports`` ((m, 3) support soles) pass the kick's start and impact pre-checks, (m,) bool.
-
-    The same necessary conditions as :func:`~.phases.prepare` (outlines apart, reach), for all the stances at
-    once and with a little slack: a stance it rules out would be refused there, so only the time changes.
-    """
-    side = 1.0 if foot == "left" else -1.0
-    kick_velocity = np.asarray(request.velocity, dtype=float)
-    speed = float(np.hypot(kick_velocity[0], kick_velocity[1]))
-    if speed < 1e-9:
-        return np.ones(len(supports), dtype=bool)  # prepare() refuses it with its own message
-    target, _ = strike_geometry(np.asarray(request.ball, dtype=float), kick_velocity * (1, 1, 0) / speed, side, cfg)
-    off = np.array([0.0, 0.0, cfg.ankle_height])
-    hips = stance_hips(cfg, foot, supports, cfg.step.lower, cfg.step.hip_shift_y)[0]
-    ok = np.ones(len(supports), dtype=bool)
-    for point, reach in ((start, cfg.reach_max), (target, cfg.reach_max - cfg.reach_cut_margin)):
-        ok &= outline_gap(point[None, :2] - supports[:, :2], cfg, side) >= cfg.foot_margin - 1e-9
-        ok &= np.linalg.norm(point + off - hips, axis=1) <= reach + 1e-9
-    return ok
 
 
 def after_step(config: PlannerConfig) -> PlannerConfig:
@@ -141,7 +118,7 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
         side = 1.0 if foot == "left" else -1.0
         support = "right" if foot == "left" else "left"
         stances[foot] = soles[support] + np.stack([steps[:, 0], -side * steps[:, 1], 0.0 * steps[:, 0]], axis=1)
-        may[foot] = _may_kick(cfg, request, foot, soles[foot], stances[foot])
+        may[foot] = may_kick(cfg, request, foot, soles[foot], stances[foot], cfg.step.hip_shift_y)
     for i, (dx, out) in enumerate(steps):
         for foot in feet:
             tried += 1

@@ -24,9 +24,8 @@ import numpy as np
 
 from .config import PlannerConfig
 from .errors import ConstraintViolation, InfeasibleRequest
-from .geometry import strike_geometry
 from .kick import plan_one_foot
-from .outline import outline_gap
+from .stance_check import may_kick
 from .step import StepPlan, displacement_grid, plan_step, stance_hips
 from .types import KickPlan, KickRequest
 
@@ -43,28 +42,6 @@ def displacements(cfg: PlannerConfig) -> np.ndarray:
 def kick_hip(cfg: PlannerConfig, foot: str, support_sole: np.ndarray) -> np.ndarray:
     """The kicking hip joint centre [m], (3,), over ``support_sole`` as in a kick after a step (`stance_hips`)."""
     return stance_hips(cfg, foot, support_sole, cfg.step.lower, cfg.step.walk_hip_shift_y)[0]
-
-
-def _may_kick(cfg: PlannerConfig, request: KickRequest, foot: str, moves: np.ndarray) -> np.ndarray:
-    """Which moves ``(m, 3)`` of the stance pass the kick's impact pre-checks (outlines apart, reach), (m,) bool.
-
-    The start's checks do not change with a move of the whole stance (the hips move with it). The same
-    necessary conditions as :func:`~.phases.prepare`, with a little slack: a move it rules out would be refused
-    there, so only the planning time changes.
-    """
-    side = 1.0 if foot == "left" else -1.0
-    velocity = np.asarray(request.velocity, dtype=float)
-    speed = float(np.hypot(velocity[0], velocity[1]))
-    if speed < 1e-9:
-        return np.ones(len(moves), dtype=bool)  # prepare() refuses it with its own message
-    target, _ = strike_geometry(np.asarray(request.ball, dtype=float), velocity * (1, 1, 0) / speed, side, cfg)
-    other = "right" if foot == "left" else "left"
-    support = np.asarray(request.left_sole if other == "left" else request.right_sole, dtype=float)
-    supports = support[None, :] + moves
-    hips = stance_hips(cfg, foot, supports, cfg.step.lower, cfg.step.walk_hip_shift_y)[0]
-    off = np.array([0.0, 0.0, cfg.ankle_height])
-    ok = outline_gap(target[None, :2] - supports[:, :2], cfg, side) >= cfg.foot_margin - 1e-9
-    return ok & (np.linalg.norm(target + off - hips, axis=1) <= cfg.reach_max - cfg.reach_cut_margin + 1e-9)
 
 
 def two_steps(
@@ -86,9 +63,9 @@ def two_steps(
 
     """
     support = "right" if foot == "left" else "left"
+    dwell = cfg.step.walk_dwell_time
     for first, second in ((support, foot), (foot, support)):
         try:
-            dwell = cfg.step.walk_dwell_time
             a = plan_step(
                 cfg, first, soles[first], moved[first], soles[second], com, ball, 0.0 if lowered else None, dwell
             )
@@ -151,7 +128,12 @@ def plan_walk_up(
     for foot in feet:
         side = 1.0 if foot == "left" else -1.0
         world[foot] = np.stack([moves[:, 0], -side * moves[:, 1], 0.0 * moves[:, 0]], axis=1)
-    may = {foot: _may_kick(cfg, request, foot, world[foot]) for foot in feet}
+    support_of = {"left": "right", "right": "left"}
+    may = {
+        foot: may_kick(cfg, request, foot, soles[foot] + world[foot], soles[support_of[foot]] + world[foot],
+                       cfg.step.walk_hip_shift_y)
+        for foot in feet
+    }  # fmt: skip
     tried = 0
     for i in range(len(moves)):
         for foot in feet:

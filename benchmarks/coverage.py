@@ -4,6 +4,7 @@ Usage::
 
     python benchmarks/coverage.py [--nx 4 --ny 5 --nd 13 --ns 4]             # a grid, planning only
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick --out DIR  # uniform draws, every plan kicked
+    python benchmarks/coverage.py --samples 2000 --seed 0 --kick --workers 2 --out DIR  # kicked in 2 processes
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick-samples 300 --out DIR
     python benchmarks/coverage.py --redraw DIR                               # the figures again from DIR
 
@@ -14,7 +15,8 @@ and its speed in [0.3, 1.0] m/s as it leaves the foot, foot ``auto``. Every requ
 where the stance refuses; ``--no-step``: from the stance only); a refusal (``InfeasibleRequest``) is a
 result, counted by its ``.limit``.
 With ``--kick`` every planned request, with ``--kick-samples K`` a random K of them, is kicked in MuJoCo with
-the model-based kick on the nominal model (``nao_kick_env.runner.run_kick``) and its outcome measured
+the model-based kick on the nominal model (``nao_kick_env.runner.run_kick``; ``--workers N``: in N processes,
+the same records) and its outcome measured
 (``nao_kick.outcome``: fall, direction and speed error, success; the foot's measured and planned horizontal
 speed at the first contact and the plan's strike window, for the impact model's calibration).
 
@@ -41,7 +43,6 @@ import numpy as np
 
 from eval.stats import wilson
 from nao_kick.constants import BALL_RADIUS
-from nao_kick.outcome import capped_errors
 from nao_kick.planner import (
     InfeasibleRequest,
     InvalidRequest,
@@ -107,44 +108,6 @@ def plan_case(case: dict, config: PlannerConfig) -> dict:
     if plan is not None:
         record |= {"kick_foot": plan.kick_foot, "surface": getattr(plan, "surface", None) or "toe"}
     return record
-
-
-def kick_record(record: dict, sim) -> None:
-    """Kick a planned record in MuJoCo (``sim``: a reused ``KickSimulation``) and add its outcome to it.
-
-    The simulation plans again from the measured stance; a refusal there is kept as ``kick_limit`` and counts
-    as a kick that never touched the ball (no fall, no success, the capped errors).
-    """
-    from nao_kick_env.runner import run_kick
-
-    try:
-        result, sim = run_kick(request_of(record), sim=sim)
-    except PlannerError as exc:
-        record |= {"kicked": True, "kick_limit": getattr(exc, "limit", "verification"), "fell": False}
-        record |= {"ball_touched": False, "direction_error_deg": 90.0, "speed_error_pct": 100.0, "success": False}
-        return
-    outcome = sim.metrics.outcome(sim)
-    direction, speed = capped_errors(outcome)
-    record |= {
-        "kicked": True,
-        "fell": bool(outcome.fell),
-        "ball_touched": bool(outcome.touched),
-        "ball_speed_mps": outcome.ball_speed,
-        "ball_direction_deg": outcome.ball_direction_deg,
-        "direction_error_deg": direction,
-        "speed_error_pct": 100.0 * speed,
-        "success": bool(outcome.success()),
-        "kick_foot": result["kick_foot"],
-        "foot_speed_mps": _speed(result.get("impact_velocity")),
-        "planned_foot_speed_mps": _speed(result.get("planned_impact_velocity")),
-        "window_steps": list(sim.plan.window_steps),
-        "step": result["step"],
-    }
-
-
-def _speed(v: list | None) -> float | None:
-    """Horizontal speed [m/s] of a velocity ``(3,)`` (``None`` stays ``None``)."""
-    return None if v is None else float(np.hypot(v[0], v[1]))
 
 
 def counts(records: list[dict]) -> dict:
@@ -324,8 +287,13 @@ def draw(records: list[dict], figures: Path, label: str) -> list[Path]:
     ]
 
 
-def run(cases: list[dict], kick: int | None, rng: np.random.Generator, config: PlannerConfig) -> tuple[list, dict]:
-    """Plan every case, kick ``kick`` random planned ones (``None``: all); ``(records, load averages)``."""
+def run(
+    cases: list[dict], kick: int | None, rng: np.random.Generator, config: PlannerConfig, workers: int = 1
+) -> tuple[list, dict]:
+    """Plan every case, kick ``kick`` random planned ones (``None``: all) in ``workers`` processes.
+
+    Returns ``(records, load averages)``; the planning is timed in this process, before any kicking.
+    """
     load = {"start": os.getloadavg()}
     for case in cases[:5]:  # warm the planner's caches (not counted)
         plan_case(case, config)
@@ -333,13 +301,13 @@ def run(cases: list[dict], kick: int | None, rng: np.random.Generator, config: P
     load["after planning"] = os.getloadavg()
     planned = [i for i, r in enumerate(records) if r["planned"]]
     if kick != 0 and planned:
-        from nao_kick_env.config import RunnerConfig
-        from nao_kick_env.runner import KickSimulation
+        from coverage_kicks import kick_records  # beside this script
 
         chosen = planned if kick is None or kick >= len(planned) else sorted(rng.choice(planned, kick, replace=False))
-        sim = KickSimulation(RunnerConfig(planner=config))
-        for i in chosen:
-            kick_record(records[int(i)], sim)
+        chosen = [int(i) for i in chosen]
+        kicked = kick_records([records[i] for i in chosen], [request_of(records[i]) for i in chosen], config, workers)
+        for i, record in zip(chosen, kicked, strict=True):
+            records[i] = record
         load["after kicking"] = os.getloadavg()
     return records, load
 
@@ -354,6 +322,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--foot", choices=("left", "right", "auto"), default="auto")
     ap.add_argument("--kick", action="store_true", help="kick every planned request in MuJoCo")
     ap.add_argument("--kick-samples", type=int, default=None, metavar="K", help="kick K random planned requests")
+    ap.add_argument("--workers", type=int, default=1, help="processes to kick in (the same records as one)")
     one = "plan with one impact gain G for every kick (the gain table flat) instead of the calibrated model"
     ap.add_argument("--one-gain", type=float, default=None, metavar="G", help=one)
     ap.add_argument("--step", action=argparse.BooleanOptionalAction, default=True,
@@ -380,7 +349,7 @@ def main(argv: list[str] | None = None) -> int:
         flat = tuple((1.0,) * len(config.gain_speed_knots_mps) for _ in config.gain_angle_knots_deg)
         config = replace(config, ball_speed_gain=args.one_gain, gain_factors=flat, gain_factor_no_window=1.0)
     config = replace(config, step=replace(config.step, enabled=args.step))
-    records, load = run(cases, kick, rng, config)
+    records, load = run(cases, kick, rng, config, args.workers)
     summary = summarize(records)
     print(f"{label}, foot {args.foot}, {time.perf_counter() - t0:.0f} s\n")
     print(table(summary, load))

@@ -89,3 +89,21 @@ def test_shares_of_a_kicked_subset_scale_by_the_planned_share(coverage):
     assert (c["requests"], c["planned"], c["kicked"], c["no_fall"], c["success"]) == (10, 4, 2, 1, 1)
     assert c["share"] == {"planned": 0.4, "no_fall": 0.2, "success": 0.2}
     assert coverage.counts(unkicked)["share"]["no_fall"] is None  # planned, none kicked: unknown, not 0
+
+
+def test_kicking_in_two_processes_gives_the_records_of_one(coverage, small_run, tmp_path):
+    """``--workers 2`` splits the kicks over two processes; each kick starts from its own reset, so every
+    record (the planning time aside) is the one kicked in this process."""
+    _, data, _ = small_run
+    mp = pytest.MonkeyPatch()
+    mp.syspath_prepend(str(BENCHMARKS))
+    mp.setattr("builtins.print", lambda *a, **k: None)
+    try:
+        argv = ["--nx", "3", "--ny", "3", "--nd", "3", "--ns", "1", "--kick-samples", "2", "--out", str(tmp_path)]
+        assert coverage.main([*argv, "--workers", "2"]) == 0
+    finally:
+        mp.undo()
+    two = json.loads((tmp_path / "coverage.json").read_text())["records"]
+    strip = [{k: v for k, v in r.items() if k != "plan_time_ms"} for r in data["records"]]
+    assert sum(r["kicked"] for r in two) == 2
+    assert [{k: v for k, v in r.items() if k != "plan_time_ms"} for r in two] == strip

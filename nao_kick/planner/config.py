@@ -185,6 +185,12 @@ class PlannerConfig:
         shift_back_time: Duration of the CoM shift back after touch-down [s].
         dwell_time: How long the CoM holds over the support foot after the shift, before the unloading and
             lift-off [s] (0 for the standing stance's kicks; a kick after a step takes ``step.dwell_time``).
+        approach_steps: Steps [-] at the end of the kick phase (before the contact, or the strike window's
+            start) whose horizontal foot acceleration is bounded by ``approach_accel_fraction x a_max`` (0:
+            none). The whole-body controller follows the plan's foot acceleration some 20-30 ms late, so a
+            foot still speeding up at the contact meets the ball slower and at another angle than planned;
+            a gentler approach trades that error for a longer swing (docs/results.md, *Speed error*).
+        approach_accel_fraction: Share of ``a_max`` (x and y) the approach may use, in (0, 1].
         qp_margin: Tightening of every QP inequality [SI units of the row] against solver tolerance.
         verify_tol: Tolerance of :func:`verify` [SI units].
         strike_window: Distance the foot travels at the constant impact velocity before the planned contact
@@ -256,6 +262,8 @@ class PlannerConfig:
     shift_time: float = 0.40
     shift_back_time: float = 0.40
     dwell_time: float = 0.0
+    approach_steps: int = 0
+    approach_accel_fraction: float = 1.0
     qp_margin: float = 1e-7
     verify_tol: float = 1e-6
     strike_window: float = 0.012
@@ -284,6 +292,8 @@ class PlannerConfig:
                 value = check.vector(_OWNER, name, value, n, positive=positive, error=err)
             elif name in ("max_steps", "max_cut_rounds"):
                 value = check.integer(_OWNER, name, value, lo=1, error=err)
+            elif name == "approach_steps":
+                value = check.integer(_OWNER, name, value, lo=0, error=err)
             elif name == "solver":
                 value = check.choice(_OWNER, name, value, SOLVERS, error=err)
             elif name in _POSITIVE:
@@ -292,7 +302,7 @@ class PlannerConfig:
                 value = check.number(_OWNER, name, value, lo=0.0, error=err)
             elif name == "foot_x_back":
                 value = check.number(_OWNER, name, value, hi=0.0, hi_open=True, error=err)
-            elif name == "joint_speed_fraction":
+            elif name in ("joint_speed_fraction", "approach_accel_fraction"):
                 value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=1.0, error=err)
             elif name == "max_kick_angle_deg":
                 value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=90.0, error=err)

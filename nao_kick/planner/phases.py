@@ -119,6 +119,7 @@ def prepare(
         fixed_xy="start",
         clear_from=cfg.k_lift,
         clear_to_end=0,
+        soft_end=cfg.approach_steps,
         ball=ball,
         side=side,
         support=s0,

@@ -59,6 +59,8 @@ class PhaseSpec:
             ``n``'s joint-speed rows are first linearised.
         families: Constraint families included in the QP (lazy constraint generation: the others
             are checked on the sampled solution and added when violated).
+        soft_end: The last steps whose horizontal acceleration bound is ``approach_accel_fraction x a_max``
+            (``fixed_xy="start"`` only; the kick phase's approach, ``PlannerConfig.approach_steps``).
 
     """
 
@@ -78,6 +80,7 @@ class PhaseSpec:
     normals: dict = field(default_factory=dict)
     path: np.ndarray | None = None
     families: set = field(default_factory=lambda: set(INITIAL_FAMILIES))
+    soft_end: int = 0
 
 
 @lru_cache(maxsize=512)
@@ -137,8 +140,12 @@ def _static_rows(n: int, fixed_xy: str, cfg: PlannerConfig, fams: frozenset) -> 
 
 
 @lru_cache(maxsize=1024)
-def _terminal(n: int, fixed_xy: str, cfg: PlannerConfig) -> tuple:
-    """Terminal-equality rows (unit-normalised), their scales and the acceleration box of a phase."""
+def _terminal(n: int, fixed_xy: str, soft_end: int, cfg: PlannerConfig) -> tuple:
+    """Terminal-equality rows (unit-normalised), their scales and the acceleration box of a phase.
+
+    The box is ``a_max`` per axis, its horizontal part scaled by ``approach_accel_fraction`` over the last
+    ``soft_end`` steps (of a phase whose free horizontal steps end it, ``fixed_xy="start"``).
+    """
     mx, mv = integrator_maps(n, cfg.dt)
     _, free = _cost(n, cfg.jerk_weight, cfg.k_lift, fixed_xy)
     nf = free.size
@@ -154,6 +161,12 @@ def _terminal(n: int, fixed_xy: str, cfg: PlannerConfig) -> tuple:
         a_eq[ax, cols[ax]] = jx / scale[ax]
         a_eq[3 + ax, cols[ax]] = jv / scale[3 + ax]
     ub = np.concatenate([np.full(nxy, cfg.a_max[0]), np.full(nxy, cfg.a_max[1]), np.full(n, cfg.a_max[2])])
+    if soft_end > 0:
+        if fixed_xy != "start":
+            raise ValueError(f"soft_end needs the phase's free horizontal steps at its end, not fixed_xy={fixed_xy!r}")
+        m = min(soft_end, nxy)
+        for axis in range(2):
+            ub[(axis + 1) * nxy - m : (axis + 1) * nxy] *= cfg.approach_accel_fraction
     return a_eq, scale, -ub, ub
 
 
@@ -254,7 +267,7 @@ def build_problem(
     h = np.concatenate(hs)
 
     # terminal equalities: x[n] = xf, v[n] = vf (unit-normalised rows)
-    a_eq, scale, lb, ub = _terminal(n, spec.fixed_xy, cfg)
+    a_eq, scale, lb, ub = _terminal(n, spec.fixed_xy, spec.soft_end, cfg)
     b_eq = np.concatenate([spec.xf - spec.x0 - n * dt * spec.v0, spec.vf - spec.v0]) / scale
     problem = qpsolvers.Problem(P=p.copy(), q=np.zeros(nf), G=g, h=h, A=a_eq.copy(), b=b_eq, lb=lb.copy(), ub=ub.copy())
     return problem, free

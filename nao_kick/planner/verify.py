@@ -135,6 +135,11 @@ def check(plan: KickPlan) -> list[str]:
         out.append(f"strike window of {kp} + {kq} steps does not fit between lift-off and touch-down")
     elif np.abs(vel[i_i - kp : i_i + kq + 1] - plan.target_velocity).max() > 1e-6:
         out.append(f"velocity not constant over the strike window ({kp} steps before, {kq} after the impact)")
+    if cfg.approach_steps > 0 and 0 <= kp and i_l <= i_i - kp:
+        approach = acc[max(i_i - kp - cfg.approach_steps, i_l + cfg.k_lift) : i_i - kp, :2]
+        bound = cfg.approach_accel_fraction * np.asarray(cfg.a_max[:2])
+        if approach.size and (np.abs(approach) > bound + 1e-6).any():
+            out.append(f"approach acceleration beyond {bound.tolist()}: {np.abs(approach).max(axis=0).tolist()}")
     if np.ptp(plan.com_position[:, 2]) > 1e-12:
         out.append("CoM height not constant")
     return out

@@ -31,6 +31,7 @@ summary) and, in ``--figures`` (default ``DIR``), ``coverage_polar.png`` and ``c
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import os
 import sys
@@ -327,6 +328,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--one-gain", type=float, default=None, metavar="G", help=one)
     ap.add_argument("--step", action=argparse.BooleanOptionalAction, default=True,
                     help="a step of the support foot first where the stance refuses (default: on)")  # fmt: skip
+    ap.add_argument("--set", nargs="+", default=(), metavar="FIELD=VALUE",
+                    help="planner settings other than the defaults, e.g. joint_speed_preferred=1.0")  # fmt: skip
     ap.add_argument("--out", type=Path, default=None, help="write coverage.json (and the figures) here")
     ap.add_argument("--figures", type=Path, default=None, help="write the PNGs here (default: --out)")
     ap.add_argument("--redraw", type=Path, default=None, metavar="DIR", help="only draw DIR/coverage.json again")
@@ -349,6 +352,9 @@ def main(argv: list[str] | None = None) -> int:
         flat = tuple((1.0,) * len(config.gain_speed_knots_mps) for _ in config.gain_angle_knots_deg)
         config = replace(config, ball_speed_gain=args.one_gain, gain_factors=flat, gain_factor_no_window=1.0)
     config = replace(config, step=replace(config.step, enabled=args.step))
+    for item in args.set:
+        name, _, value = item.partition("=")
+        config = replace(config, **{name: ast.literal_eval(value)})
     records, load = run(cases, kick, rng, config, args.workers)
     summary = summarize(records)
     print(f"{label}, foot {args.foot}, {time.perf_counter() - t0:.0f} s\n")

@@ -27,9 +27,9 @@ from nao_kick.planner import (
     PlannerConfig,
     StepKick,
     StepPlan,
-    after_step,
     kick_hip,
     plan_kick,
+    plan_stance_kick,
     plan_step,
     plan_step_kick,
     stance_hips,
@@ -129,6 +129,9 @@ class KickEngine:
     ) -> KickPlan:
         """Plan the kick from the measured state; the next :meth:`step` is the plan's tick 0.
 
+        The plan keeps the leg motors within ``joint_speed_preferred`` where it can
+        (:func:`~nao_kick.planner.plan_stance_kick`).
+
         Args:
             request: The kick request (kick frame); its start soles and CoM are replaced by the measured ones.
             q: Measured configuration ``(n_q,)``.
@@ -143,7 +146,7 @@ class KickEngine:
             PlannerError: The request is infeasible or invalid (the engine keeps standing then).
 
         """
-        return self._begin(plan_kick(self._measured(request, q, v, left_sole, right_sole), self.planner_config))
+        return self._begin(plan_stance_kick(self._measured(request, q, v, left_sole, right_sole), self.planner_config))
 
     def _begin(self, plan: KickPlan) -> KickPlan:
         """Make ``plan`` the kick to run from the next tick on."""
@@ -232,7 +235,7 @@ class KickEngine:
         self._walked += 1
         soles, com = self._stance(q, v, left_sole, right_sole)
         try:
-            cfg = self.planner_config
+            cfg = dataclasses.replace(self.planner_config, joint_speed_fraction=found.kick.config.joint_speed_fraction)
             step = plan_step(
                 cfg, planned.swing_foot, soles[planned.swing_foot], planned.target_position,
                 soles[planned.support_foot], com, planned.ball, lower=0.0, dwell=cfg.step.walk_dwell_time,
@@ -271,7 +274,7 @@ class KickEngine:
         request = dataclasses.replace(found.request, foot=foot, hip_position=hip)
         try:
             measured = self._measured(request, q, v, left_sole, right_sole)
-            plan = self._begin(plan_kick(measured, after_step(self.planner_config)))
+            plan = self._begin(plan_kick(measured, found.kick.config))  # within the joint speeds it was found
         except InfeasibleRequest:
             self.plan, self.tick, plan = found.kick, 0, found.kick
             self.replanned = False

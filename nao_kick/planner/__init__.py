@@ -17,7 +17,7 @@ from .search import lower_bound_steps, search_min_steps
 from .solve import solve_checked, solve_phase
 from .step import StepPlan, plan_step, stance_hips
 from .step_config import StepConfig
-from .step_kick import StepKick, after_step, plan_step_kick
+from .step_kick import StepKick, after_step, plan_stance_kick, plan_step_kick
 from .types import KickPlan, KickRequest
 from .verify import check, verify
 from .walk import kick_hip, plan_walk_up
@@ -43,6 +43,7 @@ __all__ = [
     "plan_kick",
     "plan_step",
     "after_step",
+    "plan_stance_kick",
     "plan_step_kick",
     "plan_walk_up",
     "search_min_steps",

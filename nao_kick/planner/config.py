@@ -21,7 +21,9 @@ to hold the swinging leg against gravity (0.61 N m at the hip with the leg swung
 pitch motor's 4.25 N m stall torque) or to follow the plan's accelerations. The leg-alone model is
 conservative, though: in MuJoCo's whole-body kick the pelvis and torso take 20-50 % of the motion off the
 kicking leg's pitch motors (the ankle at 3.5 rad/s where the model says 4.4 at a 0.9 m/s kick's impact), so
-the default fraction is 1.0 and the servos keep that margin. Where the leg is fast (swung from the hip
+the hard bound is 1.0. Yet kicks planned up to it fall more often over the workspace than kicks within 0.8 of
+it (fast kicks across the body), so a kick is planned within ``joint_speed_preferred`` (0.8) wherever it can
+be, its steps included, and up to ``joint_speed_fraction`` only where it cannot. Where the leg is fast (swung from the hip
 with the knee and ankle turning with it) the foot reaches ``0.19 m * 6.96 rad/s = 1.3 m/s`` forward; where
 the knee must stretch (the sole well ahead of the hip, near the floor) it is slow, as on the robot.
 
@@ -166,6 +168,9 @@ class PlannerConfig:
             AnkleRoll: the slower of the two; HipPitch, KneePitch, AnklePitch), from the robot file.
         joint_speed_fraction: Share of the no-load speed each leg motor may be planned at, in (0, 1] (the
             rest of the torque-speed line is left for gravity and the plan's accelerations).
+        joint_speed_preferred: Share of the no-load speed each leg motor is planned at where a kick (with its
+            steps) can be made so, in (0, 1]; only where none can, up to ``joint_speed_fraction``
+            (:func:`~.step_kick.plan_step_kick`, :func:`~.step_kick.plan_stance_kick`).
         joint_speed_margin: Relative tightening of the joint-speed rows in the QP [-] (their Jacobian is
             taken at the previous solution's samples; the exact check at the final samples is untightened).
         a_max: Per-axis foot acceleration bound [m/s^2], (3,).
@@ -250,6 +255,7 @@ class PlannerConfig:
         LEG_NO_LOAD_SPEED["AnklePitch"],
     )
     joint_speed_fraction: float = 1.0
+    joint_speed_preferred: float = 0.8
     joint_speed_margin: float = 0.02
     a_max: tuple[float, float, float] = A_MAX_DEFAULT
     jerk_weight: float = 0.05
@@ -302,7 +308,7 @@ class PlannerConfig:
                 value = check.number(_OWNER, name, value, lo=0.0, error=err)
             elif name == "foot_x_back":
                 value = check.number(_OWNER, name, value, hi=0.0, hi_open=True, error=err)
-            elif name in ("joint_speed_fraction", "approach_accel_fraction"):
+            elif name in ("joint_speed_fraction", "joint_speed_preferred", "approach_accel_fraction"):
                 value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=1.0, error=err)
             elif name == "max_kick_angle_deg":
                 value = check.number(_OWNER, name, value, lo=0.0, lo_open=True, hi=90.0, error=err)

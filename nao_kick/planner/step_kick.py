@@ -76,11 +76,38 @@ def after_step(config: PlannerConfig) -> PlannerConfig:
     return dataclasses.replace(config, dwell_time=config.step.dwell_time)
 
 
+def preferred(config: PlannerConfig) -> PlannerConfig | None:
+    """``config`` with the leg motors bounded by ``joint_speed_preferred`` (``None`` where that is no tighter)."""
+    if not isinstance(config, PlannerConfig) or config.joint_speed_preferred >= config.joint_speed_fraction:
+        return None
+    return dataclasses.replace(config, joint_speed_fraction=config.joint_speed_preferred)
+
+
+def plan_stance_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan:
+    """:func:`~.kick.plan_kick` from the standing stance, within ``joint_speed_preferred`` where it can be.
+
+    Raises:
+        As :func:`~.kick.plan_kick` within ``joint_speed_fraction``.
+
+    """
+    cfg = DEFAULT_CONFIG if config is None else config
+    tighter = preferred(cfg)
+    if tighter is not None:
+        try:
+            return plan_kick(request, tighter)
+        except InfeasibleRequest:
+            pass
+    return plan_kick(request, cfg)
+
+
 def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:
     """Plan the kick from the standing stance, else after a step of the support foot, else after a walk-up.
 
     The walk-up (:mod:`.walk`, ``config.step.walk_up``) moves both feet where no step of the support foot alone
-    makes the kick.
+    makes the kick. The whole search runs with every leg motor within ``joint_speed_preferred`` of its
+    no-load speed first (a DC motor keeps the rest of its torque-speed line for gravity and the plan's
+    accelerations: such kicks fall less, docs/results.md *Speed margin of the leg motors*), and only where
+    nothing is feasible so, within ``joint_speed_fraction``; the plan's ``config`` says which.
 
     Args:
         request: A ball-form kick request (its soles and CoM: the stance now).
@@ -95,8 +122,19 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
             is the stance's refusal, the message says that no step helped.
 
     """
-    t_start = time.perf_counter()
     cfg = DEFAULT_CONFIG if config is None else config
+    tighter = preferred(cfg)
+    if tighter is not None:
+        try:
+            return _search(request, tighter)
+        except InfeasibleRequest:
+            pass
+    return _search(request, cfg)
+
+
+def _search(request: KickRequest, cfg: PlannerConfig) -> KickPlan | StepKick:
+    """:func:`plan_step_kick` within ``cfg``'s joint speeds: the stance, the steps, the walk-ups."""
+    t_start = time.perf_counter()
     try:
         return plan_kick(request, cfg)
     except InfeasibleRequest as exc:

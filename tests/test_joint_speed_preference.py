@@ -1,0 +1,94 @@
+"""Kicks planned within ``joint_speed_preferred`` of the motors' no-load speed where they can be."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from test_approach import _requests
+from test_planner import check_plan_independently
+
+from nao_kick.planner import (
+    InfeasibleRequest,
+    InvalidRequest,
+    KickRequest,
+    PlannerConfig,
+    StepKick,
+    plan_kick,
+    plan_stance_kick,
+    plan_step_kick,
+)
+from nao_kick.planner.leg import joint_speeds
+from nao_kick.planner.step_kick import preferred
+
+CFG = PlannerConfig()
+TIGHT = preferred(CFG)
+
+
+def _ratio(plan) -> float:
+    """The plan's peak joint rate over the no-load speed, recomputed from its sampled trajectory."""
+    rates = joint_speeds(plan.position, plan.velocity, plan.hip_position, CFG)
+    return float(np.max(np.abs(rates) / np.asarray(CFG.joint_speed_max)))
+
+
+def _forward(speed: float) -> KickRequest:
+    return KickRequest(ball=[0.2, -0.055, 0.05], velocity=[speed, 0.0, 0.0], foot="right")
+
+
+def test_the_preferred_configuration_is_the_tighter_one():
+    assert TIGHT.joint_speed_fraction == CFG.joint_speed_preferred < CFG.joint_speed_fraction
+    assert preferred(dataclasses.replace(CFG, joint_speed_preferred=1.0)) is None
+
+
+def test_a_stance_kick_that_can_keep_the_margin_keeps_it():
+    """0.9 m/s forward: within 0.8 of no-load where the plan within the full speed asks 0.85."""
+    plan, fastest = plan_stance_kick(_forward(0.9)), plan_kick(_forward(0.9))
+    assert _ratio(fastest) > CFG.joint_speed_preferred + 0.02
+    assert _ratio(plan) <= CFG.joint_speed_preferred + 1e-6
+    assert plan.config == TIGHT
+    check_plan_independently(plan)
+
+
+def test_a_stance_kick_that_cannot_is_planned_within_the_full_speed():
+    """1.1 m/s forward needs 0.97 of no-load: the plan within the full speed, to the last bit."""
+    plan, fastest = plan_stance_kick(_forward(1.1)), plan_kick(_forward(1.1))
+    assert CFG.joint_speed_preferred < _ratio(plan) <= CFG.joint_speed_fraction + 1e-6
+    np.testing.assert_array_equal(plan.position, fastest.position)
+    assert plan.config == CFG
+
+
+def test_a_refusal_names_the_limit_of_the_full_speed():
+    """1.2 m/s forward is beyond the motors at full speed: the refusal within the full speed."""
+    with pytest.raises(InfeasibleRequest) as got:
+        plan_stance_kick(_forward(1.2))
+    with pytest.raises(InfeasibleRequest) as want:
+        plan_kick(_forward(1.2))
+    assert got.value.limit == want.value.limit == "joint_speed"
+    assert str(got.value) == str(want.value)
+
+
+def test_a_step_kick_exceeds_the_margin_only_where_nothing_keeps_it():
+    """Over uniform workspace draws: a plan (stance, step or walk-up) within the full speed comes only where the
+    whole search within the preferred speed refuses the request; otherwise the kick keeps the margin."""
+    kept = full = 0
+    for request in _requests(24, seed=3):
+        try:
+            found = plan_step_kick(request, CFG)
+        except InfeasibleRequest:
+            continue
+        kick = found.kick if isinstance(found, StepKick) else found
+        if kick.config.joint_speed_fraction == TIGHT.joint_speed_fraction:
+            kept += 1
+            assert _ratio(kick) <= TIGHT.joint_speed_fraction + 1e-6
+        else:
+            full += 1
+            with pytest.raises(InfeasibleRequest):
+                plan_step_kick(request, TIGHT)
+    assert kept >= 10
+
+
+@pytest.mark.parametrize("value", [0.0, 1.5])
+def test_a_preference_outside_the_unit_interval_is_refused(value):
+    with pytest.raises(InvalidRequest, match="joint_speed_preferred"):
+        PlannerConfig(joint_speed_preferred=value)

@@ -15,7 +15,7 @@ from nao_kick.planner.verify import check
 GENTLE = dataclasses.replace(PlannerConfig(), approach_steps=6, approach_accel_fraction=0.5)
 
 
-def _requests(n: int, seed: int) -> list[KickRequest]:
+def uniform_requests(n: int, seed: int) -> list[KickRequest]:
     """Uniform requests over the workspace (ball x, y, direction, speed), foot auto."""
     rng = np.random.default_rng(seed)
     out = []
@@ -32,7 +32,7 @@ def test_every_plan_approaches_the_contact_within_the_gentle_bound():
     the rest of the plan meets every constraint (re-checked independently)."""
     planned = 0
     bound = GENTLE.approach_accel_fraction * np.asarray(GENTLE.a_max[:2])
-    for request in _requests(40, seed=11):
+    for request in uniform_requests(40, seed=11):
         try:
             plan = plan_kick(request, GENTLE)
         except InfeasibleRequest:

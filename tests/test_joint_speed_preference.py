@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from test_approach import _requests
+from test_approach import uniform_requests
 from test_planner import check_plan_independently
 
 from nao_kick.planner import (
@@ -72,7 +72,7 @@ def test_a_step_kick_exceeds_the_margin_only_where_nothing_keeps_it():
     """Over uniform workspace draws: a plan (stance, step or walk-up) within the full speed comes only where the
     whole search within the preferred speed refuses the request; otherwise the kick keeps the margin."""
     kept = full = 0
-    for request in _requests(24, seed=3):
+    for request in uniform_requests(24, seed=3):
         try:
             found = plan_step_kick(request, CFG)
         except InfeasibleRequest:
@@ -92,3 +92,13 @@ def test_a_step_kick_exceeds_the_margin_only_where_nothing_keeps_it():
 def test_a_preference_outside_the_unit_interval_is_refused(value):
     with pytest.raises(InvalidRequest, match="joint_speed_preferred"):
         PlannerConfig(joint_speed_preferred=value)
+
+
+def test_a_step_first_where_the_stance_needs_more_than_the_margin():
+    """1 m/s forward from the standing stance needs more than 0.8 of the pitch motors' no-load speed; a step of
+    the support foot makes it within 0.8, so the kick steps first."""
+    stance = plan_stance_kick(_forward(1.0))
+    assert _ratio(stance) > CFG.joint_speed_preferred
+    found = plan_step_kick(_forward(1.0))
+    assert isinstance(found, StepKick)
+    assert _ratio(found.kick) <= CFG.joint_speed_preferred + 1e-6

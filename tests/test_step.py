@@ -18,6 +18,7 @@ from nao_kick.planner import (
     StepConfig,
     StepKick,
     plan_kick,
+    plan_stance_kick,
     plan_step,
     plan_step_kick,
     stance_hips,
@@ -128,9 +129,10 @@ def test_step_refuses_by_name():
 
 
 def test_a_kick_the_stance_can_make_takes_no_step():
-    """A request the stance can make is planned as without steps, to the sample."""
-    request = kick_request(0.2, -0.055, 0.0, 1.0)
-    got, ref = plan_step_kick(request, CFG), plan_kick(request)
+    """A request the stance can make (within the preferred joint speeds) is planned as without steps, to the
+    sample."""
+    request = kick_request(0.2, -0.055, 0.0, 0.8)
+    got, ref = plan_step_kick(request, CFG), plan_stance_kick(request, CFG)
     assert isinstance(got, KickPlan)
     np.testing.assert_array_equal(got.position, ref.position)
 
@@ -243,7 +245,7 @@ def test_cli_plan_reports_the_step(capsys):
 
     from nao_kick_cli.cli import main
 
-    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "1", "0", "0", "--json"]) == 0
+    assert main(["plan", "--ball", "0.2", "-0.055", "0.05", "--velocity", "0.8", "0", "0", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["step"] is None
     velocity = [f"{0.7 * np.cos(np.radians(33)):.4f}", f"{0.7 * np.sin(np.radians(33)):.4f}", "0"]
     assert main(["plan", "--ball", "0.24", "0.07", "0.05", "--velocity", *velocity, "--no-step", "--json"]) == 3

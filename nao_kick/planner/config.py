@@ -23,8 +23,8 @@ conservative, though: in MuJoCo's whole-body kick the pelvis and torso take 20-5
 kicking leg's pitch motors (the ankle at 3.5 rad/s where the model says 4.4 at a 0.9 m/s kick's impact), so
 the hard bound is 1.0. Yet kicks planned up to it fall more often over the workspace than kicks within 0.8 of
 it (fast kicks across the body), so a kick is planned within ``joint_speed_preferred`` (0.8) wherever it can
-be, its steps included, and up to ``joint_speed_fraction`` only where it cannot. Where the leg is fast (swung from the hip
-with the knee and ankle turning with it) the foot reaches ``0.19 m * 6.96 rad/s = 1.3 m/s`` forward; where
+be, its steps included, and up to ``joint_speed_fraction`` only where it cannot. Where the leg is fast (swung
+from the hip with the knee and ankle turning with it) the foot reaches ``0.19 m * 6.96 rad/s = 1.3 m/s`` forward; where
 the knee must stretch (the sole well ahead of the hip, near the floor) it is slow, as on the robot.
 
 Acceleration (simulator torque limits: pitch joints 3.023 N m, roll 3.348 N m).  Lumped swing leg
@@ -194,7 +194,8 @@ class PlannerConfig:
             start) whose horizontal foot acceleration is bounded by ``approach_accel_fraction x a_max`` (0:
             none). The whole-body controller follows the plan's foot acceleration some 20-30 ms late, so a
             foot still speeding up at the contact meets the ball slower and at another angle than planned;
-            a gentler approach trades that error for a longer swing (docs/results.md, *Speed error*).
+            a gentler approach trades that error for a longer swing (docs/results.md, *Speed error: the kicks
+            without a strike window*).
         approach_accel_fraction: Share of ``a_max`` (x and y) the approach may use, in (0, 1].
         qp_margin: Tightening of every QP inequality [SI units of the row] against solver tolerance.
         verify_tol: Tolerance of :func:`verify` [SI units].

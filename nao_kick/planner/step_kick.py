@@ -90,14 +90,22 @@ def plan_stance_kick(request: KickRequest, config: PlannerConfig | None = None) 
         As :func:`~.kick.plan_kick` within ``joint_speed_fraction``.
 
     """
+    return _preferring(plan_kick, request, config)
+
+
+def _preferring(plan, request: KickRequest, config: PlannerConfig | None):
+    """``plan(request, cfg)`` within the preferred joint speeds where feasible, else within ``config``'s.
+
+    Where neither is feasible, the refusal within ``config``'s joint speeds is raised.
+    """
     cfg = DEFAULT_CONFIG if config is None else config
     tighter = preferred(cfg)
     if tighter is not None:
         try:
-            return plan_kick(request, tighter)
+            return plan(request, tighter)
         except InfeasibleRequest:
             pass
-    return plan_kick(request, cfg)
+    return plan(request, cfg)
 
 
 def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:
@@ -122,14 +130,7 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
             is the stance's refusal, the message says that no step helped.
 
     """
-    cfg = DEFAULT_CONFIG if config is None else config
-    tighter = preferred(cfg)
-    if tighter is not None:
-        try:
-            return _search(request, tighter)
-        except InfeasibleRequest:
-            pass
-    return _search(request, cfg)
+    return _preferring(_search, request, config)
 
 
 def _search(request: KickRequest, cfg: PlannerConfig) -> KickPlan | StepKick:

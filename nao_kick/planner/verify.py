@@ -131,11 +131,12 @@ def check(plan: KickPlan) -> list[str]:
     if np.abs(vel[i_i] - plan.target_velocity).max() > 1e-6:
         out.append(f"impact velocity {vel[i_i].tolist()} != target {plan.target_velocity.tolist()}")
     kp, kq = plan.window_steps
-    if min(kp, kq) < 0 or i_i - kp < i_l or i_i + kq > i_t:
+    window_fits = min(kp, kq) >= 0 and i_l <= i_i - kp and i_i + kq <= i_t
+    if not window_fits:
         out.append(f"strike window of {kp} + {kq} steps does not fit between lift-off and touch-down")
     elif np.abs(vel[i_i - kp : i_i + kq + 1] - plan.target_velocity).max() > 1e-6:
         out.append(f"velocity not constant over the strike window ({kp} steps before, {kq} after the impact)")
-    if cfg.approach_steps > 0 and 0 <= kp and i_l <= i_i - kp:
+    if cfg.approach_steps > 0 and window_fits:
         approach = acc[max(i_i - kp - cfg.approach_steps, i_l + cfg.k_lift) : i_i - kp, :2]
         bound = cfg.approach_accel_fraction * np.asarray(cfg.a_max[:2])
         if approach.size and (np.abs(approach) > bound + 1e-6).any():

@@ -68,23 +68,44 @@ def test_a_refusal_names_the_limit_of_the_full_speed():
     assert str(got.value) == str(want.value)
 
 
-def test_a_step_kick_exceeds_the_margin_only_where_nothing_keeps_it():
-    """Over uniform workspace draws: a plan (stance, step or walk-up) within the full speed comes only where the
-    whole search within the preferred speed refuses the request; otherwise the kick keeps the margin."""
+def _stage(found) -> int:
+    """0 for a kick from the stance, 1 after a step of the support foot, 2 after a walk-up."""
+    if not isinstance(found, StepKick):
+        return 0
+    return 2 if found.walk else 1
+
+
+def test_a_step_kick_exceeds_the_margin_only_where_nothing_as_short_keeps_it():
+    """Over uniform workspace draws: the search takes as few steps as the search within the full speed alone
+    (stance, one step, walk-up), and within that stage the plan exceeds the preferred speed only where no plan of
+    that stage keeps it."""
+    full_only = dataclasses.replace(CFG, joint_speed_preferred=CFG.joint_speed_fraction)
+    no_walk = dataclasses.replace(TIGHT, step=dataclasses.replace(TIGHT.step, walk_up=False))
     kept = full = 0
     for request in uniform_requests(24, seed=3):
         try:
             found = plan_step_kick(request, CFG)
         except InfeasibleRequest:
+            with pytest.raises(InfeasibleRequest):
+                plan_step_kick(request, full_only)
             continue
+        stage = _stage(found)
+        assert stage == _stage(plan_step_kick(request, full_only))
         kick = found.kick if isinstance(found, StepKick) else found
         if kick.config.joint_speed_fraction == TIGHT.joint_speed_fraction:
             kept += 1
             assert _ratio(kick) <= TIGHT.joint_speed_fraction + 1e-6
         else:
             full += 1
-            with pytest.raises(InfeasibleRequest):
-                plan_step_kick(request, TIGHT)
+            if stage == 0:
+                with pytest.raises(InfeasibleRequest):
+                    plan_kick(request, TIGHT)
+            else:
+                try:
+                    tight = plan_step_kick(request, TIGHT if stage == 2 else no_walk)
+                except InfeasibleRequest:
+                    continue
+                assert _stage(tight) > stage
     assert kept >= 10
 
 
@@ -94,11 +115,12 @@ def test_a_preference_outside_the_unit_interval_is_refused(value):
         PlannerConfig(joint_speed_preferred=value)
 
 
-def test_a_step_first_where_the_stance_needs_more_than_the_margin():
-    """1 m/s forward from the standing stance needs more than 0.8 of the pitch motors' no-load speed; a step of
-    the support foot makes it within 0.8, so the kick steps first."""
+def test_no_step_where_the_stance_makes_the_kick_beyond_the_margin():
+    """1 m/s forward from the standing stance needs more than 0.8 of the pitch motors' no-load speed, and a step
+    of the support foot would make it within 0.8: the kick is planned from the stance, within the full speed."""
     stance = plan_stance_kick(_forward(1.0))
     assert _ratio(stance) > CFG.joint_speed_preferred
+    assert isinstance(plan_step_kick(_forward(1.0), TIGHT), StepKick)
     found = plan_step_kick(_forward(1.0))
-    assert isinstance(found, StepKick)
-    assert _ratio(found.kick) <= CFG.joint_speed_preferred + 1e-6
+    assert not isinstance(found, StepKick)
+    np.testing.assert_array_equal(found.position, stance.position)

@@ -168,8 +168,8 @@ class PlannerConfig:
             AnkleRoll: the slower of the two; HipPitch, KneePitch, AnklePitch), from the robot file.
         joint_speed_fraction: Share of the no-load speed each leg motor may be planned at, in (0, 1] (the
             rest of the torque-speed line is left for gravity and the plan's accelerations).
-        joint_speed_preferred: Share of the no-load speed each leg motor is planned at where a kick (with its
-            steps) can be made so, in (0, 1]; only where none can, up to ``joint_speed_fraction``
+        joint_speed_preferred: Share of the no-load speed each leg motor is planned at where a kick can be
+            made so with as few steps, in (0, 1]; only where none can, up to ``joint_speed_fraction``
             (:func:`~.step_kick.plan_step_kick`, :func:`~.step_kick.plan_stance_kick`).
         joint_speed_margin: Relative tightening of the joint-speed rows in the QP [-] (their Jacobian is
             taken at the previous solution's samples; the exact check at the final samples is untightened).

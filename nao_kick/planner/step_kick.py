@@ -6,6 +6,8 @@ length) and takes the first whose kick, planned from the stance after the step, 
 feasible. The kick's hip is that of the new stance (:func:`~.step.stance_hips`). A robot's loop plans the
 kick once more from the stance it measures after the step (:meth:`nao_kick.kick.KickEngine.start_after_step`).
 Where no such step makes the kick, both feet walk up (:mod:`.walk`) where ``StepConfig.walk_up`` allows it.
+Fewer steps come first: the stance, one step and the walk-up are each tried within the preferred joint speeds
+and then within the full ones before the next (``PlannerConfig.joint_speed_preferred``).
 """
 
 from __future__ import annotations
@@ -112,10 +114,11 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     """Plan the kick from the standing stance, else after a step of the support foot, else after a walk-up.
 
     The walk-up (:mod:`.walk`, ``config.step.walk_up``) moves both feet where no step of the support foot alone
-    makes the kick. The whole search runs with every leg motor within ``joint_speed_preferred`` of its
+    makes the kick. Each of the three is tried with every leg motor within ``joint_speed_preferred`` of its
     no-load speed first (a DC motor keeps the rest of its torque-speed line for gravity and the plan's
-    accelerations: such kicks fall less, docs/results.md *Speed margin of the leg motors*), and only where
-    nothing is feasible so, within ``joint_speed_fraction``; the plan's ``config`` says which.
+    accelerations: such kicks fall less, docs/results.md *Speed margin of the leg motors*), then within
+    ``joint_speed_fraction``, before the next: fewer steps come before the margin. The plan's ``config`` says
+    which joint speeds it keeps.
 
     Args:
         request: A ball-form kick request (its soles and CoM: the stance now).
@@ -127,77 +130,121 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     Raises:
         InvalidRequest: A malformed request or configuration.
         InfeasibleRequest: Neither the stance nor any allowed step or walk-up makes the kick feasible; ``limit``
-            is the stance's refusal, the message says that no step helped.
+            is the stance's refusal within ``joint_speed_fraction``, the message says that no step helped.
 
     """
-    return _preferring(_search, request, config)
-
-
-def _search(request: KickRequest, cfg: PlannerConfig) -> KickPlan | StepKick:
-    """:func:`plan_step_kick` within ``cfg``'s joint speeds: the stance, the steps, the walk-ups."""
     t_start = time.perf_counter()
-    try:
-        return plan_kick(request, cfg)
-    except InfeasibleRequest as exc:
-        refusal = exc
+    cfg = DEFAULT_CONFIG if config is None else config
+    tighter = preferred(cfg)
+    speeds = (cfg,) if tighter is None else (tighter, cfg)
+    refusal = None
+    for c in speeds:
+        try:
+            return plan_kick(request, c)
+        except InfeasibleRequest as exc:
+            refusal = exc
     if not cfg.step.enabled or request.ball is None:
         raise refusal
-    soles = {
-        "left": np.array(request.left_sole if request.left_sole is not None else cfg.left_sole, dtype=float),
-        "right": np.array(request.right_sole if request.right_sole is not None else cfg.right_sole, dtype=float),
-    }
-    com0 = np.array(request.com_start if request.com_start is not None else (0.0, 0.0, cfg.com_height), dtype=float)
-    kick_cfg = after_step(cfg)
-    first = choose_foot(request, cfg, soles["left"], soles["right"])
-    feet = (first, "right" if first == "left" else "left") if request.foot == "auto" else (request.foot,)
-    tried = 0
-    steps = offsets(cfg)
-    stances, may = {}, {}
-    for foot in feet:
-        side = 1.0 if foot == "left" else -1.0
-        support = "right" if foot == "left" else "left"
-        stances[foot] = soles[support] + np.stack([steps[:, 0], -side * steps[:, 1], 0.0 * steps[:, 0]], axis=1)
-        may[foot] = may_kick(cfg, request, foot, soles[foot], stances[foot], cfg.step.hip_shift_y)
-    for i, (dx, out) in enumerate(steps):
-        for foot in feet:
-            tried += 1
-            if not may[foot][i]:
-                continue
-            support = "right" if foot == "left" else "left"
-            s1 = stances[foot][i]
-            stance = {foot: soles[foot], support: s1}
-            com1 = com0 + 0.5 * (s1 - soles[support]) * (1.0, 1.0, 0.0) - np.array([0.0, 0.0, cfg.step.lower])
-            kick_request = dataclasses.replace(
-                request, foot=foot, left_sole=stance["left"], right_sole=stance["right"], com_start=com1,
-                hip_position=stance_hips(cfg, foot, s1, cfg.step.lower, cfg.step.hip_shift_y)[0],
-            )  # fmt: skip
-            try:
-                kick = plan_one_foot(kick_request, kick_cfg)
-                step = plan_step(cfg, support, soles[support], s1, soles[foot], com0, np.asarray(request.ball))
-            except (InfeasibleRequest, ConstraintViolation):
-                continue
-            why = f"{foot}: after a step of the {support} foot, the shortest that makes a kick feasible"
+    searches = [_StepSearch(request, c) for c in speeds]
+    stages = [search.one_step for search in searches]
+    if cfg.step.walk_up:
+        stages += [search.walk_up for search in searches]
+    for stage in stages:
+        found = stage()
+        if found is not None:
+            step, kick, kick_request, offset, walk, why = found
             object.__setattr__(kick, "foot_choice", why)
             return StepKick(
-                step=step, kick=kick, request=kick_request, offset=np.array([dx, out]), direct_refusal=str(refusal),
-                candidates=tried, solve_time_ms=(time.perf_counter() - t_start) * 1e3,
+                step=step, kick=kick, request=kick_request, offset=offset, direct_refusal=str(refusal),
+                candidates=sum(search.tried for search in searches), walk=walk,
+                solve_time_ms=(time.perf_counter() - t_start) * 1e3,
             )  # fmt: skip
     walk = "" if not cfg.step.walk_up else f", nor a walk-up of both feet (outward {cfg.step.walk_outward_range} m)"
-    if cfg.step.walk_up:
-        request = dataclasses.replace(request, left_sole=soles["left"], right_sole=soles["right"], com_start=com0)
-        found = plan_walk_up(request, cfg, kick_cfg, feet)
-        if found is not None:
-            (first_step, *walk), kick, kick_request, move, more = found
-            why = f"{kick.kick_foot}: after a walk-up of both feet ({len(walk) + 1} steps), the shortest that makes it"
-            object.__setattr__(kick, "foot_choice", why)
-            return StepKick(
-                step=first_step, kick=kick, request=kick_request, offset=move, direct_refusal=str(refusal),
-                candidates=tried + more, solve_time_ms=(time.perf_counter() - t_start) * 1e3, walk=tuple(walk),
-            )  # fmt: skip
     raise InfeasibleRequest(
         refusal.limit,
         f"{refusal}; and no step of the support foot (x {cfg.step.forward_range} m, outward "
-        f"{cfg.step.outward_range} m, every {cfg.step.grid} m: {tried} stances){walk} makes the kick feasible",
+        f"{cfg.step.outward_range} m, every {cfg.step.grid} m: {searches[-1].stance_count} stances){walk} makes "
+        "the kick feasible",
         refusal.value,
         refusal.bound,
     ) from refusal
+
+
+class _StepSearch:
+    """The stances after a step and the walk-ups of one request, within one configuration's joint speeds.
+
+    Args:
+        request: The ball-form request from the standing stance.
+        cfg: The planner configuration (its ``step`` says where the feet may step).
+
+    """
+
+    def __init__(self, request: KickRequest, cfg: PlannerConfig) -> None:
+        self.soles = {
+            "left": np.array(request.left_sole if request.left_sole is not None else cfg.left_sole, dtype=float),
+            "right": np.array(request.right_sole if request.right_sole is not None else cfg.right_sole, dtype=float),
+        }
+        self.com0 = np.array(
+            request.com_start if request.com_start is not None else (0.0, 0.0, cfg.com_height), dtype=float
+        )
+        self.request = dataclasses.replace(
+            request, left_sole=self.soles["left"], right_sole=self.soles["right"], com_start=self.com0
+        )
+        self.cfg = cfg
+        first = choose_foot(request, cfg, self.soles["left"], self.soles["right"])
+        self.feet = (first, "right" if first == "left" else "left") if request.foot == "auto" else (request.foot,)
+        self.steps = offsets(cfg)
+        self.tried = 0
+        self.stance_count = len(self.steps) * len(self.feet)
+        self.stances, self.may = {}, {}
+        for foot in self.feet:
+            side = 1.0 if foot == "left" else -1.0
+            support = "right" if foot == "left" else "left"
+            steps = self.steps
+            self.stances[foot] = self.soles[support] + np.stack(
+                [steps[:, 0], -side * steps[:, 1], 0.0 * steps[:, 0]], 1
+            )
+            self.may[foot] = may_kick(cfg, request, foot, self.soles[foot], self.stances[foot], cfg.step.hip_shift_y)
+
+    def one_step(self) -> tuple | None:
+        """The shortest step of the support foot whose kick and step are both feasible.
+
+        Returns:
+            ``(step, kick, kick_request, offset, walk, why)``, or ``None`` where no step makes the kick.
+
+        """
+        cfg, soles, kick_cfg = self.cfg, self.soles, after_step(self.cfg)
+        for i, (dx, out) in enumerate(self.steps):
+            for foot in self.feet:
+                self.tried += 1
+                if not self.may[foot][i]:
+                    continue
+                support = "right" if foot == "left" else "left"
+                s1 = self.stances[foot][i]
+                stance = {foot: soles[foot], support: s1}
+                lowered = np.array([0.0, 0.0, cfg.step.lower])
+                com1 = self.com0 + 0.5 * (s1 - soles[support]) * (1.0, 1.0, 0.0) - lowered
+                kick_request = dataclasses.replace(
+                    self.request, foot=foot, left_sole=stance["left"], right_sole=stance["right"], com_start=com1,
+                    hip_position=stance_hips(cfg, foot, s1, cfg.step.lower, cfg.step.hip_shift_y)[0],
+                )  # fmt: skip
+                try:
+                    kick = plan_one_foot(kick_request, kick_cfg)
+                    step = plan_step(
+                        cfg, support, soles[support], s1, soles[foot], self.com0, np.asarray(self.request.ball)
+                    )
+                except (InfeasibleRequest, ConstraintViolation):
+                    continue
+                why = f"{foot}: after a step of the {support} foot, the shortest that makes a kick feasible"
+                return step, kick, kick_request, np.array([dx, out]), (), why
+        return None
+
+    def walk_up(self) -> tuple | None:
+        """The shortest walk-up of both feet whose kick and steps are feasible (returned as :meth:`one_step`)."""
+        found = plan_walk_up(self.request, self.cfg, after_step(self.cfg), self.feet)
+        if found is None:
+            return None
+        (first_step, *walk), kick, kick_request, move, more = found
+        self.tried += more
+        why = f"{kick.kick_foot}: after a walk-up of both feet ({len(walk) + 1} steps), the shortest that makes it"
+        return first_step, kick, kick_request, move, tuple(walk), why

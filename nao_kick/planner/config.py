@@ -23,7 +23,7 @@ conservative, though: in MuJoCo's whole-body kick the pelvis and torso take 20-5
 kicking leg's pitch motors (the ankle at 3.5 rad/s where the model says 4.4 at a 0.9 m/s kick's impact), so
 the hard bound is 1.0. Yet kicks planned up to it fall more often over the workspace than kicks within 0.8 of
 it (fast kicks across the body), so a kick is planned within ``joint_speed_preferred`` (0.8) wherever it can
-be, its steps included, and up to ``joint_speed_fraction`` only where it cannot. Where the leg is fast (swung
+be with as few steps, and up to ``joint_speed_fraction`` only where it cannot. Where the leg is fast (swung
 from the hip with the knee and ankle turning with it) the foot reaches ``0.19 m * 6.96 rad/s = 1.3 m/s`` forward; where
 the knee must stretch (the sole well ahead of the hip, near the floor) it is slow, as on the robot.
 

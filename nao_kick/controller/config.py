@@ -64,6 +64,9 @@ class ControllerConfig:
             servo feedback).
         unload_time: Duration over which the kick foot's normal force is ramped to zero before lift-off
             and back after touch-down [s].
+        ankle_stop_margin: Where the kicking ankle's roll range (less this margin [rad] at either end) cannot
+            hold the foot flat, its orientation target rolls with the shank by what the ankle cannot take
+            (:mod:`~.ankle_stop`); ``None``: the plan's flat foot at every tick.
         torque_feedforward: Whether the joint targets carry the QP torque as feed-forward through the
             servo stiffness (``ctrl = q_next + (tau + kv v_next) / kp``); if false, the targets are the
             integrated accelerations alone (the thesis's output).
@@ -126,6 +129,7 @@ class ControllerConfig:
     velocity_limit_scale: float = 1.0
     torque_margin: float = 0.9
     unload_time: float = 0.12
+    ankle_stop_margin: float | None = 0.02
     torque_feedforward: bool = True
     damping_compensation: float = 0.75
     velocity_lead: float = 1.0
@@ -145,6 +149,8 @@ class ControllerConfig:
                 value = None if value is None else check.choice(_OWNER, name, value, SOLVERS)
             elif name == "torque_feedforward":
                 value = check.flag(_OWNER, name, value)
+            elif name == "ankle_stop_margin":
+                value = None if value is None else check.number(_OWNER, name, value, lo=0.0, hi=0.2)
             elif name == "sole_x":
                 value = check.interval(_OWNER, name, value)
                 if not value[0] < 0 < value[1]:

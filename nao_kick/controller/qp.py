@@ -25,10 +25,11 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from nao_kick.controller.ankle_stop import ankle_stop_target
 from nao_kick.controller.config import ControllerConfig
 from nao_kick.controller.dynamics import DynamicsTerms
 from nao_kick.controller.problem import RowLayout, TickReference, WbcProblem
-from nao_kick.robot import COUPLED_JOINTS, Robot
+from nao_kick.robot import COUPLED_JOINTS, SOLE_FRAMES, Robot
 
 INF = 1e9  # bound used for "unbounded" (finite for every backend)
 _ZERO = np.zeros(1)  # the last entry of a tick's source vector: the constant rows' entries gather it
@@ -128,6 +129,14 @@ class QPBuilder:
         # The tasks of the cost in their order, without and with a swinging foot, and their weights (k, 1, 1).
         c = config
         self._task_names = {False: ("com", "torso"), True: ("kick", "kick_rot", "com", "torso")}
+        # Per kicking sole: its ankle roll's entry of q and the range the foot's orientation target may ask of it.
+        self._ankle_stop = None
+        if config.ankle_stop_margin is not None:
+            m, self._ankle_stop = config.ankle_stop_margin, {}
+            for side, frame in SOLE_FRAMES.items():
+                joint = f"{side[0].upper()}AnkleRoll"
+                j = names.index(joint)
+                self._ankle_stop[frame] = (robot.idx_q(joint), robot.q_lower[j] + m, robot.q_upper[j] - m)
         self._task_weights = {
             False: np.array([c.w_com, c.w_torso])[:, None, None],
             True: np.array([c.w_kick, c.w_kick_rot, c.w_com, c.w_torso])[:, None, None],
@@ -296,7 +305,11 @@ class QPBuilder:
                 + cfg.kick_kp * (ref.kick_position - ft.placement.translation)
                 + cfg.kick_kd * (ref.kick_velocity - ft.velocity_world[:3])
             ) - ft.drift_world[:3]
-            alpha = cfg.foot_rot_kp * _rotation_error(ref.kick_rotation, ft.placement.rotation) - (
+            target = ref.kick_rotation
+            if self._ankle_stop is not None:
+                iq, lo_a, hi_a = self._ankle_stop[ref.kick_frame]
+                target = ankle_stop_target(target, ft.placement.rotation, q[iq], lo_a, hi_a)
+            alpha = cfg.foot_rot_kp * _rotation_error(target, ft.placement.rotation) - (
                 cfg.foot_rot_kd * ft.velocity_world[3:]
             )
             rhs[1] = alpha - ft.drift_world[3:]

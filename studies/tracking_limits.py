@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m studies.tracking_limits [--requests 300] [--workers 2]
+    python -m studies.tracking_limits [--requests 300] [--workers 2] [--flat-foot]
 
 Plans (default planner) and kicks (nominal model, model-based kick) the first ``--requests`` of the coverage
 map's 2000 uniform workspace draws (``benchmarks/coverage.py --samples 2000 --seed 0``). At every controller
@@ -14,7 +14,9 @@ sole's wrench cone (CoP, friction, yaw moment) and the joints' acceleration boun
 limits, by limb). A tick *falls short* where the QP gives the foot less than ``--short`` [m/s^2] of what it
 asks, horizontally.
 
-Prints, for the kicks with and without a strike window: the kicks, the speed error (median, p95), the foot's
+``--flat-foot`` asks the QP for the plan's flat foot at every tick instead of the target at the kicking ankle's
+roll stop (:mod:`nao_kick.controller.ankle_stop`). Prints the falls, the successful kicks and the error p95s, and
+for the kicks with and without a strike window: the kicks, the speed error (median, p95), the foot's
 horizontal speed at the touch over the planned one (median), the share of kicks with a tick that falls short,
 the horizontal path error at the touch (median, p95), and in the ticks that fall short, how often each limit
 holds. docs/results.md, *Speed error: the kicks without a strike window*.
@@ -30,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nao_kick.controller import ControllerConfig
 from nao_kick.outcome import capped_errors
 from nao_kick.planner import KickPlan, PlannerConfig
 
@@ -109,6 +112,8 @@ def trace_kick(sim, request, short: float) -> dict:
         "fell": bool(outcome.fell),
         "touched": bool(outcome.touched),
         "speed_error_pct": 100 * capped_errors(outcome)[1] if outcome.touched else None,
+        "direction_error_deg": capped_errors(outcome)[0] if outcome.touched else None,
+        "success": bool(outcome.success()),
         "foot_ratio": speed / planned if speed is not None and planned else None,
         "path_error_mm": None if error is None else 1e3 * error,
         "shortfall_ticks": shortfall_ticks,
@@ -116,18 +121,20 @@ def trace_kick(sim, request, short: float) -> dict:
     }  # fmt: skip
 
 
-def _trace_all(job: tuple[list, float]) -> list[dict]:
-    """Trace ``requests`` in one simulation."""
+def _trace_all(job: tuple[list, float, float | None]) -> list[dict]:
+    """Trace ``requests`` in one simulation (``ControllerConfig.ankle_stop_margin`` as given)."""
+    from nao_kick.controller import ControllerConfig
+    from nao_kick_env.config import RunnerConfig
     from nao_kick_env.runner import KickSimulation
 
-    requests, short = job
-    sim = KickSimulation()
+    requests, short, margin = job
+    sim = KickSimulation(RunnerConfig(controller=ControllerConfig(ankle_stop_margin=margin)))
     return [trace_kick(sim, request, short) for request in requests]
 
 
-def _pct(values: list, q: float, scale: float = 1.0) -> str:
+def _pct(values: list, q: float, digits: int = 1) -> str:
     values = [v for v in values if v is not None]
-    return f"{scale * np.percentile(values, q):.1f}" if values else "-"
+    return f"{np.percentile(values, q):.{digits}f}" if values else "-"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -136,18 +143,29 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--requests", type=int, default=300, help="the first N of the 2000 draws (default 300)")
     ap.add_argument("--workers", type=int, default=2, help="processes to kick in")
     ap.add_argument("--short", type=float, default=2.0, help="a tick falls short by more than this [m/s^2]")
+    flat = "the plan's flat foot as the orientation target at every tick (ControllerConfig.ankle_stop_margin None)"
+    ap.add_argument("--flat-foot", action="store_true", help=flat)
     args = ap.parse_args(argv)
+    margin = None if args.flat_foot else ControllerConfig().ankle_stop_margin
     cases = coverage.uniform_cases(2000, np.random.default_rng(0))[: args.requests]
     config = PlannerConfig()
     planned = [c for c in cases if coverage.plan_case(c, config)["planned"]]
     requests = [coverage.request_of(c) for c in planned]
-    jobs = [(requests[w :: args.workers], args.short) for w in range(args.workers)]
+    jobs = [(requests[w :: args.workers], args.short, margin) for w in range(args.workers)]
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         done = pool.map(_trace_all, jobs)
     traces: list[dict] = [{}] * len(requests)
     for w, part in enumerate(done):
         traces[w :: args.workers] = part
-    print(f"the first {len(cases)} of 2000 uniform workspace draws (seed 0), nominal model: {len(requests)} kicked\n")
+    target = "the flat foot" if margin is None else f"the ankle's stop less {margin} rad"
+    print(f"the first {len(cases)} of 2000 uniform workspace draws (seed 0), nominal model: {len(requests)} kicked")
+    touched = [t for t in traces if t["touched"]]
+    direction = _pct([t["direction_error_deg"] for t in touched], 95)
+    speed = _pct([t["speed_error_pct"] for t in touched], 95)
+    print(
+        f"foot target {target}: fell {sum(t['fell'] for t in traces)}, successful {sum(t['success'] for t in traces)}"
+        f", direction error p95 {direction} deg, speed error p95 {speed} %\n"
+    )
     print(
         f"| strike window | kicks | fell | speed error median / p95 [%] | foot speed at the touch / planned, median "
         f"| kicks with a tick short by > {args.short:g} m/s^2 | path error at the touch median / p95 [mm] |"
@@ -159,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
         short = sum(t["shortfall_ticks"] > 0 for t in rows)
         print(
             f"| {'with' if window else 'without'} | {len(rows)} | {sum(t['fell'] for t in rows)} | "
-            f"{_pct(errors, 50)} / {_pct(errors, 95)} | {_pct([t['foot_ratio'] for t in rows], 50, 1.0)} | "
+            f"{_pct(errors, 50)} / {_pct(errors, 95)} | {_pct([t['foot_ratio'] for t in rows], 50, 2)} | "
             f"{short} ({100 * short / max(len(rows), 1):.0f} %) | "
             f"{_pct([t['path_error_mm'] for t in rows], 50)} / {_pct([t['path_error_mm'] for t in rows], 95)} |"
         )

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from nao_kick.controller import TickReference, WholeBodyController
+from nao_kick.controller import ControllerConfig, TickReference, WholeBodyController
 from nao_kick.robot import keyframe_configuration, load_robot
 from studies.tracking_limits import active_limits, limb
 
@@ -16,8 +16,9 @@ def robot():
 
 
 def _tick(robot, q, v, kick_acceleration=(0.0, 0.0, 0.0), roll=0.0):
-    """One tick on the left foot; the right foot held where it is but asked to accelerate and to roll by ``roll``."""
-    controller = WholeBodyController(robot)
+    """One tick on the left foot; the right foot held where it is but asked to accelerate and to roll by ``roll``
+    (the target as asked: no target at the ankle's stop)."""
+    controller = WholeBodyController(robot, ControllerConfig(ankle_stop_margin=None))
     terms = controller.evaluate(q, v, local=("l_sole",), world=("r_sole", "torso"))
     c, s = np.cos(roll), np.sin(roll)
     foot = terms.frames["r_sole"].placement

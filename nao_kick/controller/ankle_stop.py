@@ -6,7 +6,8 @@ rad outward): a foot that then swings out from under its hip can stay flat only 
 stop. Asked for the flat foot all the same, the QP trades the foot's position against its orientation through
 the hip roll, and the foot falls behind its path (docs/results.md, *Speed error: the kicks without a strike
 window*). The target here is the flat foot where the ankle can make it, else the foot rolled with the shank by
-what the ankle cannot take, so that the orientation task no longer pulls against the position task.
+what the ankle cannot take, so that the orientation task no longer pulls against the position task. A kick's
+swing asks for it (``TickReference.roll_at_ankle_stop``); a step's foot keeps the flat target, to land flat.
 """
 
 from __future__ import annotations

@@ -66,7 +66,8 @@ class ControllerConfig:
             and back after touch-down [s].
         ankle_stop_margin: Where the kicking ankle's roll range (less this margin [rad] at either end) cannot
             hold the foot flat, its orientation target rolls with the shank by what the ankle cannot take
-            (:mod:`~.ankle_stop`); ``None``: the plan's flat foot at every tick.
+            (:mod:`~.ankle_stop`; in a kick's swing, not a step's); ``None``: the plan's flat foot at every
+            tick.
         torque_feedforward: Whether the joint targets carry the QP torque as feed-forward through the
             servo stiffness (``ctrl = q_next + (tau + kv v_next) / kp``); if false, the targets are the
             integrated accelerations alone (the thesis's output).

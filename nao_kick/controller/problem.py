@@ -32,6 +32,9 @@ class TickReference:
         posture: Joint posture reference ``(24,)`` [rad] in ``robot.joint_names`` order.
         normal_force_max: Upper bound on the normal force of each support sole [N] (``inf``: none);
             used to unload a foot before it lifts off.
+        roll_at_ankle_stop: Whether the swinging foot's orientation target may roll with the shank where its
+            ankle's roll range cannot hold it at ``kick_rotation`` (``ControllerConfig.ankle_stop_margin``):
+            a kick's swing; a step's foot must land flat.
 
     """
 
@@ -47,6 +50,7 @@ class TickReference:
     torso_rotation: np.ndarray
     posture: np.ndarray
     normal_force_max: dict[str, float] = field(default_factory=dict)
+    roll_at_ankle_stop: bool = True
 
 
 @dataclass(frozen=True)

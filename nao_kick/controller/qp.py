@@ -306,7 +306,7 @@ class QPBuilder:
                 + cfg.kick_kd * (ref.kick_velocity - ft.velocity_world[:3])
             ) - ft.drift_world[:3]
             target = ref.kick_rotation
-            if self._ankle_stop is not None:
+            if self._ankle_stop is not None and ref.roll_at_ankle_stop:
                 iq, lo_a, hi_a = self._ankle_stop[ref.kick_frame]
                 target = ankle_stop_target(target, ft.placement.rotation, q[iq], lo_a, hi_a)
             alpha = cfg.foot_rot_kp * _rotation_error(target, ft.placement.rotation) - (

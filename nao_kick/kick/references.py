@@ -102,5 +102,5 @@ def plan_reference(
         support=(SOLE_FRAMES[support],), kick_frame=kick_frame,
         kick_position=frame.to_world(plan.position[k]), kick_velocity=rot @ plan.velocity[k],
         kick_acceleration=rot @ plan.acceleration[k], kick_rotation=eye,
-        **com, torso_rotation=eye, posture=posture,
+        **com, torso_rotation=eye, posture=posture, roll_at_ankle_stop=isinstance(plan, KickPlan),
     )  # fmt: skip

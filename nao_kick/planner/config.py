@@ -192,10 +192,10 @@ class PlannerConfig:
             lift-off [s] (0 for the standing stance's kicks; a kick after a step takes ``step.dwell_time``).
         approach_steps: Steps [-] at the end of the kick phase (before the contact, or the strike window's
             start) whose horizontal foot acceleration is bounded by ``approach_accel_fraction x a_max`` (0:
-            none). The whole-body controller follows the plan's foot acceleration some 20-30 ms late, so a
-            foot still speeding up at the contact meets the ball slower and at another angle than planned;
-            a gentler approach trades that error for a longer swing (docs/results.md, *Speed error: the kicks
-            without a strike window*).
+            none). The whole-body controller falls behind the plan's foot acceleration where its limits bind
+            (the motors' torque-speed lines, the support sole's CoP), so a foot still speeding up at the contact
+            meets the ball slower and at another angle than planned; a gentler approach trades that error for
+            a longer swing (docs/results.md, *Speed error: the kicks without a strike window*).
         approach_accel_fraction: Share of ``a_max`` (x and y) the approach may use, in (0, 1].
         qp_margin: Tightening of every QP inequality [SI units of the row] against solver tolerance.
         verify_tol: Tolerance of :func:`verify` [SI units].

@@ -23,12 +23,15 @@ bounds from the project's own limits; the stall torques times ``torque_margin``.
 cannot pose: the coupled hip yaw-pitch equality (and its shared motor: TSID bounds each joint by the
 motor's torque), the torque-speed lines, the yaw-moment bound and the acceleration regularisation of the
 floating base; the posture task absorbs the joints' ``w_qdd``. A foot's unloading cap bounds each of its
-four points by a quarter of the project's bound on the foot.
+four points by a quarter of the project's bound on the foot. The kicking foot's orientation target at its
+ankle's roll stop (:mod:`nao_kick.controller.ankle_stop`), which the project's tick computes from the state, is
+TSID's reference, computed before the timing (:func:`peer_reference`).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from dataclasses import dataclass
 
@@ -67,11 +70,25 @@ MASK_ANGULAR = np.array([0.0, 0, 0, 1, 1, 1])
 
 @dataclass(frozen=True)
 class Sample:
-    """One recorded tick: the measured state and the task references."""
+    """One recorded tick: the measured state, the task references and TSID's (:func:`peer_reference`)."""
 
     q: np.ndarray
     v: np.ndarray
     ref: TickReference
+    peer_ref: TickReference | None = None
+
+
+def peer_reference(ctrl: WholeBodyController, s: Sample) -> TickReference:
+    """``s.ref`` with the swinging foot's orientation target the project's tick computes from the state.
+
+    At the kicking ankle's roll stop the project's target rolls with the shank (:mod:`nao_kick.controller.ankle_stop`);
+    TSID is given that target as its reference, computed once before the timing, so that both pose one task.
+    """
+    if s.ref.kick_frame is None:
+        return s.ref
+    terms = ctrl.evaluate(s.q, s.v, local=s.ref.support, world=(s.ref.kick_frame, "torso"))
+    target = ctrl.builder.kick_rotation_target(terms, s.ref)
+    return dataclasses.replace(s.ref, kick_rotation=target, roll_at_ankle_stop=False)
 
 
 def record() -> tuple[list[Sample], Robot]:
@@ -262,6 +279,7 @@ def main() -> None:
     samples, robot = record()
     ctrl = WholeBodyController(robot, ControllerConfig())
     peer = TsidTick(robot, ctrl) if tsid is not None else None
+    samples = [dataclasses.replace(s, peer_ref=peer_reference(ctrl, s)) for s in samples]
     kinds = {"double": [], "single": []}
     for i, s in enumerate(samples):
         kinds["double" if len(s.ref.support) == 2 else "single"].append(i)
@@ -272,7 +290,7 @@ def main() -> None:
         s = samples[i]
         t0 = time.perf_counter()
         try:
-            ctrl.step(s.q, s.v, s.ref) if who == "wbc" else peer.step(s.q, s.v, s.ref)
+            ctrl.step(s.q, s.v, s.ref) if who == "wbc" else peer.step(s.q, s.v, s.peer_ref)
         except Exception:  # a failed tick is counted, not timed
             if keep:
                 failures[who] += 1
@@ -333,7 +351,7 @@ def agreement(ctrl: WholeBodyController, peer: TsidTick, samples: list[Sample], 
     base = np.arange(6)
     for s in samples:
         cmd = ctrl.step(s.q, s.v, s.ref)
-        a_t, forces = peer.step(s.q, s.v, s.ref)
+        a_t, forces = peer.step(s.q, s.v, s.peer_ref)
         coupled.append(np.abs(cmd.accelerations - a_t).max())
         pr = cmd.qp.problem
         p = pr.P.copy()

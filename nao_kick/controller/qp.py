@@ -226,6 +226,18 @@ class QPBuilder:
         self._layouts[key] = layout
         return layout
 
+    def kick_rotation_target(self, terms: DynamicsTerms, ref: TickReference) -> np.ndarray:
+        """The swinging foot's orientation target ``(3, 3)`` (world) of a tick.
+
+        ``ref.kick_rotation``, or where the ankle's roll range cannot hold the foot there, the target at the
+        ankle's stop (:mod:`.ankle_stop`).
+        """
+        if self._ankle_stop is None or not ref.roll_at_ankle_stop:
+            return ref.kick_rotation
+        iq, lo, hi = self._ankle_stop[ref.kick_frame]
+        foot = terms.frames[ref.kick_frame].placement.rotation
+        return ankle_stop_target(ref.kick_rotation, foot, terms.q[iq], lo, hi)
+
     def build(self, terms: DynamicsTerms, ref: TickReference) -> WbcProblem:
         """Assemble the QP of one tick.
 
@@ -305,10 +317,7 @@ class QPBuilder:
                 + cfg.kick_kp * (ref.kick_position - ft.placement.translation)
                 + cfg.kick_kd * (ref.kick_velocity - ft.velocity_world[:3])
             ) - ft.drift_world[:3]
-            target = ref.kick_rotation
-            if self._ankle_stop is not None and ref.roll_at_ankle_stop:
-                iq, lo_a, hi_a = self._ankle_stop[ref.kick_frame]
-                target = ankle_stop_target(target, ft.placement.rotation, q[iq], lo_a, hi_a)
+            target = self.kick_rotation_target(terms, ref)
             alpha = cfg.foot_rot_kp * _rotation_error(target, ft.placement.rotation) - (
                 cfg.foot_rot_kd * ft.velocity_world[3:]
             )

@@ -135,43 +135,42 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     """
     t_start = time.perf_counter()
     cfg = DEFAULT_CONFIG if config is None else config
-    tighter = preferred(cfg)
-    speeds = (cfg,) if tighter is None else (tighter, cfg)
-    refusal = None
-    for c in speeds:
-        try:
-            return plan_kick(request, c)
-        except InfeasibleRequest as exc:
-            refusal = exc
+    try:
+        return plan_stance_kick(request, cfg)
+    except InfeasibleRequest as exc:
+        refusal = exc
     if not cfg.step.enabled or request.ball is None:
         raise refusal
-    searches = [_StepSearch(request, c) for c in speeds]
-    stages = [search.one_step for search in searches]
+    tighter = preferred(cfg)
+    speeds = (cfg,) if tighter is None else (tighter, cfg)
+    search = _StepSearch(request, cfg)
+    stages = [(search.one_step, c) for c in speeds]
     if cfg.step.walk_up:
-        stages += [search.walk_up for search in searches]
-    for stage in stages:
-        found = stage()
+        stages += [(search.walk_up, c) for c in speeds]
+    for stage, c in stages:
+        found = stage(c)
         if found is not None:
             step, kick, kick_request, offset, walk, why = found
             object.__setattr__(kick, "foot_choice", why)
             return StepKick(
                 step=step, kick=kick, request=kick_request, offset=offset, direct_refusal=str(refusal),
-                candidates=sum(search.tried for search in searches), walk=walk,
-                solve_time_ms=(time.perf_counter() - t_start) * 1e3,
+                candidates=search.tried, walk=walk, solve_time_ms=(time.perf_counter() - t_start) * 1e3,
             )  # fmt: skip
     walk = "" if not cfg.step.walk_up else f", nor a walk-up of both feet (outward {cfg.step.walk_outward_range} m)"
     raise InfeasibleRequest(
         refusal.limit,
         f"{refusal}; and no step of the support foot (x {cfg.step.forward_range} m, outward "
-        f"{cfg.step.outward_range} m, every {cfg.step.grid} m: {searches[-1].stance_count} stances){walk} makes "
-        "the kick feasible",
+        f"{cfg.step.outward_range} m, every {cfg.step.grid} m: {len(search.steps) * len(search.feet)} stances)"
+        f"{walk} makes the kick feasible",
         refusal.value,
         refusal.bound,
     ) from refusal
 
 
 class _StepSearch:
-    """The stances after a step and the walk-ups of one request, within one configuration's joint speeds.
+    """The stances after a step and the walk-ups of one request, each searched within given joint speeds.
+
+    The candidate stances and their pre-checks do not depend on the joint speeds: they are computed once.
 
     Args:
         request: The ball-form request from the standing stance.
@@ -190,30 +189,28 @@ class _StepSearch:
         self.request = dataclasses.replace(
             request, left_sole=self.soles["left"], right_sole=self.soles["right"], com_start=self.com0
         )
-        self.cfg = cfg
         first = choose_foot(request, cfg, self.soles["left"], self.soles["right"])
         self.feet = (first, "right" if first == "left" else "left") if request.foot == "auto" else (request.foot,)
         self.steps = offsets(cfg)
         self.tried = 0
-        self.stance_count = len(self.steps) * len(self.feet)
         self.stances, self.may = {}, {}
         for foot in self.feet:
             side = 1.0 if foot == "left" else -1.0
             support = "right" if foot == "left" else "left"
-            steps = self.steps
-            self.stances[foot] = self.soles[support] + np.stack(
-                [steps[:, 0], -side * steps[:, 1], 0.0 * steps[:, 0]], 1
-            )
+            move = np.stack([self.steps[:, 0], -side * self.steps[:, 1], 0.0 * self.steps[:, 0]], 1)
+            self.stances[foot] = self.soles[support] + move
             self.may[foot] = may_kick(cfg, request, foot, self.soles[foot], self.stances[foot], cfg.step.hip_shift_y)
 
-    def one_step(self) -> tuple | None:
-        """The shortest step of the support foot whose kick and step are both feasible.
+    def one_step(self, cfg: PlannerConfig) -> tuple | None:
+        """The shortest step of the support foot whose kick and step are both feasible within ``cfg``.
 
         Returns:
             ``(step, kick, kick_request, offset, walk, why)``, or ``None`` where no step makes the kick.
 
         """
-        cfg, soles, kick_cfg = self.cfg, self.soles, after_step(self.cfg)
+        soles, kick_cfg = self.soles, after_step(cfg)
+        lowered = np.array([0.0, 0.0, cfg.step.lower])
+        ball = np.asarray(self.request.ball)
         for i, (dx, out) in enumerate(self.steps):
             for foot in self.feet:
                 self.tried += 1
@@ -222,7 +219,6 @@ class _StepSearch:
                 support = "right" if foot == "left" else "left"
                 s1 = self.stances[foot][i]
                 stance = {foot: soles[foot], support: s1}
-                lowered = np.array([0.0, 0.0, cfg.step.lower])
                 com1 = self.com0 + 0.5 * (s1 - soles[support]) * (1.0, 1.0, 0.0) - lowered
                 kick_request = dataclasses.replace(
                     self.request, foot=foot, left_sole=stance["left"], right_sole=stance["right"], com_start=com1,
@@ -230,18 +226,16 @@ class _StepSearch:
                 )  # fmt: skip
                 try:
                     kick = plan_one_foot(kick_request, kick_cfg)
-                    step = plan_step(
-                        cfg, support, soles[support], s1, soles[foot], self.com0, np.asarray(self.request.ball)
-                    )
+                    step = plan_step(cfg, support, soles[support], s1, soles[foot], self.com0, ball)
                 except (InfeasibleRequest, ConstraintViolation):
                     continue
                 why = f"{foot}: after a step of the {support} foot, the shortest that makes a kick feasible"
                 return step, kick, kick_request, np.array([dx, out]), (), why
         return None
 
-    def walk_up(self) -> tuple | None:
-        """The shortest walk-up of both feet whose kick and steps are feasible (returned as :meth:`one_step`)."""
-        found = plan_walk_up(self.request, self.cfg, after_step(self.cfg), self.feet)
+    def walk_up(self, cfg: PlannerConfig) -> tuple | None:
+        """The shortest walk-up of both feet whose kick and steps are feasible within ``cfg`` (as :meth:`one_step`)."""
+        found = plan_walk_up(self.request, cfg, after_step(cfg), self.feet)
         if found is None:
             return None
         (first_step, *walk), kick, kick_request, move, more = found

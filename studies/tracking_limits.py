@@ -82,7 +82,7 @@ def active_limits(cmd, joint_names: tuple[str, ...], kick_foot: str, tol: float 
 def trace_kick(sim, request, short: float) -> dict:
     """Kick ``request`` and trace the QP's kick-foot task from lift-off to the first touch."""
     sim.reset(request)
-    engine, cfg = sim.engine, sim.engine.controller.config
+    engine = sim.engine
     names = engine.controller.robot.joint_names
     shortfall_ticks, limits = 0, Counter()
     error = None
@@ -93,26 +93,24 @@ def trace_kick(sim, request, short: float) -> dict:
         cmd = engine.last_command
         if ref.kick_frame is None or cmd is None or not isinstance(engine.plan, KickPlan):
             continue  # double support, or a step before the kick
-        f = cmd.terms.frames[ref.kick_frame]
-        p, v = f.placement.translation, f.velocity_world[:3]
-        asked = ref.kick_acceleration + cfg.kick_kp * (ref.kick_position - p) + cfg.kick_kd * (ref.kick_velocity - v)
-        given = f.jacobian_world[:3] @ cmd.accelerations + f.drift_world[:3]
-        error = float(np.hypot(*(ref.kick_position - p)[:2]))
-        if np.hypot(*(asked - given)[:2]) > short:
+        error = float(np.hypot(*(ref.kick_position - cmd.terms.frames[ref.kick_frame].placement.translation)[:2]))
+        jac, asked = cmd.qp.tasks["kick"]  # J q_dd = asked: the plan's acceleration with its PD, less the drift
+        if np.hypot(*(asked - jac @ cmd.accelerations)[:2]) > short:
             shortfall_ticks += 1
             limits.update(active_limits(cmd, names, engine.plan.kick_foot))
     while not sim.done:
         sim.apply(sim.baseline())
     result = sim.result()
     outcome = sim.metrics.outcome(sim)
+    errors = capped_errors(outcome)
     speed = np.hypot(*result["impact_velocity"][:2]) if result.get("impact_velocity") else None
     planned = np.hypot(*result["planned_impact_velocity"][:2]) if result.get("planned_impact_velocity") else None
     return {
         "window": bool(sim.plan.window_steps[0] > 0),
         "fell": bool(outcome.fell),
         "touched": bool(outcome.touched),
-        "speed_error_pct": 100 * capped_errors(outcome)[1] if outcome.touched else None,
-        "direction_error_deg": capped_errors(outcome)[0] if outcome.touched else None,
+        "speed_error_pct": 100 * errors[1] if outcome.touched else None,
+        "direction_error_deg": errors[0] if outcome.touched else None,
         "success": bool(outcome.success()),
         "foot_ratio": speed / planned if speed is not None and planned else None,
         "path_error_mm": None if error is None else 1e3 * error,

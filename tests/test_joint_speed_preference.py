@@ -78,13 +78,15 @@ def _stage(found) -> int:
 def test_a_step_kick_exceeds_the_margin_only_where_nothing_as_short_keeps_it():
     """Over uniform workspace draws: the search takes as few steps as the search within the full speed alone
     (stance, one step, walk-up), and within that stage the plan exceeds the preferred speed only where no plan of
-    that stage keeps it."""
-    full_only = dataclasses.replace(CFG, joint_speed_preferred=CFG.joint_speed_fraction)
-    no_walk = dataclasses.replace(TIGHT, step=dataclasses.replace(TIGHT.step, walk_up=False))
+    that stage keeps it. (The search for a strike window first is off here: :mod:`test_strike_window_first`.)"""
+    cfg = dataclasses.replace(CFG, step=dataclasses.replace(CFG.step, strike_window_first=False))
+    tight = preferred(cfg)
+    full_only = dataclasses.replace(cfg, joint_speed_preferred=cfg.joint_speed_fraction)
+    no_walk = dataclasses.replace(tight, step=dataclasses.replace(tight.step, walk_up=False))
     kept = full = 0
     for request in uniform_requests(24, seed=3):
         try:
-            found = plan_step_kick(request, CFG)
+            found = plan_step_kick(request, cfg)
         except InfeasibleRequest:
             with pytest.raises(InfeasibleRequest):
                 plan_step_kick(request, full_only)
@@ -92,20 +94,20 @@ def test_a_step_kick_exceeds_the_margin_only_where_nothing_as_short_keeps_it():
         stage = _stage(found)
         assert stage == _stage(plan_step_kick(request, full_only))
         kick = found.kick if isinstance(found, StepKick) else found
-        if kick.config.joint_speed_fraction == TIGHT.joint_speed_fraction:
+        if kick.config.joint_speed_fraction == tight.joint_speed_fraction:
             kept += 1
-            assert _ratio(kick) <= TIGHT.joint_speed_fraction + 1e-6
+            assert _ratio(kick) <= tight.joint_speed_fraction + 1e-6
         else:
             full += 1
             if stage == 0:
                 with pytest.raises(InfeasibleRequest):
-                    plan_kick(request, TIGHT)
+                    plan_kick(request, tight)
             else:
                 try:
-                    tight = plan_step_kick(request, TIGHT if stage == 2 else no_walk)
+                    within = plan_step_kick(request, tight if stage == 2 else no_walk)
                 except InfeasibleRequest:
                     continue
-                assert _stage(tight) > stage
+                assert _stage(within) > stage
     assert kept >= 10
 
 

@@ -218,6 +218,10 @@ class PlannerConfig:
             the full and the half window are infeasible, or ``strike_window`` is 0): the foot then speeds up
             until the planned contact, meets the ball slower as it lags its plan, and brakes through the
             contact.
+        strike_window_required: Whether a plan must have a strike window (the full or the half one): where
+            neither is feasible the request is refused (the half window's limit, mostly ``"strike_window"``)
+            instead of planned without one. :func:`~.step_kick.plan_step_kick` searches its stances with it first
+            (``StepConfig.strike_window_first``).
         follow_through: The same after the contact [m]: a ball up to this much farther than perceived is
             still met at the requested velocity (without it the foot brakes from the contact on).
         step: The step the kick may take first (:mod:`.step`), when the stance cannot make it.
@@ -280,6 +284,7 @@ class PlannerConfig:
     gain_speed_knots_mps: tuple[float, ...] = (0.3, 1.0)
     gain_factors: tuple[tuple[float, ...], ...] = ((0.91, 0.927), (0.948, 0.948), (1.005, 0.988), (1.018, 1.002))
     gain_factor_no_window: float = 0.892
+    strike_window_required: bool = False
     step: StepConfig = field(default_factory=StepConfig)
 
     def __post_init__(self) -> None:
@@ -292,6 +297,8 @@ class PlannerConfig:
                 check_knots(_OWNER, name, value, *_KNOTS[name])
             elif name == "step":
                 value = check.instance(_OWNER, name, value, StepConfig)
+            elif name == "strike_window_required":
+                value = check.flag(_OWNER, name, value)
             elif name == "gain_factors":  # after the knots (field order)
                 value = self._gain_factors(value)
             elif name in _VECTORS:
@@ -327,6 +334,8 @@ class PlannerConfig:
                 f"{_OWNER}.reach_max: {self.reach_max} must be shorter than the stretched leg "
                 f"{self.thigh_length + self.tibia_length} (the leg's Jacobian is singular there)"
             )
+        if self.strike_window_required and max(self.strike_window, self.follow_through) <= 0.0:
+            raise err(f"{_OWNER}.strike_window_required: no strike window or follow-through is configured")
         if self.k_lift < 1:
             raise err(f"{_OWNER}.lift_time: {self.lift_time} must be at least one dt ({self.dt})")
 

@@ -149,6 +149,8 @@ def plan_one_foot(request: KickRequest, config: PlannerConfig | None = None) -> 
     tries = [(scale, True) for scale in (WINDOW_SCALES if windowed else (0.0,))]
     if isinstance(cfg, PlannerConfig) and cfg.gain_factor_no_window < 1.0:
         tries.append((0.0, False))  # without a window, a foot too fast for the limits: the ball leaves slower
+    if isinstance(cfg, PlannerConfig) and cfg.strike_window_required:
+        tries = [t for t in tries if t[0] > 0.0]  # the half window's refusal is the request's
     for i, (scale, faster) in enumerate(tries):
         try:
             ctx = prepare(request, config, scale, faster)

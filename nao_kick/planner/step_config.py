@@ -64,6 +64,10 @@ class StepConfig:
             a step that follows another starts before the CoM has settled, and under the randomized model
             mismatch (its actuation latency above all) 11 of 23 walk-ups fell during the steps without it, 2
             with it (docs/results.md, *Walk-up*; ``python -m studies.walk_up --part dwell``).
+        strike_window_first: Whether :func:`~.step_kick.plan_step_kick` searches the stance, the steps and the
+            walk-ups for a kick with a strike window before it takes one without
+            (``PlannerConfig.strike_window_required``): kicks without the window carry most of the speed error,
+            and most of them have one after a step or a walk-up (docs/results.md, *Speed error*).
         dwell_time: How long the kick after a step holds the CoM over its support foot between the weight
             shift and the unloading before lift-off [s] (``PlannerConfig.dwell_time`` of that kick). The
             stance after a step is wider than the standing one, the weight shift longer (8-9 cm against 5),
@@ -88,11 +92,14 @@ class StepConfig:
     walk_hip_shift_y: float = 0.055
     walk_pairs: int = 2
     walk_dwell_time: float = 0.6
+    strike_window_first: bool = True
 
     def __post_init__(self) -> None:
         err = InvalidRequest
         object.__setattr__(self, "enabled", check.flag(_OWNER, "enabled", self.enabled))
         object.__setattr__(self, "walk_up", check.flag(_OWNER, "walk_up", self.walk_up))
+        first = check.flag(_OWNER, "strike_window_first", self.strike_window_first)
+        object.__setattr__(self, "strike_window_first", first)
         pairs = check.integer(_OWNER, "walk_pairs", self.walk_pairs, lo=1, hi=4, error=err)
         object.__setattr__(self, "walk_pairs", pairs)
         for name in ("forward_range", "outward_range", "walk_outward_range"):

@@ -7,7 +7,8 @@ feasible. The kick's hip is that of the new stance (:func:`~.step.stance_hips`).
 kick once more from the stance it measures after the step (:meth:`nao_kick.kick.KickEngine.start_after_step`).
 Where no such step makes the kick, both feet walk up (:mod:`.walk`) where ``StepConfig.walk_up`` allows it.
 Fewer steps come first: the stance, one step and the walk-up are each tried within the preferred joint speeds
-and then within the full ones before the next (``PlannerConfig.joint_speed_preferred``).
+and then within the full ones before the next (``PlannerConfig.joint_speed_preferred``); the whole search runs
+for a kick with a strike window first, then for any (``StepConfig.strike_window_first``).
 """
 
 from __future__ import annotations
@@ -110,6 +111,19 @@ def _preferring(plan, request: KickRequest, config: PlannerConfig | None):
     return plan(request, cfg)
 
 
+def window_first(config: PlannerConfig) -> PlannerConfig | None:
+    """``config`` requiring a strike window, where the step search tries that first (``None`` where it does not).
+
+    ``StepConfig.strike_window_first`` asks for it; a configuration that requires the window already, or has
+    none configured, has nothing to try first.
+    """
+    if not config.step.strike_window_first or config.strike_window_required:
+        return None
+    if max(config.strike_window, config.follow_through) <= 0.0:
+        return None
+    return dataclasses.replace(config, strike_window_required=True)
+
+
 def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:
     """Plan the kick from the standing stance, else after a step of the support foot, else after a walk-up.
 
@@ -117,8 +131,11 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     makes the kick. Each of the three is tried with every leg motor within ``joint_speed_preferred`` of its
     no-load speed first (a DC motor keeps the rest of its torque-speed line for gravity and the plan's
     accelerations: such kicks fall less, docs/results.md *Speed margin of the leg motors*), then within
-    ``joint_speed_fraction``, before the next: fewer steps come before the margin. The plan's ``config`` says
-    which joint speeds it keeps.
+    ``joint_speed_fraction``, before the next: fewer steps come before the margin. With
+    ``config.step.strike_window_first`` the whole search runs first for a kick with a strike window
+    (:func:`window_first`), then for any: a kick without a window meets the ball slower and less precisely
+    than planned, a step or a walk-up that leaves room for the window does not (docs/results.md, *Speed
+    error*). The plan's ``config`` says which joint speeds it keeps and whether it requires the window.
 
     Args:
         request: A ball-form kick request (its soles and CoM: the stance now).
@@ -130,25 +147,23 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     Raises:
         InvalidRequest: A malformed request or configuration.
         InfeasibleRequest: Neither the stance nor any allowed step or walk-up makes the kick feasible; ``limit``
-            is the stance's refusal within ``joint_speed_fraction``, the message says that no step helped.
+            is the stance's refusal within ``config`` (the window not required), the message says that no step
+            helped.
 
     """
     t_start = time.perf_counter()
     cfg = DEFAULT_CONFIG if config is None else config
-    try:
-        return plan_stance_kick(request, cfg)
-    except InfeasibleRequest as exc:
-        refusal = exc
     if not cfg.step.enabled or request.ball is None:
-        raise refusal
-    tighter = preferred(cfg)
-    speeds = (cfg,) if tighter is None else (tighter, cfg)
-    search = _StepSearch(request, cfg)
-    stages = [(search.one_step, c) for c in speeds]
-    if cfg.step.walk_up:
-        stages += [(search.walk_up, c) for c in speeds]
-    for stage, c in stages:
-        found = stage(c)
+        return plan_stance_kick(request, cfg)
+    first = window_first(cfg)
+    search, refusal = None, None
+    for c in (cfg,) if first is None else (first, cfg):
+        try:
+            return plan_stance_kick(request, c)
+        except InfeasibleRequest as exc:
+            refusal = exc
+        search = search or _StepSearch(request, cfg)
+        found = search.first(c)
         if found is not None:
             step, kick, kick_request, offset, walk, why = found
             object.__setattr__(kick, "foot_choice", why)
@@ -200,6 +215,24 @@ class _StepSearch:
             move = np.stack([self.steps[:, 0], -side * self.steps[:, 1], 0.0 * self.steps[:, 0]], 1)
             self.stances[foot] = self.soles[support] + move
             self.may[foot] = may_kick(cfg, request, foot, self.soles[foot], self.stances[foot], cfg.step.hip_shift_y)
+
+    def first(self, cfg: PlannerConfig) -> tuple | None:
+        """The first of one step and a walk-up (each within the preferred joint speeds, then ``cfg``'s) feasible.
+
+        Returns:
+            As :meth:`one_step`, or ``None`` where neither makes the kick within ``cfg``.
+
+        """
+        tighter = preferred(cfg)
+        speeds = (cfg,) if tighter is None else (tighter, cfg)
+        stages = [(self.one_step, c) for c in speeds]
+        if cfg.step.walk_up:
+            stages += [(self.walk_up, c) for c in speeds]
+        for stage, c in stages:
+            found = stage(c)
+            if found is not None:
+                return found
+        return None
 
     def one_step(self, cfg: PlannerConfig) -> tuple | None:
         """The shortest step of the support foot whose kick and step are both feasible within ``cfg``.

@@ -324,7 +324,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--kick", action="store_true", help="kick every planned request in MuJoCo")
     ap.add_argument("--kick-samples", type=int, default=None, metavar="K", help="kick K random planned requests")
     ap.add_argument("--workers", type=int, default=1, help="processes to kick in (the same records as one)")
-    one = "plan with one impact gain G for every kick (the gain table flat) instead of the calibrated model"
+    one = "plan with one impact gain G for every kick (the gain table flat) and along the requested direction (no"
+    one += " direction offsets) instead of the calibrated model"
     ap.add_argument("--one-gain", type=float, default=None, metavar="G", help=one)
     ap.add_argument("--step", action=argparse.BooleanOptionalAction, default=True,
                     help="a step of the support foot first where the stance refuses (default: on)")  # fmt: skip
@@ -351,6 +352,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.one_gain is not None:
         flat = tuple((1.0,) * len(config.gain_speed_knots_mps) for _ in config.gain_angle_knots_deg)
         config = replace(config, ball_speed_gain=args.one_gain, gain_factors=flat, gain_factor_no_window=1.0)
+        config = replace(config, direction_offsets_deg=(0.0,) * len(config.direction_angle_knots_deg))
     config = replace(config, step=replace(config.step, enabled=args.step))
     for item in args.set:
         name, _, value = item.partition("=")

@@ -84,9 +84,13 @@ class KickOutcome:
         return self.direction_error_deg <= direction_tol_deg and 100 * self.speed_error <= 100 * speed_tol
 
 
-def requested_direction_deg(kick_velocity: np.ndarray, kick_direction: np.ndarray | None) -> float:
-    """The requested direction [deg] of a plan: its unit kick direction, or its velocity's when it has none."""
-    return direction_deg(kick_direction if kick_direction is not None else kick_velocity)
+def requested_direction_deg(kick_velocity: np.ndarray) -> float:
+    """The requested direction [deg] of a plan: its requested kick velocity's ``(3,)`` (``KickPlan.kick_velocity``).
+
+    Not the plan's strike direction (``KickPlan.kick_direction``): the impact model aims the strike off the
+    request so that the ball leaves along it (:func:`nao_kick.planner.impact.aim`).
+    """
+    return direction_deg(kick_velocity)
 
 
 def capped_errors(outcome: KickOutcome) -> tuple[float, float]:

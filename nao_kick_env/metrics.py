@@ -143,7 +143,7 @@ class KickMetrics:
         if ball_v is None and self.ball_touched and not at_exit:
             ball_v = sim.ball_velocity()  # still in contact at the end: its velocity now
         ball_k = None if ball_v is None else sim.frame.vector_to_kick(ball_v)
-        req_dir = requested_direction_deg(plan.kick_velocity, plan.kick_direction)
+        req_dir = requested_direction_deg(plan.kick_velocity)
         return KickOutcome(ball_k, plan.kick_velocity, req_dir, bool(self.fell))
 
     def result(self, sim: KickSimulation) -> dict:

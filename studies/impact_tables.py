@@ -11,15 +11,18 @@ p95 of ``|ball / requested - 1|``, over the kicks that touched the ball) per kic
 per outward-angle bin (``side * angle``, the kick direction from the kicking foot's forward axis towards its
 outer side), per requested-speed bin and overall; and the medians of the foot's measured speed at the first
 contact over the planned one and of the ball's speed over the foot's, which tell the foot's tracking apart
-from the ball's contact.
+from the ball's contact; and the ball's direction error (p95) and its outward deflection (median of
+``side * (ball direction - requested)``: + where the ball leaves more outward than asked).
 
 With ``--fit`` it also prints the next estimate of the gain table (:mod:`nao_kick.planner.impact`) on the
 configured knots. Each kick gives the gain it needed, ``ball speed / planned foot speed`` (a fixed point: the
 foot's and the ball's ratios change little with the gain); each cell's gain is the median of those gains
 over the kicks with a strike window weighted by the cell's bilinear-interpolation weight; the factors are the
 cells' gains over the configured ``ball_speed_gain`` (the table's scale). ``gain_factor_no_window`` is the
-median over the kicks without a strike window of their needed gain over the table's. Fit on one seed's
-kicks and check on another's.
+median over the kicks without a strike window of their needed gain over the table's. The direction offsets
+(``direction_offsets_deg``) are the weighted medians of the outward deflection from the aimed direction over
+the kicks with a window (a run with ``--one-gain`` aims along the request; any other, with the default
+offsets). Fit on one seed's kicks and check on another's.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from nao_kick.planner import PlannerConfig
-from nao_kick.planner.impact import impact_gain, interpolate
+from nao_kick.planner.impact import direction_offset_deg, impact_gain, interpolate
 
 #: Bin width of the outward angle [deg] and the requested-speed bins' edges [m/s] of the report.
 ANGLE_BIN_DEG = 15.0
@@ -48,14 +51,22 @@ def kicks(paths: list[Path]) -> list[dict]:
     out = []
     for path in paths:
         path = path / "coverage.json" if path.is_dir() else path
-        for r in json.loads(path.read_text())["records"]:
+        data = json.loads(path.read_text())
+        aimed = "--one-gain" not in data.get("command", "")  # else planned along the request
+        cfg = PlannerConfig()
+        for r in data["records"]:
             if not (r["kicked"] and r.get("ball_touched") and r.get("planned_foot_speed_mps")):
                 continue
             side = 1.0 if r["kick_foot"] == "left" else -1.0
             a = np.radians(r["direction_deg"])
             outward = float(np.degrees(np.arctan2(side * np.sin(a), np.cos(a))))
             need = r["ball_speed_mps"] / r["planned_foot_speed_mps"]
-            out.append(r | {"outward_deg": outward, "needed_gain": need, "window": _window(r)})
+            deflection = side * ((r["ball_direction_deg"] - r["direction_deg"] + 180.0) % 360.0 - 180.0)
+            offset = direction_offset_deg(cfg, [np.cos(a), np.sin(a), 0.0], side) if aimed else 0.0
+            out.append(
+                r | {"outward_deg": outward, "needed_gain": need, "window": _window(r), "deflection_deg": deflection}
+                | {"aim_offset_deg": offset}
+            )  # fmt: skip
     return out
 
 
@@ -66,20 +77,29 @@ def _window(record: dict) -> bool | None:
 
 
 def row(name: str, rs: list[dict]) -> str:
-    """One Markdown row: kicks, speed error median and p95 [%], ball / requested, foot / planned, ball / foot."""
+    """One Markdown row of a group of kicks.
+
+    Its columns: kicks, speed error median and p95 [%], ball / requested, foot / planned, ball / foot,
+    direction error p95 [deg], outward deflection median [deg].
+    """
     err = [abs(r["ball_speed_mps"] / r["speed_mps"] - 1.0) * 100 for r in rs]
     ratio = np.median([r["ball_speed_mps"] / r["speed_mps"] for r in rs])
     foot = [r["foot_speed_mps"] / r["planned_foot_speed_mps"] for r in rs if r.get("foot_speed_mps")]
     ball = [r["ball_speed_mps"] / r["foot_speed_mps"] for r in rs if r.get("foot_speed_mps")]
+    direction = [abs(r["deflection_deg"]) for r in rs]
     return (
         f"| {name} | {len(rs)} | {np.median(err):.1f} | {np.percentile(err, 95):.1f} | {ratio:.3f} | "
-        f"{np.median(foot):.3f} | {np.median(ball):.3f} |"
+        f"{np.median(foot):.3f} | {np.median(ball):.3f} | {np.percentile(direction, 95):.1f} | "
+        f"{np.median([r['deflection_deg'] for r in rs]):+.1f} |"
     )
 
 
 def report(rs: list[dict]) -> str:
     """The Markdown tables of the speed error per surface, outward-angle bin, speed bin, window and overall."""
-    head = "| kicks | speed error median [%] | p95 [%] | ball / requested | foot / planned | ball / foot |"
+    head = (
+        "| kicks | speed error median [%] | p95 [%] | ball / requested | foot / planned | ball / foot "
+        "| direction error p95 [deg] | outward deflection median [deg] |"
+    )
     lines = []
     titles = ("kicking foot, surface", "outward angle [deg]", "requested speed [m/s]", "strike window")
     groups: list[tuple[str, dict]] = [(t, {}) for t in titles]
@@ -91,7 +111,7 @@ def report(rs: list[dict]) -> str:
         groups[2][1].setdefault(i, []).append(r)
         groups[3][1].setdefault({True: "with", False: "without", None: "not recorded"}[r["window"]], []).append(r)
     for title, bins in groups:
-        lines += [f"| {title} {head}", "| --- " * 7 + "|"]
+        lines += [f"| {title} {head}", "| --- " * 9 + "|"]
         for key in sorted(bins):
             if title.startswith("outward"):
                 name = f"[{key:+.0f}, {key + ANGLE_BIN_DEG:+.0f})"
@@ -101,7 +121,7 @@ def report(rs: list[dict]) -> str:
                 name = key
             lines.append(row(name, bins[key]))
         lines.append("")
-    lines += [f"| all {head}", "| --- " * 7 + "|", row("all", rs)]
+    lines += [f"| all {head}", "| --- " * 9 + "|", row("all", rs)]
     return "\n".join(lines)
 
 
@@ -156,7 +176,15 @@ def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
         if bare
         else 1.0
     )
+    windowed = [r for r in rs if r["window"] is not False]
+    wd = _weights(cfg.direction_angle_knots_deg, np.array([r["outward_deg"] for r in windowed]))
+    deflection = np.array([r["deflection_deg"] + r["aim_offset_deg"] for r in windowed])  # from the aim
+    offsets = [_weighted_median(deflection, wd[:, k]) if wd[:, k].sum() >= min_weight else None for k in range(len(
+        cfg.direction_angle_knots_deg))]  # fmt: skip
+    filled = [k for k, v in enumerate(offsets) if v is not None]
+    offsets = [v if v is not None else offsets[min(filled, key=lambda f: abs(f - k))] for k, v in enumerate(offsets)]
     return {
+        "direction_offsets_deg": tuple(round(float(v), 2) for v in offsets),
         "straight_fast_gain": round(interpolate(cfg.gain_angle_knots_deg, gain[:, -1], 0.0), 3),
         "gain_factors": factors,
         "gain_factor_no_window": round(float(no_window), 3),
@@ -176,6 +204,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.fit:
         cfg = PlannerConfig()
         print(f"\nknots: angle {cfg.gain_angle_knots_deg} deg (rows), speed {cfg.gain_speed_knots_mps} m/s")
+        print(f"direction knots: {cfg.direction_angle_knots_deg} deg")
         for k, v in fit(rs, cfg).items():
             print(f"{k} = {v}")
 

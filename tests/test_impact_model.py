@@ -9,8 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nao_kick.planner import InvalidRequest, KickRequest, PlannerConfig, plan_kick
-from nao_kick.planner.impact import impact_gain
+from nao_kick.outcome import requested_direction_deg
+from nao_kick.planner import InfeasibleRequest, InvalidRequest, KickRequest, PlannerConfig, StepKick, plan_kick
+from nao_kick.planner.impact import aim, direction_offset_deg, impact_gain
+from nao_kick.planner.phases import prepare
 from nao_kick.validate import config_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -157,3 +159,88 @@ def test_kicks_that_left_slow_leave_at_the_requested_speed(ball, angle, speed, w
         ratio[name] = outcome.ball_speed / speed
     assert ratio["one gain"] < 0.95
     assert abs(ratio["calibrated"] - 1.0) <= 0.04
+
+
+DIRECTED = PlannerConfig(direction_angle_knots_deg=(-60.0, 0.0, 60.0), direction_offsets_deg=(3.0, 1.0, -2.0))
+
+
+@pytest.mark.parametrize(
+    "side,angle,expected",
+    [
+        (1.0, 0.0, 1.0),  # straight: the middle knot
+        (1.0, -30.0, 2.0),  # left foot 30 deg to the right: outward -30, midway
+        (-1.0, 30.0, 2.0),  # the right foot mirrored
+        (-1.0, -45.0, 1.0 - 0.75 * 3.0),  # right foot 45 deg to the right: outward +45
+        (1.0, -80.0, 3.0),  # beyond the end knots: constant
+        (1.0, 90.0, -2.0),
+    ],
+)
+def test_direction_offset_is_the_table_interpolated(side, angle, expected):
+    assert direction_offset_deg(DIRECTED, _velocity(angle, 0.6), side) == pytest.approx(expected, abs=1e-12)
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_aim_turns_the_request_towards_the_inner_side(side):
+    """Straight ahead with a 1 deg offset: the left foot aims 1 deg to the right, the right foot 1 deg to the left;
+    the speed and the vertical part stay."""
+    v = _velocity(0.0, 0.7, 0.05)
+    aimed = aim(DIRECTED, v, side)
+    assert np.degrees(np.arctan2(aimed[1], aimed[0])) == pytest.approx(-side * 1.0, abs=1e-12)
+    assert np.hypot(*aimed[:2]) == pytest.approx(0.7, abs=1e-12) and aimed[2] == 0.05
+    np.testing.assert_array_equal(aim(PlannerConfig(direction_offsets_deg=(0.0,) * 12), v, side), v)
+
+
+def test_the_plan_strikes_along_the_aimed_direction_and_keeps_the_request():
+    """A right-foot kick 45 deg across the body: outward -45, offset 2.5 deg, the foot strikes along 47.5 deg; the
+    plan's requested velocity (which the outcome is measured against) is the request's."""
+    v = _velocity(45.0, 0.8)
+    plan = plan_kick(KickRequest(ball=[0.19, -0.03, 0.05], velocity=v, foot="right"), DIRECTED)
+    heading = np.degrees(np.arctan2(plan.impact_velocity[1], plan.impact_velocity[0]))
+    assert heading == pytest.approx(47.5, abs=1e-5)
+    assert np.degrees(np.arctan2(plan.kick_direction[1], plan.kick_direction[0])) == pytest.approx(47.5, abs=1e-9)
+    np.testing.assert_allclose(plan.kick_velocity, v, atol=1e-12)
+    assert requested_direction_deg(plan.kick_velocity) == pytest.approx(45.0, abs=1e-9)
+
+
+def test_the_direction_limit_is_the_requests():
+    """A 90 deg request whose aim turns past 90 deg is not refused for its direction; 90.5 deg is."""
+    cfg = PlannerConfig(direction_angle_knots_deg=(0.0,), direction_offsets_deg=(-3.0,))  # the aim turns outward
+    request = KickRequest(ball=[0.2, 0.1, 0.05], velocity=_velocity(90.0, 0.5), foot="left")
+    try:
+        prepare(request, cfg)
+    except InfeasibleRequest as exc:
+        assert exc.limit != "max_kick_angle_deg"
+    with pytest.raises(InfeasibleRequest) as refused:
+        prepare(dataclasses.replace(request, velocity=_velocity(90.5, 0.5)), cfg)
+    assert refused.value.limit == "max_kick_angle_deg"
+
+
+@pytest.mark.parametrize(
+    "fields,match",
+    [
+        ({"direction_offsets_deg": (1.0, 2.0)}, "direction_offsets_deg"),
+        ({"direction_offsets_deg": (20.0,) + (0.0,) * 11}, "direction_offsets_deg: .* within"),
+        ({"direction_angle_knots_deg": (0.0, -10.0), "direction_offsets_deg": (0.0, 0.0)}, "strictly increasing"),
+    ],
+)
+def test_bad_direction_tables_are_refused(fields, match):
+    with pytest.raises(InvalidRequest, match=match):
+        PlannerConfig(**fields)
+
+
+def test_a_kick_across_the_body_leaves_along_the_request_with_the_offsets():
+    """A right-foot toe kick 27 deg across the body at 0.74 m/s (MuJoCo): aimed along the request it leaves about
+    4 deg more outward; with the default offsets within 1.5 deg of the request."""
+    from nao_kick_env.config import RunnerConfig
+    from nao_kick_env.runner import KickSimulation, run_kick
+
+    request = KickRequest(ball=[0.2098, -0.0559, 0.05], velocity=_velocity(26.89, 0.741), foot="right")
+    along = dataclasses.replace(PlannerConfig(), direction_offsets_deg=(0.0,) * 12)
+    error = {}
+    for name, planner in (("along the request", along), ("offsets", PlannerConfig())):
+        _, sim = run_kick(request, sim=KickSimulation(RunnerConfig(planner=planner)))
+        outcome = sim.metrics.outcome(sim)
+        assert outcome.touched and not outcome.fell and not isinstance(sim.plan, StepKick)
+        error[name] = outcome.ball_direction_deg - 26.89
+    assert error["along the request"] < -3.0
+    assert abs(error["offsets"]) < 1.5

@@ -98,7 +98,13 @@ _VECTORS = {
     "com_offset_right": (2, False),
 }
 #: Knots of the impact model's gain table (:mod:`.impact`) and their range.
-_KNOTS = {"gain_angle_knots_deg": (-90.0, 90.0), "gain_speed_knots_mps": (0.0, math.inf)}
+_KNOTS = {
+    "gain_angle_knots_deg": (-90.0, 90.0),
+    "gain_speed_knots_mps": (0.0, math.inf),
+    "direction_angle_knots_deg": (-90.0, 90.0),
+}
+#: The largest direction offset of the impact model [deg].
+MAX_DIRECTION_OFFSET_DEG = 15.0
 _POSITIVE = (
     "dt",
     "ankle_height",
@@ -218,6 +224,12 @@ class PlannerConfig:
             the full and the half window are infeasible, or ``strike_window`` is 0): the foot then speeds up
             until the planned contact, meets the ball slower as it lags its plan, and brakes through the
             contact.
+        direction_angle_knots_deg: Requested outward-angle knots of the direction offsets [deg], strictly
+            increasing within [-90, 90].
+        direction_offsets_deg: How much more outward than aimed the ball leaves at each knot [deg] (within
+            +-15), interpolated linearly and constant beyond the end knots: a ball request is planned along
+            its direction turned by the offset the other way (:func:`~.impact.aim`). Calibrated like the gain
+            (``python -m studies.impact_tables``).
         strike_window_required: Whether a plan must have a strike window (the full or the half one): where
             neither is feasible the request is refused (the half window's limit, mostly ``"strike_window"``)
             instead of planned without one. :func:`~.step_kick.plan_step_kick` searches its stances with it first
@@ -284,6 +296,21 @@ class PlannerConfig:
     gain_speed_knots_mps: tuple[float, ...] = (0.3, 1.0)
     gain_factors: tuple[tuple[float, ...], ...] = ((0.91, 0.927), (0.948, 0.948), (1.005, 0.988), (1.018, 1.002))
     gain_factor_no_window: float = 0.892
+    direction_angle_knots_deg: tuple[float, ...] = tuple(-82.5 + 15.0 * i for i in range(12))
+    direction_offsets_deg: tuple[float, ...] = (
+        0.13,
+        1.55,
+        2.37,
+        2.93,
+        2.73,
+        1.54,
+        1.0,
+        0.45,
+        -0.45,
+        -0.94,
+        -1.87,
+        -1.87,
+    )
     strike_window_required: bool = False
     step: StepConfig = field(default_factory=StepConfig)
 
@@ -301,6 +328,10 @@ class PlannerConfig:
                 value = check.flag(_OWNER, name, value)
             elif name == "gain_factors":  # after the knots (field order)
                 value = self._gain_factors(value)
+            elif name == "direction_offsets_deg":  # after its knots
+                value = check.vector(_OWNER, name, value, len(self.direction_angle_knots_deg), error=err)
+                if max(abs(v) for v in value) > MAX_DIRECTION_OFFSET_DEG:
+                    raise err(f"{_OWNER}.{name}: {value} must lie within +-{MAX_DIRECTION_OFFSET_DEG} deg")
             elif name in _VECTORS:
                 n, positive = _VECTORS[name]
                 value = check.vector(_OWNER, name, value, n, positive=positive, error=err)

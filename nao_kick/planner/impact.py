@@ -22,6 +22,12 @@ end knots. A kick planned without a strike window and follow-through (:data:`~.p
 where the full and the half window are infeasible) needs a faster foot (``gain_factor_no_window``): the
 foot still speeds up at the planned contact and, lagging its plan, meets the ball at a speed the plan had
 before it; and it brakes from the contact on, so the ball leaves only about 1.18 times the foot's speed.
+
+The ball's direction follows the foot's less than exactly: a kick across the body leaves up to about 3 deg
+more outward than the foot was aimed, an outward side kick about 2 deg less (measured over the workspace,
+``python -m studies.impact_tables``). :func:`aim` therefore plans the strike along the requested direction
+turned by ``PlannerConfig.direction_offsets_deg`` (interpolated over ``direction_angle_knots_deg``, the
+requested outward angle) the other way.
 """
 
 from __future__ import annotations
@@ -80,6 +86,34 @@ def impact_gain(cfg: PlannerConfig, velocity: Sequence[float], side: float, wind
     by_angle = [interpolate(cfg.gain_speed_knots_mps, row, speed) for row in cfg.gain_factors]
     factor = interpolate(cfg.gain_angle_knots_deg, by_angle, angle)
     return cfg.ball_speed_gain * factor * (1.0 if window else cfg.gain_factor_no_window)
+
+
+def direction_offset_deg(cfg: PlannerConfig, velocity: Sequence[float], side: float) -> float:
+    """How much more outward than aimed the ball leaves [deg] for a requested ball ``velocity`` (3,) [m/s].
+
+    ``PlannerConfig.direction_offsets_deg`` interpolated at the requested outward angle
+    (:func:`outward_angle_deg`), constant beyond the end knots.
+    """
+    angle = outward_angle_deg(velocity, side)
+    return interpolate(cfg.direction_angle_knots_deg, cfg.direction_offsets_deg, angle)
+
+
+def aim(cfg: PlannerConfig, velocity: Sequence[float], side: float) -> np.ndarray:
+    """The ball velocity ``(3,)`` [m/s] to plan the strike for, so that the ball leaves along ``velocity``.
+
+    The requested velocity turned about z by the direction offset (:func:`direction_offset_deg`) towards the
+    kicking foot's inner side: the same speed and vertical part.
+
+    Args:
+        cfg: The :class:`~.config.PlannerConfig`.
+        velocity: Requested ball velocity ``(3,)`` [m/s].
+        side: ``+1`` for the left kicking foot, ``-1`` for the right.
+
+    """
+    v = np.asarray(velocity, dtype=float)
+    t = -side * math.radians(direction_offset_deg(cfg, v, side))
+    c, s = math.cos(t), math.sin(t)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
 
 
 def check_knots(owner: str, name: str, knots: Sequence[float], lo: float, hi: float) -> None:

@@ -14,7 +14,7 @@ import numpy as np
 from .config import PlannerConfig
 from .errors import InvalidRequest
 from .geometry import choose_foot, strike_geometry
-from .impact import impact_gain
+from .impact import aim, impact_gain
 from .prechecks import check_ball, check_direction, check_point, check_start
 from .qp import PhaseSpec
 from .types import KickRequest
@@ -73,7 +73,9 @@ def prepare(
     kick_vel = np.array(request.velocity, dtype=float)
     window = window_scale * cfg.strike_window > 0 or not no_window_gain
     gain = impact_gain(cfg, kick_vel, side, window) if request.ball is not None else None
-    vel = kick_vel / gain if gain is not None else kick_vel.copy()  # foot at impact
+    # the ball leaves off the foot's direction: the strike is aimed by the impact model's direction offset
+    aimed = aim(cfg, kick_vel, side) if request.ball is not None else kick_vel
+    vel = aimed / gain if gain is not None else kick_vel.copy()  # foot at impact
     vxy = float(np.hypot(vel[0], vel[1]))
     off = np.array([0.0, 0.0, cfg.ankle_height])
 
@@ -85,7 +87,7 @@ def prepare(
         if vxy < 1e-9:
             raise InvalidRequest("velocity must have a horizontal component to define the kick direction")
         d = np.array([vel[0] / vxy, vel[1] / vxy, 0.0])
-        check_direction(cfg, d, vel, vxy)
+        check_direction(cfg, kick_vel / float(np.hypot(kick_vel[0], kick_vel[1])), vel, vxy)  # the request's
         target, strike = strike_geometry(ball, d, side, cfg)
         check_ball(cfg, ball, p0, s0, side)
     else:

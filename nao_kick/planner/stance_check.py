@@ -10,6 +10,7 @@ import numpy as np
 
 from .config import PlannerConfig
 from .geometry import strike_geometry
+from .impact import aim
 from .outline import outline_gap
 from .step import stance_hips
 from .types import KickRequest
@@ -30,7 +31,7 @@ def may_kick(
 
     """
     side = 1.0 if foot == "left" else -1.0
-    kick_velocity = np.asarray(request.velocity, dtype=float)
+    kick_velocity = aim(cfg, request.velocity, side)  # the direction the strike is planned along
     speed = float(np.hypot(kick_velocity[0], kick_velocity[1]))
     if speed < 1e-9:
         return np.ones(len(supports), dtype=bool)  # prepare() refuses it with its own message

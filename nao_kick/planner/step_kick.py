@@ -263,6 +263,7 @@ class _StepSearch:
                 except (InfeasibleRequest, ConstraintViolation):
                     continue
                 why = f"{foot}: after a step of the {support} foot, the shortest that makes a kick feasible"
+                why += " with a strike window" if cfg.strike_window_required else ""
                 return step, kick, kick_request, np.array([dx, out]), (), why
         return None
 
@@ -274,4 +275,5 @@ class _StepSearch:
         (first_step, *walk), kick, kick_request, move, more = found
         self.tried += more
         why = f"{kick.kick_foot}: after a walk-up of both feet ({len(walk) + 1} steps), the shortest that makes it"
+        why += " with a strike window" if cfg.strike_window_required else ""
         return first_step, kick, kick_request, move, tuple(walk), why

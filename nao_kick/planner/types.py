@@ -137,7 +137,9 @@ class KickPlan:
         kick_velocity: The requested kick velocity [m/s], (3,) (ball form: the ball's; foot_target form:
             equal to ``target_velocity``).
         strike_point: Ball contact point at impact [m], (3,), or ``None`` (foot_target form).
-        kick_direction: Horizontal unit kick direction, (3,), or ``None`` (zero horizontal velocity).
+        kick_direction: Horizontal unit direction the foot strikes along, (3,), or ``None`` (zero horizontal
+            velocity): a ball's requested direction turned by the impact model's direction offset
+            (:func:`~.impact.aim`).
         ball: Ball centre [m], (3,), or ``None``.
         start_position: Kicking sole start [m], (3,).
         support_position: Support sole [m], (3,).

@@ -184,7 +184,7 @@ def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
     filled = [k for k, v in enumerate(offsets) if v is not None]
     offsets = [v if v is not None else offsets[min(filled, key=lambda f: abs(f - k))] for k, v in enumerate(offsets)]
     return {
-        "direction_offsets_deg": tuple(round(float(v), 2) for v in offsets),
+        "direction_offsets_deg": tuple(round(float(v), 1) for v in offsets),
         "straight_fast_gain": round(interpolate(cfg.gain_angle_knots_deg, gain[:, -1], 0.0), 3),
         "gain_factors": factors,
         "gain_factor_no_window": round(float(no_window), 3),

@@ -23,6 +23,7 @@ TABLE = PlannerConfig(
     gain_angle_knots_deg=(-60.0, 0.0),
     gain_speed_knots_mps=(0.3, 1.0),
     gain_factors=((0.8, 0.9), (1.0, 1.1)),
+    direction_offsets_deg=(0.0,) * 12,
 )
 
 
@@ -83,7 +84,7 @@ def test_a_foot_too_fast_without_window_is_planned_without_the_factor():
     from nao_kick.planner.phases import prepare
 
     cfg = PlannerConfig()
-    request = KickRequest(ball=[0.1843, 0.0149, 0.05], velocity=_velocity(46.54, 0.5607), foot="right")
+    request = KickRequest(ball=[0.1759, 0.0249, 0.05], velocity=_velocity(51.68, 0.4676), foot="right")
     with pytest.raises(InfeasibleRequest):
         search_phases(prepare(request, cfg, 0.0, True), [0])
     plan = plan_kick(request, cfg)
@@ -99,10 +100,16 @@ def test_a_foot_too_fast_without_window_is_planned_without_the_factor():
         ({"gain_speed_knots_mps": (-0.1, 1.0)}, "gain_speed_knots_mps: .* within"),
         ({"gain_speed_knots_mps": ()}, "gain_speed_knots_mps: needs at least one knot"),
         ({"gain_angle_knots_deg": (-60.0, float("nan"), 0.0, 30.0)}, "gain_angle_knots_deg: must be finite"),
-        ({"gain_factors": ((1.0, 1.0),) * 3}, "gain_factors: must be 4 rows"),
-        ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0,),)}, r"gain_factors\[3\]: must have 2 elements"),
-        ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0, 0.0),)}, r"gain_factors\[3\]: must be > 0"),
-        ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0, float("inf")),)}, r"gain_factors\[3\]: must be finite"),
+        ({"gain_factors": ((1.0, 1.0),) * 3}, "gain_factors: must be 6 rows"),
+        (
+            {"gain_factors": ((1.0, 1.0),) * 3 + ((1.0,),) + ((1.0, 1.0),) * 2},
+            r"gain_factors\[3\]: must have 2 elements",
+        ),
+        ({"gain_factors": ((1.0, 1.0),) * 3 + ((1.0, 0.0),) + ((1.0, 1.0),) * 2}, r"gain_factors\[3\]: must be > 0"),
+        (
+            {"gain_factors": ((1.0, 1.0),) * 3 + ((1.0, float("inf")),) + ((1.0, 1.0),) * 2},
+            r"gain_factors\[3\]: must be finite",
+        ),
         ({"ball_speed_gain": 0.0}, "ball_speed_gain:"),
         ({"gain_factor_no_window": 0.0}, "gain_factor_no_window:"),
     ],
@@ -120,12 +127,13 @@ def test_configs_without_the_table_load_with_the_calibrated_one():
 
 
 def test_the_default_table_is_the_calibration():
-    """Fitting the stored calibration kicks (MuJoCo, seed 1) on the default knots gives the default table."""
+    """Fitting the stored calibration kicks (MuJoCo, seed 1) on the default knots gives the default tables."""
     from studies.impact_tables import fit, kicks
 
     fitted = fit(kicks([CALIBRATION]), PlannerConfig())
     assert fitted["gain_factors"] == PlannerConfig().gain_factors
     assert fitted["gain_factor_no_window"] == PlannerConfig().gain_factor_no_window
+    assert fitted["direction_offsets_deg"] == PlannerConfig().direction_offsets_deg
 
 
 @pytest.mark.parametrize(
@@ -137,28 +145,26 @@ def test_the_default_table_is_the_calibration():
 )
 def test_kicks_that_left_slow_leave_at_the_requested_speed(ball, angle, speed, window):
     """Right-foot kicks that leave slow with one gain for every kick (MuJoCo): 44.5 deg across the body, and
-    one planned without a strike window; with the calibrated model within 4 % of the request.
-
-    The gain table was fitted with the controller asking for the flat foot at every tick, which these kicks run
-    with: with the target at the ankle's stop the kick across the body leaves 4 % slow with one gain and 4.3 %
-    fast with the table (docs/results.md, *Impact model*), which wants fitting again.
-    """
-    from nao_kick.controller import ControllerConfig
+    one planned from the stance without a strike window. With the calibrated model the first leaves within 4 %
+    of the request (7 % slow with one gain); the second at less than half its error with one gain (14 % slow →
+    6 %: ``gain_factor_no_window`` is the median over all of the workspace's kicks without a window)."""
     from nao_kick_env.config import RunnerConfig
     from nao_kick_env.runner import KickSimulation, run_kick
 
     request = KickRequest(ball=[*ball, 0.05], velocity=_velocity(angle, speed), foot="right")
-    flat = dataclasses.replace(PlannerConfig(), gain_factors=((1.0, 1.0),) * 4, gain_factor_no_window=1.0)
+    flat = dataclasses.replace(PlannerConfig(), gain_factors=((1.0, 1.0),) * 6, gain_factor_no_window=1.0)
     ratio = {}
     for name, planner in (("one gain", flat), ("calibrated", PlannerConfig())):
-        fitted_with = ControllerConfig(ankle_stop_margin=None)
-        result, sim = run_kick(request, sim=KickSimulation(RunnerConfig(planner=planner, controller=fitted_with)))
+        result, sim = run_kick(request, sim=KickSimulation(RunnerConfig(planner=planner)))
         assert (sim.plan.window_steps[0] > 0) == window
         outcome = sim.metrics.outcome(sim)
         assert outcome.touched and not outcome.fell
         ratio[name] = outcome.ball_speed / speed
     assert ratio["one gain"] < 0.95
-    assert abs(ratio["calibrated"] - 1.0) <= 0.04
+    if window:
+        assert abs(ratio["calibrated"] - 1.0) <= 0.04
+    else:  # the no-window factor is the median over the workspace's kicks without one, most after a walk-up
+        assert abs(ratio["calibrated"] - 1.0) <= 0.5 * abs(ratio["one gain"] - 1.0)
 
 
 DIRECTED = PlannerConfig(direction_angle_knots_deg=(-60.0, 0.0, 60.0), direction_offsets_deg=(3.0, 1.0, -2.0))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nao_kick.planner.impact import impact_gain
+from nao_kick.planner.impact import aim, impact_gain
 
 DT = 0.01
 ANKLE = 0.04519
@@ -153,7 +153,15 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     if plan.window_steps[0] == 0:
         gains.append(impact_gain(plan.config, plan.kick_velocity, side, False))
     gains = gains if plan.ball is not None else [1.0]
-    assert any(np.allclose(v[ii] * g, plan.kick_velocity, rtol=0, atol=1e-9) for g in gains)
+    # ... along the request turned by the direction offset at its outward angle, towards the inner side
+    aimed = np.asarray(plan.kick_velocity, dtype=float)
+    if plan.ball is not None:
+        outward = np.degrees(np.arctan2(side * aimed[1], aimed[0]))
+        table = (plan.config.direction_angle_knots_deg, plan.config.direction_offsets_deg)
+        turn = -side * np.radians(np.interp(outward, *table))
+        c, s = np.cos(turn), np.sin(turn)
+        aimed = np.array([c * aimed[0] - s * aimed[1], s * aimed[0] + c * aimed[1], aimed[2]])
+    assert any(np.allclose(v[ii] * g, aimed, rtol=0, atol=1e-9) for g in gains)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -213,13 +221,13 @@ def test_natural_kicks_feasible(foot, angle, speed):
     assert plan.kick_foot == foot
     check_plan_independently(plan)
     side = 1.0 if foot == "left" else -1.0
-    np.testing.assert_allclose(
-        plan.impact_velocity, speed * d / impact_gain(plan.config, speed * d, side, plan.window_steps[0] > 0), atol=1e-6
-    )
+    gain = impact_gain(plan.config, speed * d, side, plan.window_steps[0] > 0)
+    np.testing.assert_allclose(plan.impact_velocity, aim(plan.config, speed * d, side) / gain, atol=1e-6)
     np.testing.assert_allclose(plan.kick_velocity, speed * d, atol=1e-12)
-    # toe cylinder axis at ball - (r_ball + r_toe) d; strike point on the ball surface along -d
-    s = 1.0 if foot == "left" else -1.0
-    toe = plan.impact_position[:2] + np.array([0.071, s * 0.005])
+    # toe cylinder axis at ball - (r_ball + r_toe) d; strike point on the ball surface along -d (d: the aimed
+    # direction)
+    d = aim(plan.config, d, side)
+    toe = plan.impact_position[:2] + np.array([0.071, side * 0.005])
     np.testing.assert_allclose(toe, ball[:2] - 0.093 * d[:2], atol=1e-6)
     np.testing.assert_allclose(plan.strike_point, [*(ball[:2] - 0.05 * d[:2]), ball[2]], atol=1e-9)
     assert plan.impact_position[2] == pytest.approx(0.02, abs=1e-6)
@@ -379,7 +387,7 @@ def test_strike_window_shrinks_where_the_full_one_is_infeasible():
 
     ball, d = natural_ball("right", 45.0, lateral=0.02)
     req = KickRequest(ball=ball, velocity=1.0 * d, foot="right")
-    cfg = PlannerConfig(gain_factors=((1.0, 1.0),) * 4, gain_factor_no_window=1.0)  # one gain: the same foot speed
+    cfg = PlannerConfig(gain_factors=((1.0, 1.0),) * 6, gain_factor_no_window=1.0)  # one gain: the same foot speed
     with pytest.raises(InfeasibleRequest) as exc:
         search_phases(prepare(req, cfg, 1.0), [0])
     assert exc.value.limit in ("strike_window", "min_time_search")

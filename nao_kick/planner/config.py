@@ -292,25 +292,14 @@ class PlannerConfig:
     strike_window: float = 0.012
     follow_through: float = 0.012
     ball_speed_gain: float = 1.26
-    gain_angle_knots_deg: tuple[float, ...] = (-60.0, -30.0, 0.0, 30.0)
+    gain_angle_knots_deg: tuple[float, ...] = (-90.0, -60.0, -30.0, 0.0, 30.0, 60.0)
     gain_speed_knots_mps: tuple[float, ...] = (0.3, 1.0)
-    gain_factors: tuple[tuple[float, ...], ...] = ((0.91, 0.927), (0.948, 0.948), (1.005, 0.988), (1.018, 1.002))
-    gain_factor_no_window: float = 0.892
+    gain_factors: tuple[tuple[float, ...], ...] = (
+        (0.914, 0.923), (0.924, 0.945), (0.971, 0.971), (1.018, 1.005), (1.018, 0.993), (0.962, 0.908)
+    )  # fmt: skip
+    gain_factor_no_window: float = 0.923
     direction_angle_knots_deg: tuple[float, ...] = tuple(-82.5 + 15.0 * i for i in range(12))
-    direction_offsets_deg: tuple[float, ...] = (
-        0.13,
-        1.55,
-        2.37,
-        2.93,
-        2.73,
-        1.54,
-        1.0,
-        0.45,
-        -0.45,
-        -0.94,
-        -1.87,
-        -1.87,
-    )
+    direction_offsets_deg: tuple[float, ...] = (0.3, 1.4, 2.3, 3.0, 2.9, 1.6, 0.9, 0.3, -0.3, -0.5, -1.1, -1.2)
     strike_window_required: bool = False
     step: StepConfig = field(default_factory=StepConfig)
 

@@ -17,8 +17,8 @@ from test_planner import (
     outline_points,
 )
 
-from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerError, plan_kick
-from nao_kick.planner.impact import impact_gain
+from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig, PlannerError, plan_kick
+from nao_kick.planner.impact import aim, impact_gain
 
 SETTINGS = dict(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 A_Y = 6.0  # planner default lateral acceleration bound [m/s^2]
@@ -29,15 +29,17 @@ feet = st.sampled_from(["left", "right"])
 
 def _assert_meets_request(plan, target_pos, target_vel):
     """The sole is at ``target_pos`` at impact, and the requested ``target_vel`` is met: the foot's for a
-    foot_target request, the ball's (the foot's through the impact model) for a ball request."""
+    foot_target request, the ball's (the foot's through the impact model: its gain and its aim) for a ball
+    request."""
     ii = plan.impact_index
     side = 1.0 if plan.kick_foot == "left" else -1.0
+    foot_vel = aim(plan.config, target_vel, side) if plan.ball is not None else np.asarray(target_vel)
     gains = [impact_gain(plan.config, target_vel, side, True)]  # without a window: the no-window factor, or
     if plan.window_steps[0] == 0:  # not where that foot is infeasible
         gains.append(impact_gain(plan.config, target_vel, side, False))
     gains = gains if plan.ball is not None else [1.0]
     assert np.max(np.abs(plan.position[ii] - target_pos)) <= 1e-3
-    assert min(np.max(np.abs(plan.velocity[ii] - np.asarray(target_vel) / g)) for g in gains) <= 1e-2
+    assert min(np.max(np.abs(plan.velocity[ii] - foot_vel / g)) for g in gains) <= 1e-2
     np.testing.assert_allclose(plan.kick_velocity, target_vel, atol=1e-2)
 
 
@@ -50,7 +52,7 @@ def test_ball_kicks_feasible_and_constrained(foot, angle, speed, forward):
     plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot=foot))
     check_plan_independently(plan)
     s = 1.0 if foot == "left" else -1.0
-    toe_imp = ball[:2] - 0.093 * d[:2]
+    toe_imp = ball[:2] - 0.093 * aim(plan.config, d, s)[:2]  # along the aimed direction
     target = np.array([toe_imp[0] - 0.071, toe_imp[1] - s * 0.005, ball[2] - 0.03])
     _assert_meets_request(plan, target, speed * d)
 
@@ -196,6 +198,7 @@ def test_workspace_request_gives_a_valid_plan_or_a_real_refusal(foot, x, y, angl
     try:
         plan = plan_kick(KickRequest(ball=ball, velocity=speed * d, foot=foot))
     except InfeasibleRequest as exc:
-        assert _refusal_is_real(exc, ball, speed, d, foot), str(exc)
+        aimed = aim(PlannerConfig(), d, 1.0 if foot == "left" else -1.0)  # the strike is planned along the aim
+        assert _refusal_is_real(exc, ball, speed, aimed, foot), str(exc)
         return
     check_plan_independently(plan)

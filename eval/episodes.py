@@ -58,7 +58,7 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
     The policy run's own env config (its residual bound, corrected joints, rewards: a run directory, or an
     exported ``.onnx`` file with its sidecar, alone evaluates it) with the model set by the condition
     (nominal, a mismatch in every episode, or a mismatch and a push in every episode) and the tasks, steps and
-    the QP's fallback backend set by the benchmark; the defaults without a policy.
+    the QP's fallback backend and the planner's impact model set by the benchmark; the defaults without a policy.
 
     Args:
         condition: One of :data:`CONDITIONS`.
@@ -90,8 +90,10 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
     # trained on (its fraction of mismatched episodes, its own ranges), and the pushes. The benchmark decides
     # the tasks: the whole workspace, a refused request counted as such (max_retries 0), whatever the run
     # trained on, and whether a kick the stance cannot make steps first. The QP's fallback backend is the
-    # product's (it gives the same bits in every process), whatever backend the run recorded.
+    # product's (it gives the same bits in every process), whatever backend the run recorded, and so is the
+    # planner's impact model (a calibration of the simulated ball's contact, not a setting of the training).
     base = with_steps(base, enabled=steps)
+    base = with_impact_model(base)
     controller = replace(base.runner.controller, fallback_solver=ControllerConfig().fallback_solver)
     base = replace(base, runner=replace(base.runner, controller=controller))
     push = PushConfig()
@@ -99,6 +101,24 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
         push = PushConfig(probability=1.0, force=PUSH_FORCE_N, duration=PUSH_DURATION_S, start=PUSH_START_S)
     return replace(base, randomize=condition != "nominal", randomize_probability=1.0,
                    randomization=RandomizationConfig(), push=push, task=task_config(tasks))  # fmt: skip
+
+
+#: The planner's fields of the impact model (:mod:`nao_kick.planner.impact`): the benchmark plans with the product's.
+IMPACT_MODEL_FIELDS = (
+    "ball_speed_gain", "gain_angle_knots_deg", "gain_speed_knots_mps", "gain_factors", "gain_factor_no_window",
+    "direction_angle_knots_deg", "direction_offsets_deg",
+)  # fmt: skip
+
+
+def with_impact_model(cfg):
+    """``cfg`` (an ``EnvConfig``) with the planner's impact model (:data:`IMPACT_MODEL_FIELDS`) the product's."""
+    from dataclasses import replace
+
+    from nao_kick.planner import PlannerConfig
+
+    default = PlannerConfig()
+    planner = replace(cfg.runner.planner, **{name: getattr(default, name) for name in IMPACT_MODEL_FIELDS})
+    return replace(cfg, runner=replace(cfg.runner, planner=planner))
 
 
 def with_steps(cfg, enabled: bool = True, **step):

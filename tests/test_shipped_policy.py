@@ -32,6 +32,7 @@ def test_shipped_policy_was_trained_with_the_recipe_its_command_names(name):
     import shlex
     from pathlib import Path
 
+    from eval.episodes import with_impact_model
     from train.config import TrainConfig
 
     root = Path(__file__).resolve().parents[1]
@@ -41,5 +42,24 @@ def test_shipped_policy_was_trained_with_the_recipe_its_command_names(name):
                  for k in ("--seed", "--total-timesteps") if k in argv}  # fmt: skip
     recipe = TrainConfig.from_file(root / argv[argv.index("--config") + 1], **overrides)
     saved = TrainConfig.from_dict(json.loads((shipped / "config.json").read_text()))
-    assert saved == recipe
+    # the impact model was calibrated again since the training (the benchmark plans with the product's)
+    assert dataclasses.replace(saved, env=with_impact_model(saved.env)) == recipe
     assert dataclasses.replace(recipe, seed=recipe.seed + 1) != saved  # the comparison sees a changed setting
+
+
+def test_the_benchmark_plans_with_the_products_impact_model():
+    """The shipped run recorded the impact model it trained with; the benchmark's environment plans with the
+    product's, and keeps the run's other settings."""
+    import json
+    from pathlib import Path
+
+    from eval.episodes import IMPACT_MODEL_FIELDS, env_config
+    from nao_kick.planner import PlannerConfig
+
+    shipped = Path(__file__).resolve().parents[1] / "policies" / "trained" / "residual_ppo"
+    recorded = json.loads((shipped / "config.json").read_text())["env"]["runner"]["planner"]
+    planner = env_config("nominal", str(shipped)).runner.planner
+    assert tuple(recorded["gain_angle_knots_deg"]) != PlannerConfig().gain_angle_knots_deg
+    for name in IMPACT_MODEL_FIELDS:
+        assert getattr(planner, name) == getattr(PlannerConfig(), name)
+    assert planner.joint_speed_fraction == recorded["joint_speed_fraction"]

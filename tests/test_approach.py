@@ -49,8 +49,8 @@ def test_every_plan_approaches_the_contact_within_the_gentle_bound():
 def test_the_gentle_approach_takes_longer_where_the_default_accelerates_hard():
     """A kick across the body whose default plan reverses the foot at full lateral acceleration into the
     contact: the gentle approach meets the same impact state later."""
-    angle = np.radians(66.4)
-    request = KickRequest(ball=[0.171, -0.044, 0.05], velocity=[0.41 * np.cos(angle), 0.41 * np.sin(angle), 0.0])
+    angle = np.radians(55.1)
+    request = KickRequest(ball=[0.174, -0.044, 0.05], velocity=[0.42 * np.cos(angle), 0.42 * np.sin(angle), 0.0])
     request = dataclasses.replace(request, foot="right")
     hard, gentle = plan_kick(request), plan_kick(request, GENTLE)
     end = hard.impact_index - hard.window_steps[0]

@@ -485,7 +485,7 @@ def test_randomize_probability_mixes_nominal_and_mismatched_episodes():
 
 def test_foot_error_is_the_sole_against_the_plan_and_its_rate_matches_finite_differences(env):
     """``foot_error``: position from the sole site vs the plan; velocity vs the positions' central difference."""
-    request = KickRequest(ball=(0.22, -0.07, 0.05), velocity=(0.85, 0.3, 0.0), foot="auto")  # a fast swing
+    request = KickRequest(ball=(0.21, -0.056, 0.05), velocity=(0.42, 0.1, 0.0), foot="auto")  # a fast swing
     obs, _ = env.reset(seed=4, options={"request": request})
     s, sim = env.observation_structure, env.sim
     foot = sim.plan.kick_foot

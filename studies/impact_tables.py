@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nao_kick.outcome import angle_difference_deg
 from nao_kick.planner import PlannerConfig
 from nao_kick.planner.impact import direction_offset_deg, impact_gain, interpolate
 
@@ -61,7 +62,7 @@ def kicks(paths: list[Path]) -> list[dict]:
             a = np.radians(r["direction_deg"])
             outward = float(np.degrees(np.arctan2(side * np.sin(a), np.cos(a))))
             need = r["ball_speed_mps"] / r["planned_foot_speed_mps"]
-            deflection = side * ((r["ball_direction_deg"] - r["direction_deg"] + 180.0) % 360.0 - 180.0)
+            deflection = side * angle_difference_deg(r["ball_direction_deg"], r["direction_deg"])
             offset = direction_offset_deg(cfg, [np.cos(a), np.sin(a), 0.0], side) if aimed else 0.0
             out.append(
                 r | {"outward_deg": outward, "needed_gain": need, "window": _window(r), "deflection_deg": deflection}
@@ -139,6 +140,18 @@ def _weighted_median(values: np.ndarray, weights: np.ndarray) -> float | None:
     return float(values[order][np.searchsorted(c, 0.5 * c[-1])])
 
 
+def _fill_nearest(values: np.ndarray, default: float) -> np.ndarray:
+    """``values`` (1-D) with each NaN replaced by the nearest filled entry (the lower one on a tie).
+
+    ``default`` fills every entry where none is filled.
+    """
+    out = values.copy()
+    filled = np.flatnonzero(~np.isnan(values))
+    for i in np.flatnonzero(np.isnan(values)):
+        out[i] = values[filled[np.argmin(abs(filled - i))]] if len(filled) else default
+    return out
+
+
 def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
     """The fitted ``gain_factors`` on ``cfg``'s knots and ``ball_speed_gain`` (see the module docstring).
 
@@ -157,9 +170,7 @@ def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
             if w.sum() >= min_weight:
                 gain[i, j] = _weighted_median(need, w)
     for j in range(ns):
-        filled = np.flatnonzero(~np.isnan(gain[:, j]))
-        for i in np.flatnonzero(np.isnan(gain[:, j])):
-            gain[i, j] = gain[filled[np.argmin(abs(filled - i))], j] if len(filled) else cfg.ball_speed_gain
+        gain[:, j] = _fill_nearest(gain[:, j], cfg.ball_speed_gain)
     g0 = cfg.ball_speed_gain
     factors = tuple(tuple(round(float(v / g0), 3) for v in r) for r in gain)
     table = replace(cfg, gain_factors=factors)
@@ -176,13 +187,10 @@ def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
         if bare
         else 1.0
     )
-    windowed = [r for r in rs if r["window"] is not False]
-    wd = _weights(cfg.direction_angle_knots_deg, np.array([r["outward_deg"] for r in windowed]))
-    deflection = np.array([r["deflection_deg"] + r["aim_offset_deg"] for r in windowed])  # from the aim
-    offsets = [_weighted_median(deflection, wd[:, k]) if wd[:, k].sum() >= min_weight else None for k in range(len(
-        cfg.direction_angle_knots_deg))]  # fmt: skip
-    filled = [k for k, v in enumerate(offsets) if v is not None]
-    offsets = [v if v is not None else offsets[min(filled, key=lambda f: abs(f - k))] for k, v in enumerate(offsets)]
+    wd = _weights(cfg.direction_angle_knots_deg, np.array([r["outward_deg"] for r in rs]))
+    deflection = np.array([r["deflection_deg"] + r["aim_offset_deg"] for r in rs])  # from the aim
+    offsets = np.array([_weighted_median(deflection, w) if w.sum() >= min_weight else np.nan for w in wd.T])
+    offsets = _fill_nearest(offsets, 0.0)
     return {
         "direction_offsets_deg": tuple(round(float(v), 1) for v in offsets),
         "straight_fast_gain": round(interpolate(cfg.gain_angle_knots_deg, gain[:, -1], 0.0), 3),

@@ -103,18 +103,12 @@ def env_config(condition: str, policy_dir: str | None, tasks: str = "workspace",
                    randomization=RandomizationConfig(), push=push, task=task_config(tasks))  # fmt: skip
 
 
-#: The planner's fields of the impact model (:mod:`nao_kick.planner.impact`): the benchmark plans with the product's.
-IMPACT_MODEL_FIELDS = (
-    "ball_speed_gain", "gain_angle_knots_deg", "gain_speed_knots_mps", "gain_factors", "gain_factor_no_window",
-    "direction_angle_knots_deg", "direction_offsets_deg",
-)  # fmt: skip
-
-
 def with_impact_model(cfg):
-    """``cfg`` (an ``EnvConfig``) with the planner's impact model (:data:`IMPACT_MODEL_FIELDS`) the product's."""
+    """``cfg`` (an ``EnvConfig``) with the planner's impact model (``IMPACT_MODEL_FIELDS``) the product's."""
     from dataclasses import replace
 
     from nao_kick.planner import PlannerConfig
+    from nao_kick.planner.config import IMPACT_MODEL_FIELDS
 
     default = PlannerConfig()
     planner = replace(cfg.runner.planner, **{name: getattr(default, name) for name in IMPACT_MODEL_FIELDS})

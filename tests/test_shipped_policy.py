@@ -53,8 +53,9 @@ def test_the_benchmark_plans_with_the_products_impact_model():
     import json
     from pathlib import Path
 
-    from eval.episodes import IMPACT_MODEL_FIELDS, env_config
+    from eval.episodes import env_config
     from nao_kick.planner import PlannerConfig
+    from nao_kick.planner.config import IMPACT_MODEL_FIELDS
 
     shipped = Path(__file__).resolve().parents[1] / "policies" / "trained" / "residual_ppo"
     recorded = json.loads((shipped / "config.json").read_text())["env"]["runner"]["planner"]

@@ -103,6 +103,11 @@ _KNOTS = {
     "gain_speed_knots_mps": (0.0, math.inf),
     "direction_angle_knots_deg": (-90.0, 90.0),
 }
+#: The fields of the impact model (:mod:`.impact`), calibrated together in MuJoCo (``studies.impact_tables``).
+IMPACT_MODEL_FIELDS = (
+    "ball_speed_gain", "gain_angle_knots_deg", "gain_speed_knots_mps", "gain_factors", "gain_factor_no_window",
+    "direction_angle_knots_deg", "direction_offsets_deg",
+)  # fmt: skip
 #: The largest direction offset of the impact model [deg].
 MAX_DIRECTION_OFFSET_DEG = 15.0
 _POSITIVE = (

@@ -2,14 +2,15 @@
 
 Usage::
 
-    python -m studies.kick_margins [--requests 300] [--workers 2] [--only NAME ...]
+    python -m studies.kick_margins [--requests 300] [--speeds LO HI] [--workers 2] [--only NAME ...]
 
 Plans and kicks (nominal model, model-based kick) the first ``--requests`` of the coverage map's 2000
-uniform workspace draws (``benchmarks/coverage.py --samples 2000 --seed 0``) once per planner variant of
+uniform workspace draws (``benchmarks/coverage.py --samples 2000 --seed 0``; with ``--speeds`` the first of
+those whose requested ball speed is in ``[LO, HI)``) once per planner variant of
 :data:`VARIANTS`, and prints per variant the requests planned, the kicks that fell (with the Wilson 95 %
 interval of their share), the kicked without a fall and the successful (both as shares of the requests),
 the direction and speed error p95 over the kicked, and the speed error p95 of the kicks planned with and
-without a strike window. docs/results.md, *Speed margin of the leg motors*.
+without a strike window. docs/results.md, *Speed margin of the leg motors* and *Speed error: slow kicks*.
 """
 
 from __future__ import annotations
@@ -36,9 +37,12 @@ VARIANTS = {
     "joint speeds up to 1.0 x no-load": _FULL,
     "within 0.8 where it can, else 1.0 (the default)": {"joint_speed_fraction": 1.0, "joint_speed_preferred": 0.8},
     "within 0.8": {"joint_speed_fraction": 0.8, "joint_speed_preferred": 0.8},
-    "up to 1.0, lateral a_max 4 m/s^2": _FULL | {"a_max": (12.0, 4.0, 8.0)},
+    "up to 1.0, lateral a_max 4 m/s^2": _FULL | {"a_max": (12.0, 4.0, 8.0), "lateral_accel_min": 4.0},
     "up to 1.0, approach 3 steps at 0.5 a_max": _FULL | {"approach_steps": 3, **_GENTLE},
     "up to 1.0, approach 6 steps at 0.5 a_max": _FULL | {"approach_steps": 6, **_GENTLE},
+    "no slow kick's lateral bound": {"lateral_accel_min": 6.0},
+    "lateral a_max 4 m/s^2 at every speed": {"a_max": (12.0, 4.0, 8.0), "lateral_accel_min": 4.0},
+    "lateral a_max 3 m/s^2 at every speed": {"a_max": (12.0, 3.0, 8.0), "lateral_accel_min": 3.0},
 }
 
 
@@ -68,11 +72,16 @@ def main(argv: list[str] | None = None) -> int:
     """Print the table of the variants."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--requests", type=int, default=300, help="the first N of the 2000 draws (default 300)")
+    ap.add_argument("--speeds", type=float, nargs=2, metavar=("LO", "HI"), help="only requests of these speeds [m/s]")
     ap.add_argument("--workers", type=int, default=2, help="processes to kick in")
     ap.add_argument("--only", nargs="+", choices=list(VARIANTS), default=None, help="run only these variants")
     args = ap.parse_args(argv)
-    cases = coverage.uniform_cases(2000, np.random.default_rng(0))[: args.requests]
-    print(f"the first {len(cases)} of 2000 uniform workspace draws (seed 0), nominal model\n")
+    cases = coverage.uniform_cases(2000, np.random.default_rng(0))
+    if args.speeds is not None:
+        cases = [c for c in cases if args.speeds[0] <= c["speed_mps"] < args.speeds[1]]
+    cases = cases[: args.requests]
+    band = "" if args.speeds is None else f" at {args.speeds[0]}-{args.speeds[1]} m/s"
+    print(f"the first {len(cases)} of 2000 uniform workspace draws (seed 0){band}, nominal model\n")
     print(
         "| planner | planned | fell [95 % CI of the kicked] | kicked without a fall | successful | direction p95 "
         "[deg] | speed p95 [%] | with a strike window (kicks) | without (kicks) |"

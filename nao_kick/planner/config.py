@@ -128,6 +128,8 @@ _POSITIVE = (
     "lift_time",
     "ball_speed_gain",
     "gain_factor_no_window",
+    "lateral_accel_per_speed",
+    "lateral_accel_min",
 )
 _NON_NEGATIVE = (
     "dwell_time",
@@ -185,6 +187,11 @@ class PlannerConfig:
         joint_speed_margin: Relative tightening of the joint-speed rows in the QP [-] (their Jacobian is
             taken at the previous solution's samples; the exact check at the final samples is untightened).
         a_max: Per-axis foot acceleration bound [m/s^2], (3,).
+        lateral_accel_per_speed: A ball request's lateral foot acceleration bound per requested ball speed
+            [1/s]: ``min(a_max[1], max(lateral_accel_min, this x speed))``. The roll motors and the support fall
+            behind a fast lateral wind-up by about the same foot speed at any kick speed, which a slow kick
+            feels the most (docs/results.md, *Speed error: slow kicks*).
+        lateral_accel_min: The least lateral bound of a slow ball request [m/s^2] (``a_max[1]`` or more: none).
         jerk_weight: Weight of the squared acceleration differences in the QP cost (acc. weight is 1).
         max_steps: Max number of steps per phase explored by the minimum-time search. 64 (0.64 s) keeps the
             longest kick under about 2 s; over the workspace the longest planned phase takes 50 steps, and
@@ -280,6 +287,8 @@ class PlannerConfig:
     joint_speed_preferred: float = 0.8
     joint_speed_margin: float = 0.02
     a_max: tuple[float, float, float] = A_MAX_DEFAULT
+    lateral_accel_per_speed: float = 8.0
+    lateral_accel_min: float = 3.0
     jerk_weight: float = 0.05
     max_steps: int = 64
     max_cut_rounds: int = 12

@@ -6,6 +6,7 @@ the follow-through to touch-down; between them the foot moves at the constant im
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -27,6 +28,25 @@ DEFAULT_CONFIG = PlannerConfig()
 #: window). Without a window the impact model asks for a faster foot (``gain_factor_no_window``); where
 #: that foot is infeasible the kick is planned once more without the factor (the ball then leaves slower).
 WINDOW_SCALES = (1.0, 0.5, 0.0)
+
+
+def lateral_bound(cfg: PlannerConfig, velocity: np.ndarray) -> PlannerConfig:
+    """``cfg`` with the lateral acceleration bound of a ball request at ``velocity`` (``cfg`` where not tighter).
+
+    The bound is ``min(a_max[1], max(lateral_accel_min, lateral_accel_per_speed x |velocity_xy|))``: a slow
+    kick's wind-up need not be as fast as a strong one's, and the whole-body controller falls behind a fast
+    lateral wind-up (the roll motors, the support sole's CoP) by about the same foot speed at any kick speed.
+
+    Args:
+        cfg: Planner configuration.
+        velocity: The requested ball velocity [m/s], (3,).
+
+    """
+    speed = float(np.hypot(velocity[0], velocity[1]))
+    bound = min(cfg.a_max[1], max(cfg.lateral_accel_min, cfg.lateral_accel_per_speed * speed))
+    if bound >= cfg.a_max[1]:
+        return cfg
+    return dataclasses.replace(cfg, a_max=(cfg.a_max[0], bound, cfg.a_max[2]))
 
 
 def prepare(
@@ -71,6 +91,8 @@ def prepare(
         hip = np.array(cfg.hip_left if foot == "left" else cfg.hip_right, dtype=float)
         hip[1] -= side * cfg.hip_shift_y
     kick_vel = np.array(request.velocity, dtype=float)
+    if request.ball is not None:
+        cfg = lateral_bound(cfg, kick_vel)
     window = window_scale * cfg.strike_window > 0 or not no_window_gain
     gain = impact_gain(cfg, kick_vel, side, window) if request.ball is not None else None
     # the ball leaves off the foot's direction: the strike is aimed by the impact model's direction offset

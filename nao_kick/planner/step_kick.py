@@ -8,7 +8,9 @@ kick once more from the stance it measures after the step (:meth:`nao_kick.kick.
 Where no such step makes the kick, both feet walk up (:mod:`.walk`) where ``StepConfig.walk_up`` allows it.
 Fewer steps come first: the stance, one step and the walk-up are each tried within the preferred joint speeds
 and then within the full ones before the next (``PlannerConfig.joint_speed_preferred``); the whole search runs
-for a kick with a strike window first, then for any (``StepConfig.strike_window_first``).
+for a kick with a strike window first, then for any (``StepConfig.strike_window_first``). A slow request that
+none of it makes within its lateral acceleration bound (``PlannerConfig.lateral_accel_per_speed``) is searched
+once more without that bound (:func:`without_lateral_bound`).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from .config import PlannerConfig
 from .errors import ConstraintViolation, InfeasibleRequest
 from .geometry import choose_foot
 from .kick import plan_kick, plan_one_foot
-from .phases import DEFAULT_CONFIG
+from .phases import DEFAULT_CONFIG, lateral_bound
 from .stance_check import may_kick
 from .step import StepPlan, displacement_grid, plan_step, stance_hips
 from .types import KickPlan, KickRequest
@@ -86,14 +88,35 @@ def preferred(config: PlannerConfig) -> PlannerConfig | None:
     return dataclasses.replace(config, joint_speed_fraction=config.joint_speed_preferred)
 
 
+def without_lateral_bound(config: PlannerConfig, request: KickRequest) -> PlannerConfig | None:
+    """``config`` without the slow kick's lateral acceleration bound, where it bounds ``request`` (else ``None``).
+
+    The bound (:func:`~.phases.lateral_bound`) makes a slow kick meet the ball as planned; a slow side kick whose
+    wind-up needs more lateral acceleration than the bound is planned with ``a_max[1]`` rather than refused.
+    """
+    if request.ball is None or lateral_bound(config, np.asarray(request.velocity, dtype=float)) is config:
+        return None
+    return dataclasses.replace(config, lateral_accel_min=config.a_max[1])
+
+
 def plan_stance_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan:
     """:func:`~.kick.plan_kick` from the standing stance, within ``joint_speed_preferred`` where it can be.
 
+    A slow request infeasible within its lateral acceleration bound is planned without it
+    (:func:`without_lateral_bound`).
+
     Raises:
-        As :func:`~.kick.plan_kick` within ``joint_speed_fraction``.
+        As :func:`~.kick.plan_kick` within ``joint_speed_fraction`` (and without the lateral bound).
 
     """
-    return _preferring(plan_kick, request, config)
+    cfg = DEFAULT_CONFIG if config is None else config
+    try:
+        return _preferring(plan_kick, request, cfg)
+    except InfeasibleRequest:
+        full = without_lateral_bound(cfg, request) if isinstance(cfg, PlannerConfig) else None
+        if full is None:
+            raise
+    return _preferring(plan_kick, request, full)
 
 
 def _preferring(plan, request: KickRequest, config: PlannerConfig | None):
@@ -135,7 +158,9 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     ``config.step.strike_window_first`` the whole search runs first for a kick with a strike window
     (:func:`window_first`), then for any: a kick without a window meets the ball slower and less precisely
     than planned, a step or a walk-up that leaves room for the window does not (docs/results.md, *Speed
-    error*). The plan's ``config`` says which joint speeds it keeps and whether it requires the window.
+    error*). A slow request that none of it makes within its lateral acceleration bound is searched once more
+    without it (:func:`without_lateral_bound`). The plan's ``config`` says which joint speeds and lateral bound
+    it keeps and whether it requires the window.
 
     Args:
         request: A ball-form kick request (its soles and CoM: the stance now).
@@ -147,19 +172,30 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     Raises:
         InvalidRequest: A malformed request or configuration.
         InfeasibleRequest: Neither the stance nor any allowed step or walk-up makes the kick feasible; ``limit``
-            is the stance's refusal within ``config`` (the window not required), the message says that no step
-            helped.
+            is the stance's refusal within ``config`` (the window not required; without the lateral bound where
+            it had one), the message says that no step helped.
 
     """
     t_start = time.perf_counter()
     cfg = DEFAULT_CONFIG if config is None else config
     if not cfg.step.enabled or request.ball is None:
         return plan_stance_kick(request, cfg)
+    try:
+        return _search(request, cfg, t_start)
+    except InfeasibleRequest:
+        full = without_lateral_bound(cfg, request)
+        if full is None:
+            raise
+    return _search(request, full, t_start)
+
+
+def _search(request: KickRequest, cfg: PlannerConfig, t_start: float) -> KickPlan | StepKick:
+    """:func:`plan_step_kick`'s search within ``cfg``'s lateral bound (``t_start``: when planning began [s])."""
     first = window_first(cfg)
     search, refusal = None, None
     for c in (cfg,) if first is None else (first, cfg):
         try:
-            return plan_stance_kick(request, c)
+            return _preferring(plan_kick, request, c)
         except InfeasibleRequest as exc:
             refusal = exc
         search = search or _StepSearch(request, cfg)

@@ -9,8 +9,9 @@ uniform workspace draws (``benchmarks/coverage.py --samples 2000 --seed 0``; wit
 those whose requested ball speed is in ``[LO, HI)``) once per planner variant of
 :data:`VARIANTS`, and prints per variant the requests planned, the kicks that fell (with the Wilson 95 %
 interval of their share), the kicked without a fall and the successful (both as shares of the requests),
-the direction and speed error p95 over the kicked, and the speed error p95 of the kicks planned with and
-without a strike window. docs/results.md, *Speed margin of the leg motors* and *Speed error: slow kicks*.
+the direction and speed error p95 over the kicked, the speed error p95 of the kicks planned with and
+without a strike window, and the kicks that stood whose ball left more than 10 % off the requested speed.
+docs/results.md, *Speed margin of the leg motors* and *Speed error: slow kicks*.
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ def row(name: str, records: list[dict]) -> str:
         f"| {name} | {sum(r['planned'] for r in records)} | {fell} [{100 * lo:.1f}, {100 * hi:.1f} %] | "
         f"{100 * no_fall / n:.1f} % | {100 * success / n:.1f} % | {_p95([r['direction_error_deg'] for r in kicked])} | "
         f"{_p95([r['speed_error_pct'] for r in kicked])} | {_p95(windowed)} ({len(windowed)}) | "
-        f"{_p95(bare)} ({len(bare)}) |"
+        f"{_p95(bare)} ({len(bare)}) | {sum(r['speed_error_pct'] > 10.0 for r in kicked if not r['fell'])} |"
     )
 
 
@@ -84,9 +85,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"the first {len(cases)} of 2000 uniform workspace draws (seed 0){band}, nominal model\n")
     print(
         "| planner | planned | fell [95 % CI of the kicked] | kicked without a fall | successful | direction p95 "
-        "[deg] | speed p95 [%] | with a strike window (kicks) | without (kicks) |"
+        "[deg] | speed p95 [%] | with a strike window (kicks) | without (kicks) | off by more than 10 % |"
     )
-    print("| --- " * 9 + "|")
+    print("| --- " * 10 + "|")
     for name in args.only or VARIANTS:
         cfg = replace(PlannerConfig(), **VARIANTS[name])
         records, _ = coverage.run(cases, None, np.random.default_rng(0), cfg, args.workers)

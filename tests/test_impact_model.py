@@ -78,12 +78,13 @@ def test_a_plan_without_strike_window_takes_the_no_window_factor():
 
 def test_a_foot_too_fast_without_window_is_planned_without_the_factor():
     """Where the faster foot of ``gain_factor_no_window`` is beyond the limits, the kick is planned without a
-    window at the table's gain (the ball then leaves slower than asked, rather than the request refused)."""
+    window at the table's gain (the ball then leaves slower than asked, rather than the request refused). At the
+    full lateral acceleration: within this slow request's own lateral bound no plan of it is feasible."""
     from nao_kick.planner import InfeasibleRequest
     from nao_kick.planner.kick import search_phases
     from nao_kick.planner.phases import prepare
 
-    cfg = PlannerConfig()
+    cfg = PlannerConfig(lateral_accel_min=PlannerConfig().a_max[1])
     request = KickRequest(ball=[0.1759, 0.0249, 0.05], velocity=_velocity(51.68, 0.4676), foot="right")
     with pytest.raises(InfeasibleRequest):
         search_phases(prepare(request, cfg, 0.0, True), [0])

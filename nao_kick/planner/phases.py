@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from functools import lru_cache
 from types import SimpleNamespace
 
 import numpy as np
@@ -46,6 +47,15 @@ def lateral_bound(cfg: PlannerConfig, velocity: np.ndarray) -> PlannerConfig:
     bound = min(cfg.a_max[1], max(cfg.lateral_accel_min, cfg.lateral_accel_per_speed * speed))
     if bound >= cfg.a_max[1]:
         return cfg
+    return _with_lateral_bound(cfg, bound)
+
+
+@lru_cache(maxsize=64)
+def _with_lateral_bound(cfg: PlannerConfig, bound: float) -> PlannerConfig:
+    """``cfg`` with ``a_max[1] = bound``, validated once per configuration and bound.
+
+    :func:`prepare` asks for it at every candidate stance and strike window of a slow request.
+    """
     return dataclasses.replace(cfg, a_max=(cfg.a_max[0], bound, cfg.a_max[2]))
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -109,14 +110,21 @@ def plan_stance_kick(request: KickRequest, config: PlannerConfig | None = None) 
         As :func:`~.kick.plan_kick` within ``joint_speed_fraction`` (and without the lateral bound).
 
     """
-    cfg = DEFAULT_CONFIG if config is None else config
+    return _unbounded_if_refused(partial(_preferring, plan_kick), request, DEFAULT_CONFIG if config is None else config)
+
+
+def _unbounded_if_refused(plan, request: KickRequest, cfg: PlannerConfig):
+    """``plan(request, cfg)``; where that refuses a slow request within its lateral bound, ``plan`` without it.
+
+    Where neither is feasible, the refusal without the bound is raised (that within it where it has none).
+    """
     try:
-        return _preferring(plan_kick, request, cfg)
+        return plan(request, cfg)
     except InfeasibleRequest:
-        full = without_lateral_bound(cfg, request) if isinstance(cfg, PlannerConfig) else None
+        full = without_lateral_bound(cfg, request)
         if full is None:
             raise
-    return _preferring(plan_kick, request, full)
+    return plan(request, full)
 
 
 def _preferring(plan, request: KickRequest, config: PlannerConfig | None):
@@ -180,13 +188,7 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     cfg = DEFAULT_CONFIG if config is None else config
     if not cfg.step.enabled or request.ball is None:
         return plan_stance_kick(request, cfg)
-    try:
-        return _search(request, cfg, t_start)
-    except InfeasibleRequest:
-        full = without_lateral_bound(cfg, request)
-        if full is None:
-            raise
-    return _search(request, full, t_start)
+    return _unbounded_if_refused(partial(_search, t_start=t_start), request, cfg)
 
 
 def _search(request: KickRequest, cfg: PlannerConfig, t_start: float) -> KickPlan | StepKick:

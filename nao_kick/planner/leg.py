@@ -59,6 +59,20 @@ def ankle_position(phi: np.ndarray, alpha: np.ndarray, beta: np.ndarray, thigh: 
     return np.stack([sx, -np.sin(phi) * sz, np.cos(phi) * sz], axis=1)
 
 
+def _rolled(u: np.ndarray, w: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The vectors ``(u, 0, w)`` rolled about x by angles of cosine ``c`` and sine ``s``, (m, 3)."""
+    return np.stack([u, -s * w, c * w], axis=1)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross products of (m, 3) arrays (the products and differences of :func:`numpy.cross`)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
 def rate_map(rel: np.ndarray, thigh: float, tibia: float) -> np.ndarray:
     """Per sample, the map from the ankle's velocity to the motor rates of :data:`RATE_JOINTS`.
 
@@ -76,17 +90,13 @@ def rate_map(rel: np.ndarray, thigh: float, tibia: float) -> np.ndarray:
     rel = np.atleast_2d(np.asarray(rel, dtype=float))
     phi, alpha, beta = leg_angles(rel, thigh, tibia)
     c, s = np.cos(phi), np.sin(phi)
-    m = rel.shape[0]
-    jac = np.empty((m, 3, 3))
-    jac[:, :, 0] = np.stack([np.zeros(m), -rel[:, 2], rel[:, 1]], axis=1)  # e_x x rel
-    for col, (length, ang) in ((1, (thigh, alpha)), (2, (tibia, beta))):
-        u, w = length * np.cos(ang), length * np.sin(ang)  # (u, 0, w) rolled about x
-        jac[:, :, col] = np.stack([u, -s * w, c * w], axis=1)
+    c0 = np.stack([np.zeros(rel.shape[0]), -rel[:, 2], rel[:, 1]], axis=1)  # e_x x rel
+    c1 = _rolled(thigh * np.cos(alpha), thigh * np.sin(alpha), c, s)
+    c2 = _rolled(tibia * np.cos(beta), tibia * np.sin(beta), c, s)
     # the inverse of each 3 x 3 Jacobian from its columns: row i = (c_j x c_k) / det (cyclic i, j, k)
-    c0, c1, c2 = jac[:, :, 0], jac[:, :, 1], jac[:, :, 2]
-    inv = np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=1)
+    inv = np.stack([_cross(c1, c2), _cross(c2, c0), _cross(c0, c1)], axis=1)
     inv /= np.einsum("ij,ij->i", c0, inv[:, 0])[:, None, None]  # rows: phi', alpha', beta'
-    out = np.empty((m, 4, 3))
+    out = np.empty((rel.shape[0], 4, 3))
     out[:, 0] = inv[:, 0]  # HipRoll = phi'
     out[:, 1] = -inv[:, 1]  # HipPitch = -alpha' (negative pitch swings the thigh forward)
     out[:, 2] = inv[:, 1] - inv[:, 2]  # KneePitch = alpha' - beta' (flexion)

@@ -17,6 +17,9 @@ reflected kicking outline: the union of a rectangle, two rounded rectangles and 
 
 from __future__ import annotations
 
+import functools
+from types import SimpleNamespace
+
 import numpy as np
 
 from .config import PlannerConfig
@@ -72,9 +75,15 @@ def _most_separating(sep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _rect_distance(q: np.ndarray, x0: float, x1: float, y0: float, y1: float) -> np.ndarray:
-    dx = np.maximum.reduce([x0 - q[:, 0], np.zeros(len(q)), q[:, 0] - x1])
-    dy = np.maximum.reduce([y0 - q[:, 1], np.zeros(len(q)), q[:, 1] - y1])
+    """Distance [m], (m,), from points ``q`` (m, 2) to the rectangle ``[x0, x1] x [y0, y1]`` (0 inside)."""
+    dx = np.maximum(np.maximum(x0 - q[:, 0], 0.0), q[:, 0] - x1)
+    dy = np.maximum(np.maximum(y0 - q[:, 1], 0.0), q[:, 1] - y1)
     return np.hypot(dx, dy)
+
+
+def _norm(d: np.ndarray) -> np.ndarray:
+    """Row norms [m], (m,), of ``d`` (m, k): :func:`numpy.linalg.norm`'s sum of squares without its dispatch."""
+    return np.sqrt(np.add.reduce(d * d, axis=1))
 
 
 def outline_gap(q: np.ndarray, cfg: PlannerConfig, side: float) -> np.ndarray:
@@ -89,16 +98,49 @@ def outline_gap(q: np.ndarray, cfg: PlannerConfig, side: float) -> np.ndarray:
 
     """
     q = np.atleast_2d(q)
-    ra, ca, r_a = _parts(cfg, -side)  # support foot
-    rb, cb, r_b = _parts(cfg, side)  # kicking foot, reflected below
-    # rectangle (+) reflected rectangle: x in [ax0 - bx1, ax1 - bx0], likewise y
-    d_rr = _rect_distance(q, ra[0, 0] - rb[0, 1], ra[0, 1] - rb[0, 0], ra[1, 0] - rb[1, 1], ra[1, 1] - rb[1, 0])
-    # support rectangle (+) reflected kicking disc: the rectangle shifted by -cb, rounded by r_b
-    d_rd = _rect_distance(q + cb, ra[0, 0], ra[0, 1], ra[1, 0], ra[1, 1]) - r_b
-    # support disc (+) reflected kicking rectangle: a rectangle about ca, rounded by r_a
-    d_dr = _rect_distance(q - ca, -rb[0, 1], -rb[0, 0], -rb[1, 1], -rb[1, 0]) - r_a
-    d_dd = np.linalg.norm(q - (ca - cb), axis=1) - r_a - r_b
-    return np.maximum(np.minimum.reduce([d_rr, d_rd, d_dr, d_dd]), 0.0)
+    lo, hi, shift, rounding, centres, r_a, r_b = _minkowski(
+        cfg.foot_x_back, cfg.foot_x_toe, cfg.foot_inner_half_width, cfg.toe_y_offset, cfg.toe_radius, side
+    )
+    shifted = q[None, :, :] + shift[:, None, :]  # (3, m, 2): one per rectangle of the sum
+    dx = np.maximum(np.maximum(lo[:, 0, None] - shifted[:, :, 0], 0.0), shifted[:, :, 0] - hi[:, 0, None])
+    dy = np.maximum(np.maximum(lo[:, 1, None] - shifted[:, :, 1], 0.0), shifted[:, :, 1] - hi[:, 1, None])
+    d_rect = np.hypot(dx, dy) - rounding[:, None]
+    d_dd = _norm(q - centres) - r_a - r_b
+    return np.maximum(np.minimum(np.minimum(np.minimum(d_rect[0], d_rect[1]), d_rect[2]), d_dd), 0.0)
+
+
+@functools.lru_cache(maxsize=64)
+def _minkowski(back: float, toe: float, inner: float, toe_y: float, radius: float, side: float) -> tuple:
+    """The Minkowski sum of the support outline and the reflected kicking one, as :func:`outline_gap` reads it.
+
+    Three rectangles (the rectangle (+) the reflected rectangle; the support rectangle (+) the reflected
+    kicking disc, shifted by the disc's centre and rounded by its radius; the support disc (+) the reflected
+    kicking rectangle, about the disc's centre and rounded by its radius) and the two discs' sum.
+
+    Returns:
+        ``(lo (3, 2), hi (3, 2), shift (3, 2), rounding (3,), disc centres' difference (2,), r_a, r_b)``: the
+        rectangles' corners [m], the shift added to ``q`` for each [m], each one's rounding radius [m], and the
+        support's and the kicking disc's radii [m].
+
+    """
+    geometry = SimpleNamespace(foot_x_back=back, foot_x_toe=toe, foot_inner_half_width=inner, toe_y_offset=toe_y,
+                               toe_radius=radius)  # fmt: skip
+    ra, ca, r_a = _parts(geometry, -side)  # support foot
+    rb, cb, r_b = _parts(geometry, side)  # kicking foot, reflected
+    lo = np.array([
+        [ra[0, 0] - rb[0, 1], ra[1, 0] - rb[1, 1]],  # rectangle (+) reflected rectangle
+        [ra[0, 0], ra[1, 0]],  # support rectangle, q shifted by +cb, rounded by r_b
+        [-rb[0, 1], -rb[1, 1]],  # reflected kicking rectangle, q shifted by -ca, rounded by r_a
+    ])  # fmt: skip
+    hi = np.array([
+        [ra[0, 1] - rb[0, 0], ra[1, 1] - rb[1, 0]],
+        [ra[0, 1], ra[1, 1]],
+        [-rb[0, 0], -rb[1, 0]],
+    ])  # fmt: skip
+    shift = np.stack([np.zeros(2), cb, -ca])
+    for a in (lo, hi, shift):
+        a.flags.writeable = False
+    return lo, hi, shift, np.array([0.0, r_b, r_a]), ca - cb, r_a, r_b
 
 
 def ball_normals(q: np.ndarray, cfg: PlannerConfig, side: float) -> tuple[np.ndarray, np.ndarray]:
@@ -127,5 +169,5 @@ def ball_gap(q: np.ndarray, cfg: PlannerConfig, side: float) -> np.ndarray:
     q = np.atleast_2d(q)
     rect, centre, radius = _parts(cfg, side)
     d_rect = _rect_distance(q, rect[0, 0], rect[0, 1], rect[1, 0], rect[1, 1])
-    d_disc = np.maximum(np.linalg.norm(q - centre, axis=1) - radius, 0.0)
+    d_disc = np.maximum(_norm(q - centre) - radius, 0.0)
     return np.minimum(d_rect, d_disc) - cfg.ball_radius

@@ -1,4 +1,4 @@
-"""The condensed QP of one kick phase (an inspectable :class:`qpsolvers.Problem`), built, not solved.
+"""The condensed QP of one kick phase (a :class:`~.phase_qp.PhaseQP`), built, not solved.
 
 One phase (lift-off -> impact, or impact -> touch-down) with ``N`` steps of the double integrator
 (:mod:`.integrator`) is condensed: the decision vector is the per-step acceleration ``[a_x; a_y; a_z]``
@@ -8,7 +8,8 @@ is ``sum |a|^2 + w_j sum |a[k+1] - a[k]|^2``; the constraints hold at every samp
 is the given state, sample ``N`` is pinned by the terminal equalities). The inequality rows come in
 families (:data:`FAMILIES`) so that :mod:`.solve` can add them lazily; the reach sphere enters as the
 tangent-plane cuts that :mod:`.solve` learns, and the joint-speed rows with the leg's rate map
-(:mod:`.leg`) taken at the samples of a previous solution (``PhaseSpec.rate_maps``).
+(:mod:`.leg`) taken at the samples of a previous solution (``PhaseSpec.rate_maps``); those bound each motor's
+rate on both sides and are the QP's two-sided rows.
 """
 
 from __future__ import annotations
@@ -17,12 +18,12 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-import qpsolvers
 
 from .config import PlannerConfig
 from .errors import PlannerError
 from .integrator import integrator_maps
 from .outline import separation_offset, support_function
+from .phase_qp import PhaseQP
 
 #: Constraint families of a phase QP (rows at samples): floor and height, "clear" = the support foot's
 #: outline, "ball" = the ball before the impact, "qd" = the leg motors' speeds.
@@ -172,7 +173,7 @@ def _terminal(n: int, fixed_xy: str, soft_end: int, cfg: PlannerConfig) -> tuple
 
 def build_problem(
     spec: PhaseSpec, n: int, cfg: PlannerConfig, families: frozenset | None = None
-) -> tuple[qpsolvers.Problem, np.ndarray]:
+) -> tuple[PhaseQP, np.ndarray]:
     """Build the condensed QP of one phase with ``n`` steps.
 
     Rows (every sample ``k = 1 .. n-1``): ``z <= max_height``; ``z >= 0`` (``>= min_clearance`` in the
@@ -192,9 +193,9 @@ def build_problem(
         families: Constraint families to include (default: all of :data:`FAMILIES`).
 
     Returns:
-        ``(problem, free)``: the :class:`qpsolvers.Problem` (variables = free accelerations
-        [m/s^2]) and the indices of the free variables in the full ``[a_x; a_y; a_z]`` vector of
-        length ``3n``.
+        ``(problem, free)``: the :class:`~.phase_qp.PhaseQP` (variables = free accelerations [m/s^2]; the
+        joint-speed rows two-sided, ``problem.problem`` the one-sided :class:`qpsolvers.Problem`) and the
+        indices of the free variables in the full ``[a_x; a_y; a_z]`` vector of length ``3n``.
 
     Raises:
         PlannerError: if ``n`` is too small to hold the vertical-only window.
@@ -259,17 +260,26 @@ def build_problem(
             g_cl, h_cl = _separation_rows(spec, fam, spec.normals[(fam, n)], c, mxa, nxy, cfg, eps)
             gs.append(g_cl)
             hs.append(h_cl)
+    lower = np.zeros(0)
     if "qd" in fams and n in spec.rate_maps:
         g_qd, h_qd = _joint_speed_rows(spec.rate_maps[n], mva, v0, cfg, eps)
-        gs.append(g_qd)
-        hs.append(h_qd)
+        half = g_qd.shape[0] // 2
+        if g_qd.shape[0] % 2:  # a violated row the free variables cannot move: kept one-sided, infeasible
+            gs.append(g_qd)
+            hs.append(h_qd)
+        else:  # rows [B; -B]: B once, between the two bounds
+            gs.append(g_qd[:half])
+            hs.append(h_qd[:half])
+            lower = -h_qd[half:]
     g = np.vstack(gs)
     h = np.concatenate(hs)
 
     # terminal equalities: x[n] = xf, v[n] = vf (unit-normalised rows)
     a_eq, scale, lb, ub = _terminal(n, spec.fixed_xy, spec.soft_end, cfg)
     b_eq = np.concatenate([spec.xf - spec.x0 - n * dt * spec.v0, spec.vf - spec.v0]) / scale
-    problem = qpsolvers.Problem(P=p.copy(), q=np.zeros(nf), G=g, h=h, A=a_eq.copy(), b=b_eq, lb=lb.copy(), ub=ub.copy())
+    problem = PhaseQP(
+        P=p.copy(), q=np.zeros(nf), rows=g, upper=h, lower=lower, A=a_eq.copy(), b=b_eq, lb=lb.copy(), ub=ub.copy()
+    )
     return problem, free
 
 

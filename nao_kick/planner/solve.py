@@ -1,7 +1,7 @@
 """Checked solving of a phase QP, and the lazy constraint generation around it.
 
-:func:`solve_checked` accepts a solver result only when ``found`` is true and the primal residuals are
-below tolerance. :func:`solve_phase` starts from the families in the spec (the floor rows), checks every
+:func:`solve_checked` accepts a solver result only when the solver reports one and its primal residuals
+are below tolerance. :func:`solve_phase` starts from the families in the spec (the floor rows), checks every
 sample of each solution against every family and the reach sphere, adds the violated families and
 tangent-plane reach cuts at the violating samples, and solves again. The joint-speed rows depend on the
 leg's posture: they are taken at the samples of the last solution and re-taken whenever the joint speeds
@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import warnings
 
+import daqp
 import numpy as np
 import qpsolvers
 
@@ -23,11 +24,15 @@ from .config import PlannerConfig
 from .integrator import integrate
 from .leg import leg_rate_maps
 from .outline import ball_gap, ball_normals, best_normals, outline_gap
+from .phase_qp import PhaseQP
 from .qp import PhaseSpec, build_problem, expand
 
 
-def solve_checked(problem: qpsolvers.Problem, solver: str, tol: float = 1e-7) -> np.ndarray | None:
+def solve_checked(problem: PhaseQP, solver: str, tol: float = 1e-7) -> np.ndarray | None:
     """Solve ``problem`` with ``solver`` and check the result.
+
+    daqp takes the problem as it is, its joint-speed rows two-sided (:mod:`.phase_qp`); any other backend
+    solves the one-sided :attr:`PhaseQP.problem` through qpsolvers.
 
     Args:
         problem: QP from :func:`build_problem`.
@@ -35,10 +40,33 @@ def solve_checked(problem: qpsolvers.Problem, solver: str, tol: float = 1e-7) ->
         tol: Max accepted primal residual (rows are unit-normalised, so it is in SI units).
 
     Returns:
-        The solution vector, or ``None`` when the solver reports ``found = False`` or the solution
-        does not satisfy the constraints to ``tol`` (never silently accepted).
+        The solution vector, or ``None`` when the solver reports no solution or the solution does not
+        satisfy the constraints to ``tol`` (never silently accepted).
 
     """
+    if solver == "daqp":
+        x = _daqp(problem)
+    else:
+        x = _qpsolvers(problem.problem, solver)
+    if x is None or not np.all(np.isfinite(x)) or problem.residual(x) > tol:
+        return None
+    return x
+
+
+def _daqp(problem: PhaseQP) -> np.ndarray | None:
+    """Solve with daqp in its own layout: the box, the one-sided rows, the two-sided ones, the equalities."""
+    n_x, k = problem.P.shape[0], problem.one_sided
+    rows = np.vstack([problem.rows, problem.A])
+    upper = np.concatenate([problem.ub, problem.upper, problem.b])
+    lower = np.concatenate([problem.lb, np.full(k, -1e30), problem.lower, problem.b])
+    sense = np.zeros(upper.size, dtype=np.intc)
+    sense[n_x + problem.rows.shape[0] :] = 5  # equalities (daqp's convention)
+    x, _, exitflag, _ = daqp.solve(problem.P, problem.q, rows, upper, lower, sense)
+    return x if exitflag > 0 else None
+
+
+def _qpsolvers(problem: qpsolvers.Problem, solver: str) -> np.ndarray | None:
+    """Any other qpsolvers backend on the one-sided problem (osqp with tight tolerances and sparse matrices)."""
     kwargs = {}
     if solver == "osqp":
         import scipy.sparse as sp
@@ -57,23 +85,10 @@ def solve_checked(problem: qpsolvers.Problem, solver: str, tol: float = 1e-7) ->
     elif solver == "proxqp":
         kwargs = {"eps_abs": 1e-9}
     with warnings.catch_warnings():
-        # OSQP warns on non-solved statuses; the status is checked below via found / residuals
+        # OSQP warns on non-solved statuses; the status is checked by the caller via found / residuals
         warnings.simplefilter("ignore")
         sol = qpsolvers.solve_problem(problem, solver=solver, **kwargs)
-    if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
-        return None
-    x = sol.x
-    if solver == "osqp":
-        problem = sol.problem if getattr(sol, "problem", None) is not None else problem
-    res = 0.0
-    if problem.G is not None and problem.G.shape[0]:
-        res = max(res, float(np.max(problem.G @ x - problem.h)))
-    if problem.A is not None:
-        res = max(res, float(np.max(np.abs(problem.A @ x - problem.b))))
-    res = max(res, float(np.max(x - problem.ub)), float(np.max(problem.lb - x)))
-    if res > tol:
-        return None
-    return x
+    return sol.x if sol.found else None
 
 
 def violated_families(spec: PhaseSpec, n: int, cfg: PlannerConfig, pos: np.ndarray, vel: np.ndarray) -> set:

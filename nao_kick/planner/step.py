@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -146,6 +147,12 @@ def _phase(cfg: PlannerConfig, spec: PhaseSpec, counter: list, what: str) -> tup
     return found
 
 
+@lru_cache(maxsize=64)
+def _step_config(cfg: PlannerConfig) -> PlannerConfig:
+    """The configuration a step's swing is searched with: ``cfg`` with ``a_max = cfg.step.a_max``, validated once."""
+    return dataclasses.replace(cfg, a_max=cfg.step.a_max)
+
+
 def plan_step(
     cfg: PlannerConfig,
     foot: str,
@@ -193,7 +200,7 @@ def plan_step(
         check_clearance_and_reach(cfg, what, pt, support, side, hip, off, cfg.reach_max - cfg.reach_cut_margin)
     if ball is not None and float(ball_gap((ball[:2] - target[:2])[None, :], cfg, side)[0]) < 0.0:
         raise InfeasibleRequest("ball_under_step", f"the step's target {target[:2].tolist()} m is on the ball")
-    step_cfg = dataclasses.replace(cfg, a_max=sc.a_max)
+    step_cfg = _step_config(cfg)
     via = 0.5 * (start + target) + np.array([0.0, 0.0, sc.height])
     v_via = 1.5 * (target - start) / sc.swing_time
     common = {"side": side, "support": support, "hip": hip, "ball": ball}

@@ -18,7 +18,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from functools import partial
+from functools import lru_cache, partial
 
 import numpy as np
 
@@ -79,6 +79,8 @@ def after_step(config: PlannerConfig) -> PlannerConfig:
 
     ``dwell_time`` is ``config.step.dwell_time``; everything else is ``config``'s.
     """
+    if isinstance(config, PlannerConfig):
+        return _replaced(config, dwell_time=config.step.dwell_time)
     return dataclasses.replace(config, dwell_time=config.step.dwell_time)
 
 
@@ -86,7 +88,7 @@ def preferred(config: PlannerConfig) -> PlannerConfig | None:
     """``config`` with the leg motors bounded by ``joint_speed_preferred`` (``None`` where that is no tighter)."""
     if not isinstance(config, PlannerConfig) or config.joint_speed_preferred >= config.joint_speed_fraction:
         return None
-    return dataclasses.replace(config, joint_speed_fraction=config.joint_speed_preferred)
+    return _replaced(config, joint_speed_fraction=config.joint_speed_preferred)
 
 
 def without_lateral_bound(config: PlannerConfig, request: KickRequest) -> PlannerConfig | None:
@@ -98,6 +100,16 @@ def without_lateral_bound(config: PlannerConfig, request: KickRequest) -> Planne
     if request.ball is None or lateral_bound(config, np.asarray(request.velocity, dtype=float)) is config:
         return None
     return dataclasses.replace(config, lateral_accel_min=config.a_max[1])
+
+
+@lru_cache(maxsize=64)
+def _replaced(config: PlannerConfig, **changes: object) -> PlannerConfig:
+    """``dataclasses.replace(config, **changes)``, validated once per configuration and change.
+
+    The step search derives the same few configurations (after a step, within the preferred joint speeds,
+    with a strike window required) for every request and candidate stance.
+    """
+    return dataclasses.replace(config, **changes)
 
 
 def plan_stance_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan:
@@ -152,7 +164,7 @@ def window_first(config: PlannerConfig) -> PlannerConfig | None:
         return None
     if max(config.strike_window, config.follow_through) <= 0.0:
         return None
-    return dataclasses.replace(config, strike_window_required=True)
+    return _replaced(config, strike_window_required=True)
 
 
 def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:

@@ -60,6 +60,11 @@ class StepConfig:
             kick's lift-off, 6.5 cm; with the standing stance's 0, 38 of 95 walk-up kicks fell on the nominal
             model, 5 of 80 with 5.5 cm (``python -m studies.walk_up --part hips``).
         walk_pairs: The most pairs of steps a walk-up may take (each pair moves the stance by an equal share).
+        walk_pairs_first: How many pairs every displacement is tried with before any is tried with more (up to
+            ``walk_pairs``): a shorter displacement in more steps does not come before a longer one in fewer,
+            and the requests that a walk-up of ``walk_pairs_first`` pairs makes are planned as with that many
+            at most. The third pair reaches balls farther to the side, each pair of steps moving the stance
+            about 4 cm at most laterally (docs/results.md, *Coverage of the workspace*).
         walk_dwell_time: How long each step of a walk-up holds the CoM over the standing foot before lift-off [s]:
             a step that follows another starts before the CoM has settled, and under the randomized model
             mismatch (its actuation latency above all) 11 of 23 walk-ups fell during the steps without it, 2
@@ -90,7 +95,8 @@ class StepConfig:
     walk_up: bool = True
     walk_outward_range: tuple[float, float] = (-0.12, 0.12)
     walk_hip_shift_y: float = 0.055
-    walk_pairs: int = 2
+    walk_pairs: int = 3
+    walk_pairs_first: int = 2
     walk_dwell_time: float = 0.6
     strike_window_first: bool = True
 
@@ -102,6 +108,8 @@ class StepConfig:
         object.__setattr__(self, "strike_window_first", first)
         pairs = check.integer(_OWNER, "walk_pairs", self.walk_pairs, lo=1, hi=4, error=err)
         object.__setattr__(self, "walk_pairs", pairs)
+        first_pairs = check.integer(_OWNER, "walk_pairs_first", self.walk_pairs_first, lo=1, hi=pairs, error=err)
+        object.__setattr__(self, "walk_pairs_first", first_pairs)
         for name in ("forward_range", "outward_range", "walk_outward_range"):
             object.__setattr__(self, name, check.interval(_OWNER, name, getattr(self, name), -0.2, 0.2, error=err))
         lower = check.number(_OWNER, "lower", self.lower, lo=0.0, hi=0.05, error=err)

@@ -30,7 +30,7 @@ from .phases import DEFAULT_CONFIG, lateral_bound
 from .stance_check import may_kick
 from .step import StepPlan, displacement_grid, plan_step, stance_hips
 from .types import KickPlan, KickRequest
-from .walk import plan_walk_up
+from .walk import plan_walk_up, walk_further
 
 
 @dataclass(frozen=True)
@@ -178,7 +178,9 @@ def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) ->
     ``config.step.strike_window_first`` the whole search runs first for a kick with a strike window
     (:func:`window_first`), then for any: a kick without a window meets the ball slower and less precisely
     than planned, a step or a walk-up that leaves room for the window does not (docs/results.md, *Speed
-    error*). A slow request that none of it makes within its lateral acceleration bound is searched once more
+    error*). Where none of it makes the kick, the walk-ups whose kick was feasible are tried in more pairs of
+    steps (``StepConfig.walk_pairs``), in the same order: the requests the rest makes are planned as without
+    them. A slow request that none of it makes within its lateral acceleration bound is searched once more
     without it (:func:`without_lateral_bound`). The plan's ``config`` says which joint speeds and lateral bound
     it keeps and whether it requires the window.
 
@@ -207,7 +209,8 @@ def _search(request: KickRequest, cfg: PlannerConfig, t_start: float) -> KickPla
     """:func:`plan_step_kick`'s search within ``cfg``'s lateral bound (``t_start``: when planning began [s])."""
     first = window_first(cfg)
     search, refusal = None, None
-    for c in (cfg,) if first is None else (first, cfg):
+    passes = (cfg,) if first is None else (first, cfg)
+    for c in passes:
         try:
             return _preferring(plan_kick, request, c)
         except InfeasibleRequest as exc:
@@ -215,12 +218,11 @@ def _search(request: KickRequest, cfg: PlannerConfig, t_start: float) -> KickPla
         search = search or _StepSearch(request, cfg)
         found = search.first(c)
         if found is not None:
-            step, kick, kick_request, offset, walk, why = found
-            object.__setattr__(kick, "foot_choice", why)
-            return StepKick(
-                step=step, kick=kick, request=kick_request, offset=offset, direct_refusal=str(refusal),
-                candidates=search.tried, walk=walk, solve_time_ms=(time.perf_counter() - t_start) * 1e3,
-            )  # fmt: skip
+            return _step_kick(found, search, refusal, t_start)
+    for c in passes if cfg.step.walk_up else ():  # the walk-ups with a feasible kick, in more steps
+        found = search.further(c)
+        if found is not None:
+            return _step_kick(found, search, refusal, t_start)
     walk = "" if not cfg.step.walk_up else f", nor a walk-up of both feet (outward {cfg.step.walk_outward_range} m)"
     raise InfeasibleRequest(
         refusal.limit,
@@ -230,6 +232,16 @@ def _search(request: KickRequest, cfg: PlannerConfig, t_start: float) -> KickPla
         refusal.value,
         refusal.bound,
     ) from refusal
+
+
+def _step_kick(found: tuple, search: _StepSearch, refusal: InfeasibleRequest, t_start: float) -> StepKick:
+    """The :class:`StepKick` of a step or walk-up ``found`` by ``search`` (``refusal``: the stance's)."""
+    step, kick, kick_request, offset, walk, why = found
+    object.__setattr__(kick, "foot_choice", why)
+    return StepKick(
+        step=step, kick=kick, request=kick_request, offset=offset, direct_refusal=str(refusal),
+        candidates=search.tried, walk=walk, solve_time_ms=(time.perf_counter() - t_start) * 1e3,
+    )  # fmt: skip
 
 
 class _StepSearch:
@@ -258,6 +270,7 @@ class _StepSearch:
         self.feet = (first, "right" if first == "left" else "left") if request.foot == "auto" else (request.foot,)
         self.steps = offsets(cfg)
         self.tried = 0
+        self.kept: dict[PlannerConfig, list] = {}  # per configuration, the walk-ups plan_walk_up kept
         self.stances, self.may = {}, {}
         for foot in self.feet:
             side = 1.0 if foot == "left" else -1.0
@@ -318,12 +331,32 @@ class _StepSearch:
         return None
 
     def walk_up(self, cfg: PlannerConfig) -> tuple | None:
-        """The shortest walk-up of both feet whose kick and steps are feasible within ``cfg`` (as :meth:`one_step`)."""
-        found = plan_walk_up(self.request, cfg, after_step(cfg), self.feet)
+        """The shortest walk-up of both feet whose kick and steps are feasible within ``cfg`` (as :meth:`one_step`).
+
+        Its steps are at most ``StepConfig.walk_pairs_first`` pairs; the walk-ups with a feasible kick are kept
+        for :meth:`further`.
+        """
+        found = plan_walk_up(self.request, cfg, after_step(cfg), self.feet, self.kept.setdefault(cfg, []))
         if found is None:
             return None
-        (first_step, *walk), kick, kick_request, move, more = found
+        steps, kick, kick_request, move, more = found
         self.tried += more
-        why = f"{kick.kick_foot}: after a walk-up of both feet ({len(walk) + 1} steps), the shortest that makes it"
+        return self._walked(cfg, steps, kick, kick_request, move, "the shortest that makes it")
+
+    def further(self, cfg: PlannerConfig) -> tuple | None:
+        """The first kept walk-up (within the preferred joint speeds, then ``cfg``'s) feasible in more steps."""
+        tighter = preferred(cfg)
+        for c in (cfg,) if tighter is None else (tighter, cfg):
+            found = walk_further(self.request, c, self.kept.get(c, ()))
+            if found is not None:
+                why = f"the first with a feasible kick that makes it in more than {c.step.walk_pairs_first} pairs"
+                return self._walked(c, *found, why)
+        return None
+
+    @staticmethod
+    def _walked(cfg: PlannerConfig, steps: tuple, kick: KickPlan, kick_request: KickRequest, move, why: str) -> tuple:
+        """:meth:`one_step`'s tuple of a walk-up, its ``why`` saying which walk-up it is."""
+        first_step, *walk = steps
+        why = f"{kick.kick_foot}: after a walk-up of both feet ({len(walk) + 1} steps), {why}"
         why += " with a strike window" if cfg.strike_window_required else ""
         return first_step, kick, kick_request, move, tuple(walk), why

@@ -13,7 +13,9 @@ it); planned with the standing stance's hips instead, two walk-up kicks in five 
 
 :func:`plan_walk_up` tries the displacements of :func:`displacements` in order of length (both feet for
 ``foot="auto"``); each in one pair of steps (the support foot's step first and, where that one is infeasible,
-the kicking foot's), else in more (:func:`walk_steps`).
+the kicking foot's), else in more (:func:`walk_steps`), up to ``StepConfig.walk_pairs_first`` pairs. It keeps the
+walk-ups whose kick was feasible and whose steps were not; :func:`walk_further` tries those again, in order, with
+more pairs (up to ``StepConfig.walk_pairs``), after every other search of the request has failed.
 """
 
 from __future__ import annotations
@@ -77,24 +79,30 @@ def two_steps(
 
 
 def walk_steps(
-    cfg: PlannerConfig, foot: str, soles: dict, move: np.ndarray, com: np.ndarray, ball: np.ndarray
+    cfg: PlannerConfig,
+    foot: str,
+    soles: dict,
+    move: np.ndarray,
+    com: np.ndarray,
+    ball: np.ndarray,
+    pairs: range | None = None,
 ) -> tuple[StepPlan, ...] | None:
     """The steps of a walk-up by ``move`` [m], (3,): one pair of steps (:func:`two_steps`), else more.
 
-    With ``k`` pairs (up to ``StepConfig.walk_pairs``) each pair moves the stance by ``move / k``, the fewest
-    that are feasible taken: a foot steps at most about 4 cm outward of the stance beside the other (the leg's
-    reach from a hip over the standing foot) and less towards it (the outlines), so a stance moves further
-    laterally in more steps.
+    With ``k`` pairs (``pairs``; default 1 to ``StepConfig.walk_pairs``) each pair moves the stance by
+    ``move / k``, the fewest that are feasible taken: a foot steps at most about 4 cm outward of the stance
+    beside the other (the leg's reach from a hip over the standing foot) and less towards it (the outlines),
+    so a stance moves further laterally in more steps.
 
     Returns:
         The steps in order (``2 k``), or ``None`` when none of the walks is feasible.
 
     """
-    for pairs in range(1, cfg.step.walk_pairs + 1):
+    for k in range(1, cfg.step.walk_pairs + 1) if pairs is None else pairs:
         steps: list[StepPlan] = []
         now, c = dict(soles), com
-        for i in range(1, pairs + 1):
-            nxt = {side: soles[side] + move * (i / pairs) for side in soles}
+        for i in range(1, k + 1):
+            nxt = {side: soles[side] + move * (i / k) for side in soles}
             pair = two_steps(cfg, foot, now, nxt, c, ball, lowered=i > 1)
             if pair is None:
                 break
@@ -106,15 +114,17 @@ def walk_steps(
 
 
 def plan_walk_up(
-    request: KickRequest, cfg: PlannerConfig, kick_cfg: PlannerConfig, feet: tuple[str, ...]
+    request: KickRequest, cfg: PlannerConfig, kick_cfg: PlannerConfig, feet: tuple[str, ...], kept: list | None = None
 ) -> tuple[tuple[StepPlan, ...], KickPlan, KickRequest, np.ndarray, int] | None:
-    """The shortest walk-up whose kick and steps are feasible.
+    """The shortest walk-up whose kick and steps (at most ``StepConfig.walk_pairs_first`` pairs) are feasible.
 
     Args:
         request: The ball-form request from the stance now (its soles and CoM set).
         cfg: Planner configuration (``cfg.step``: the displacements and the steps' motion).
         kick_cfg: The configuration the kick after the steps is planned with.
         feet: The kicking feet to try, in order.
+        kept: Where to keep, in the order tried, the walk-ups whose kick is feasible and whose steps are not
+            (for :func:`walk_further`), or ``None``.
 
     Returns:
         ``(steps, kick, kick_request, displacement (x, outward) [m], candidates tried)``, or ``None``.
@@ -135,6 +145,7 @@ def plan_walk_up(
         for foot in feet
     }  # fmt: skip
     tried = 0
+    first = range(1, cfg.step.walk_pairs_first + 1)
     for i in range(len(moves)):
         for foot in feet:
             tried += 1
@@ -152,7 +163,33 @@ def plan_walk_up(
                 kick = plan_one_foot(kick_request, kick_cfg)
             except (InfeasibleRequest, ConstraintViolation):
                 continue
-            steps = walk_steps(cfg, foot, soles, move, com, ball)
+            steps = walk_steps(cfg, foot, soles, move, com, ball, first)
             if steps is not None:
                 return steps, kick, kick_request, moves[i], tried
+            if kept is not None:
+                kept.append((move, moves[i], kick, kick_request))
+    return None
+
+
+def walk_further(
+    request: KickRequest, cfg: PlannerConfig, kept: list
+) -> tuple[tuple[StepPlan, ...], KickPlan, KickRequest, np.ndarray] | None:
+    """The first of the kept walk-ups (:func:`plan_walk_up`) whose steps are feasible in more pairs.
+
+    Args:
+        request: The ball-form request from the stance now (its soles and CoM set).
+        cfg: Planner configuration: the pairs from ``StepConfig.walk_pairs_first + 1`` to ``walk_pairs``.
+        kept: The walk-ups ``plan_walk_up`` kept, in order.
+
+    Returns:
+        ``(steps, kick, kick_request, displacement (x, outward) [m])``, or ``None``.
+
+    """
+    more = range(cfg.step.walk_pairs_first + 1, cfg.step.walk_pairs + 1)
+    soles = {"left": np.asarray(request.left_sole, dtype=float), "right": np.asarray(request.right_sole, dtype=float)}
+    com, ball = np.asarray(request.com_start, dtype=float), np.asarray(request.ball, dtype=float)
+    for move, displacement, kick, kick_request in kept if more else ():
+        steps = walk_steps(cfg, kick.kick_foot, soles, move, com, ball, more)
+        if steps is not None:
+            return steps, kick, kick_request, displacement
     return None

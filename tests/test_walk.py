@@ -27,6 +27,9 @@ SOLES = {"left": np.array([0.0, 0.05, 0.0]), "right": np.array([0.0, -0.05, 0.0]
 WALK = (0.203, 0.039, -70.57, 0.468)
 #: A ball 17 cm ahead, 8 cm right, to be kicked 70.4 deg to the left: a walk-up in two pairs of steps.
 WALK_FAR = (0.172, -0.083, 70.42, 0.624)
+#: A ball 22 cm ahead, 10 cm left, to be kicked 88.8 deg to the right: no walk-up of two pairs of steps can.
+WALK_FARTHER = (0.219, 0.099, -88.81, 0.570)
+TWO_PAIRS = PlannerConfig(step=StepConfig(walk_pairs=2))
 
 
 def _outline_gap(a: np.ndarray, side_a: float, b: np.ndarray, side_b: float) -> float:
@@ -35,7 +38,9 @@ def _outline_gap(a: np.ndarray, side_a: float, b: np.ndarray, side_b: float) -> 
     return float(np.min(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)))
 
 
-@pytest.mark.parametrize(("request_", "pairs"), [(WALK, 1), (WALK_FAR, 2)], ids=["one-pair", "two-pairs"])
+@pytest.mark.parametrize(
+    ("request_", "pairs"), [(WALK, 1), (WALK_FAR, 2), (WALK_FARTHER, 3)], ids=["one-pair", "two-pairs", "three-pairs"]
+)
 def test_a_walk_up_moves_both_feet_by_one_displacement(request_, pairs):
     """A kick that the stance and every step of the support foot refuse: both feet step, in turn, by the same
     displacement (in equal shares for two pairs of steps), each around the other foot where it stands, the CoM
@@ -80,6 +85,30 @@ def test_a_walk_up_moves_both_feet_by_one_displacement(request_, pairs):
     np.testing.assert_allclose(kick.com_position[0], steps[-1].com_position[-1], atol=1e-9)
     json = found.to_json_dict()
     assert [s["swing_foot"] for s in json["walk_steps"]] == [s.swing_foot for s in found.walk]
+
+
+def test_a_third_pair_only_where_two_cannot():
+    """A walk-up in three pairs of steps comes after every search in fewer has failed: the requests that one or two
+    pairs make are planned to the last bit as with two pairs at most, and the one that needs three is refused
+    with two."""
+    for request_ in (WALK, WALK_FAR):
+        request = kick_request(*request_)
+        a, b = plan_step_kick(request, CFG), plan_step_kick(request, TWO_PAIRS)
+        assert len(a.walk) == len(b.walk) and a.kick.foot_choice == b.kick.foot_choice
+        for x, y in zip((a.step, *a.walk, a.kick), (b.step, *b.walk, b.kick), strict=True):
+            assert np.array_equal(x.position, y.position) and np.array_equal(x.com_position, y.com_position)
+    with pytest.raises(InfeasibleRequest) as exc:
+        plan_step_kick(kick_request(*WALK_FARTHER), TWO_PAIRS)
+    assert "walk-up" in str(exc.value)
+    found = plan_step_kick(kick_request(*WALK_FARTHER), CFG)
+    assert "in more than 2 pairs" in found.kick.foot_choice
+
+
+def test_walk_pairs_first_is_at_most_walk_pairs():
+    with pytest.raises(InvalidRequest, match="walk_pairs_first"):
+        StepConfig(walk_pairs=2, walk_pairs_first=3)
+    with pytest.raises(InvalidRequest, match="walk_pairs_first"):
+        StepConfig(walk_pairs_first=0)
 
 
 def test_a_request_no_walk_up_can_make_names_it():

@@ -16,7 +16,7 @@ import numpy as np
 import qpsolvers
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PhaseQP:
     """A phase's QP with two-sided rows.
 

@@ -47,16 +47,18 @@ def lateral_bound(cfg: PlannerConfig, velocity: np.ndarray) -> PlannerConfig:
     bound = min(cfg.a_max[1], max(cfg.lateral_accel_min, cfg.lateral_accel_per_speed * speed))
     if bound >= cfg.a_max[1]:
         return cfg
-    return _with_lateral_bound(cfg, bound)
+    return derived_config(cfg, a_max=(cfg.a_max[0], bound, cfg.a_max[2]))
 
 
-@lru_cache(maxsize=64)
-def _with_lateral_bound(cfg: PlannerConfig, bound: float) -> PlannerConfig:
-    """``cfg`` with ``a_max[1] = bound``, validated once per configuration and bound.
+@lru_cache(maxsize=256)
+def derived_config(cfg: PlannerConfig, **changes: object) -> PlannerConfig:
+    """``dataclasses.replace(cfg, **changes)``, validated once per configuration and change.
 
-    :func:`prepare` asks for it at every candidate stance and strike window of a slow request.
+    The searches derive the same few configurations (a slow request's lateral bound, a step's swing, the kick
+    after a step, the preferred joint speeds, a strike window required) at every request, candidate stance and
+    strike window.
     """
-    return dataclasses.replace(cfg, a_max=(cfg.a_max[0], bound, cfg.a_max[2]))
+    return dataclasses.replace(cfg, **changes)
 
 
 def prepare(

@@ -16,10 +16,8 @@ towards the supporting foot by ``StepConfig.hip_shift_y``.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -29,6 +27,7 @@ from .errors import ConstraintViolation, InfeasibleRequest, InvalidRequest
 from .integrator import integrate
 from .kick import quintic
 from .outline import ball_gap
+from .phases import derived_config
 from .prechecks import check_clearance_and_reach
 from .qp import PhaseSpec
 from .search import search_min_steps
@@ -147,12 +146,6 @@ def _phase(cfg: PlannerConfig, spec: PhaseSpec, counter: list, what: str) -> tup
     return found
 
 
-@lru_cache(maxsize=64)
-def _step_config(cfg: PlannerConfig) -> PlannerConfig:
-    """The configuration a step's swing is searched with: ``cfg`` with ``a_max = cfg.step.a_max``, validated once."""
-    return dataclasses.replace(cfg, a_max=cfg.step.a_max)
-
-
 def plan_step(
     cfg: PlannerConfig,
     foot: str,
@@ -200,7 +193,7 @@ def plan_step(
         check_clearance_and_reach(cfg, what, pt, support, side, hip, off, cfg.reach_max - cfg.reach_cut_margin)
     if ball is not None and float(ball_gap((ball[:2] - target[:2])[None, :], cfg, side)[0]) < 0.0:
         raise InfeasibleRequest("ball_under_step", f"the step's target {target[:2].tolist()} m is on the ball")
-    step_cfg = _step_config(cfg)
+    step_cfg = derived_config(cfg, a_max=sc.a_max)  # the swing's acceleration bound
     via = 0.5 * (start + target) + np.array([0.0, 0.0, sc.height])
     v_via = 1.5 * (target - start) / sc.swing_time
     common = {"side": side, "support": support, "hip": hip, "ball": ball}

@@ -18,7 +18,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from functools import lru_cache, partial
+from functools import partial
 
 import numpy as np
 
@@ -26,7 +26,7 @@ from .config import PlannerConfig
 from .errors import ConstraintViolation, InfeasibleRequest
 from .geometry import choose_foot
 from .kick import plan_kick, plan_one_foot
-from .phases import DEFAULT_CONFIG, lateral_bound
+from .phases import DEFAULT_CONFIG, derived_config, lateral_bound
 from .stance_check import may_kick
 from .step import StepPlan, displacement_grid, plan_step, stance_hips
 from .types import KickPlan, KickRequest
@@ -79,16 +79,20 @@ def after_step(config: PlannerConfig) -> PlannerConfig:
 
     ``dwell_time`` is ``config.step.dwell_time``; everything else is ``config``'s.
     """
-    if isinstance(config, PlannerConfig):
-        return _replaced(config, dwell_time=config.step.dwell_time)
-    return dataclasses.replace(config, dwell_time=config.step.dwell_time)
+    return derived_config(config, dwell_time=config.step.dwell_time)
 
 
 def preferred(config: PlannerConfig) -> PlannerConfig | None:
     """``config`` with the leg motors bounded by ``joint_speed_preferred`` (``None`` where that is no tighter)."""
     if not isinstance(config, PlannerConfig) or config.joint_speed_preferred >= config.joint_speed_fraction:
         return None
-    return _replaced(config, joint_speed_fraction=config.joint_speed_preferred)
+    return derived_config(config, joint_speed_fraction=config.joint_speed_preferred)
+
+
+def speeds(config: PlannerConfig) -> tuple[PlannerConfig, ...]:
+    """The joint speeds a search tries in order: within ``joint_speed_preferred`` where tighter, then ``config``'s."""
+    tighter = preferred(config)
+    return (config,) if tighter is None else (tighter, config)
 
 
 def without_lateral_bound(config: PlannerConfig, request: KickRequest) -> PlannerConfig | None:
@@ -100,16 +104,6 @@ def without_lateral_bound(config: PlannerConfig, request: KickRequest) -> Planne
     if request.ball is None or lateral_bound(config, np.asarray(request.velocity, dtype=float)) is config:
         return None
     return dataclasses.replace(config, lateral_accel_min=config.a_max[1])
-
-
-@lru_cache(maxsize=64)
-def _replaced(config: PlannerConfig, **changes: object) -> PlannerConfig:
-    """``dataclasses.replace(config, **changes)``, validated once per configuration and change.
-
-    The step search derives the same few configurations (after a step, within the preferred joint speeds,
-    with a strike window required) for every request and candidate stance.
-    """
-    return dataclasses.replace(config, **changes)
 
 
 def plan_stance_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan:
@@ -164,7 +158,7 @@ def window_first(config: PlannerConfig) -> PlannerConfig | None:
         return None
     if max(config.strike_window, config.follow_through) <= 0.0:
         return None
-    return _replaced(config, strike_window_required=True)
+    return derived_config(config, strike_window_required=True)
 
 
 def plan_step_kick(request: KickRequest, config: PlannerConfig | None = None) -> KickPlan | StepKick:
@@ -286,11 +280,9 @@ class _StepSearch:
             As :meth:`one_step`, or ``None`` where neither makes the kick within ``cfg``.
 
         """
-        tighter = preferred(cfg)
-        speeds = (cfg,) if tighter is None else (tighter, cfg)
-        stages = [(self.one_step, c) for c in speeds]
+        stages = [(self.one_step, c) for c in speeds(cfg)]
         if cfg.step.walk_up:
-            stages += [(self.walk_up, c) for c in speeds]
+            stages += [(self.walk_up, c) for c in speeds(cfg)]
         for stage, c in stages:
             found = stage(c)
             if found is not None:
@@ -345,8 +337,7 @@ class _StepSearch:
 
     def further(self, cfg: PlannerConfig) -> tuple | None:
         """The first kept walk-up (within the preferred joint speeds, then ``cfg``'s) feasible in more steps."""
-        tighter = preferred(cfg)
-        for c in (cfg,) if tighter is None else (tighter, cfg):
+        for c in speeds(cfg):
             found = walk_further(self.request, c, self.kept.get(c, ()))
             if found is not None:
                 why = f"the first with a feasible kick that makes it in more than {c.step.walk_pairs_first} pairs"

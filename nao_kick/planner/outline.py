@@ -18,7 +18,6 @@ reflected kicking outline: the union of a rectangle, two rounded rectangles and 
 from __future__ import annotations
 
 import functools
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -31,10 +30,22 @@ _DIRS = np.stack([np.cos(_ANGLES), np.sin(_ANGLES)], axis=1)
 
 def _parts(cfg: PlannerConfig, side: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Rectangle ``((x0, x1), (y0, y1))``, toe-disc centre (2,) and radius of a foot (``side`` +1 left, -1 right)."""
-    inner, outer = cfg.foot_inner_half_width, cfg.toe_y_offset + cfg.toe_radius
+    return _foot_parts(*_geometry(cfg), side)
+
+
+def _geometry(cfg: PlannerConfig) -> tuple[float, float, float, float, float]:
+    """The outline's dimensions [m]: back and toe edge (x), inner half width, toe disc's offset and radius."""
+    return cfg.foot_x_back, cfg.foot_x_toe, cfg.foot_inner_half_width, cfg.toe_y_offset, cfg.toe_radius
+
+
+def _foot_parts(
+    back: float, toe: float, inner: float, toe_y: float, radius: float, side: float
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """:func:`_parts` of the outline's dimensions (:func:`_geometry`)."""
+    outer = toe_y + radius
     ys = (-inner, outer) if side > 0 else (-outer, inner)
-    rect = np.array([[cfg.foot_x_back, cfg.foot_x_toe], list(ys)])
-    return rect, np.array([cfg.foot_x_toe, side * cfg.toe_y_offset]), cfg.toe_radius
+    rect = np.array([[back, toe], list(ys)])
+    return rect, np.array([toe, side * toe_y]), radius
 
 
 def support_function(n: np.ndarray, cfg: PlannerConfig, side: float) -> np.ndarray:
@@ -98,9 +109,7 @@ def outline_gap(q: np.ndarray, cfg: PlannerConfig, side: float) -> np.ndarray:
 
     """
     q = np.atleast_2d(q)
-    lo, hi, shift, rounding, centres, r_a, r_b = _minkowski(
-        cfg.foot_x_back, cfg.foot_x_toe, cfg.foot_inner_half_width, cfg.toe_y_offset, cfg.toe_radius, side
-    )
+    lo, hi, shift, rounding, centres, r_a, r_b = _minkowski(*_geometry(cfg), side)
     shifted = q[None, :, :] + shift[:, None, :]  # (3, m, 2): one per rectangle of the sum
     dx = np.maximum(np.maximum(lo[:, 0, None] - shifted[:, :, 0], 0.0), shifted[:, :, 0] - hi[:, 0, None])
     dy = np.maximum(np.maximum(lo[:, 1, None] - shifted[:, :, 1], 0.0), shifted[:, :, 1] - hi[:, 1, None])
@@ -123,10 +132,8 @@ def _minkowski(back: float, toe: float, inner: float, toe_y: float, radius: floa
         support's and the kicking disc's radii [m].
 
     """
-    geometry = SimpleNamespace(foot_x_back=back, foot_x_toe=toe, foot_inner_half_width=inner, toe_y_offset=toe_y,
-                               toe_radius=radius)  # fmt: skip
-    ra, ca, r_a = _parts(geometry, -side)  # support foot
-    rb, cb, r_b = _parts(geometry, side)  # kicking foot, reflected
+    ra, ca, r_a = _foot_parts(back, toe, inner, toe_y, radius, -side)  # support foot
+    rb, cb, r_b = _foot_parts(back, toe, inner, toe_y, radius, side)  # kicking foot, reflected
     lo = np.array([
         [ra[0, 0] - rb[0, 1], ra[1, 0] - rb[1, 1]],  # rectangle (+) reflected rectangle
         [ra[0, 0], ra[1, 0]],  # support rectangle, q shifted by +cb, rounded by r_b

@@ -262,15 +262,14 @@ def build_problem(
             hs.append(h_cl)
     lower = np.zeros(0)
     if "qd" in fams and n in spec.rate_maps:
-        g_qd, h_qd = _joint_speed_rows(spec.rate_maps[n], mva, v0, cfg, eps)
-        half = g_qd.shape[0] // 2
-        if g_qd.shape[0] % 2:  # a violated row the free variables cannot move: kept one-sided, infeasible
-            gs.append(g_qd)
-            hs.append(h_qd)
-        else:  # rows [B; -B]: B once, between the two bounds
-            gs.append(g_qd[:half])
-            hs.append(h_qd[:half])
-            lower = -h_qd[half:]
+        qd = _joint_speed_rows(spec.rate_maps[n], mva, v0, cfg, eps)
+        if qd is None:  # infeasible as posed: the row 0 <= -1, as _unit_rows poses it
+            gs.append(np.zeros((1, nf)))
+            hs.append(np.array([-1.0]))
+        else:  # each rate once, between its two bounds
+            gs.append(qd[0])
+            hs.append(qd[1])
+            lower = qd[2]
     g = np.vstack(gs)
     h = np.concatenate(hs)
 
@@ -325,15 +324,22 @@ def _separation_rows(
     return _unit_rows(g, h, eps)
 
 
-def _joint_speed_rows(rate: np.ndarray, mva: tuple, v0: np.ndarray, cfg: PlannerConfig, eps: float) -> tuple:
-    """Rows ``+-B[k, j] (v0 + Mv[k] a) <= (1 - margin) limit_j`` of the joint speeds, unit-normalised.
+def _joint_speed_rows(
+    rate: np.ndarray, mva: tuple, v0: np.ndarray, cfg: PlannerConfig, eps: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Two-sided rows ``|B[k, j] (v0 + Mv[k] a)| <= (1 - margin) limit_j`` of the joint speeds, unit-normalised.
 
     Args:
         rate: Rate maps ``(m, 4, 3)`` at samples ``1 .. n-1`` (:func:`.leg.rate_map`).
         mva: Per-axis velocity maps restricted to the free columns, each ``(m, columns)``.
         v0: The phase's start velocity [m/s], (3,) (the free-motion velocity at every sample).
         cfg: Planner configuration.
-        eps: Tightening of every row.
+        eps: Tightening of each bound.
+
+    Returns:
+        ``(rows, upper, lower)``: ``lower <= rows a <= upper``, each bound tightened by ``eps``, the rows
+        without variables dropped; ``None`` where such a row's motor is beyond its limit already (a sample the
+        free variables cannot move breaks it: the QP is infeasible).
 
     """
     m = rate.shape[0]
@@ -342,9 +348,12 @@ def _joint_speed_rows(rate: np.ndarray, mva: tuple, v0: np.ndarray, cfg: Planner
     lim = (1.0 - cfg.joint_speed_margin) * np.asarray(cfg.joint_speed_limit)
     free_rate = (rate @ v0).reshape(-1)  # (m * 4,)
     lim_rows = np.tile(lim, m)
-    g = np.vstack([g1, -g1])
-    h = np.concatenate([lim_rows - free_rate, lim_rows + free_rate])
-    return _unit_rows(g, h, eps)
+    above, below = lim_rows - free_rate, lim_rows + free_rate  # the room up to each bound
+    rn = np.sqrt(np.einsum("ij,ij->i", g1, g1))
+    ok = rn >= 1e-12
+    if np.any(above[~ok] < -1e-9) or np.any(below[~ok] < -1e-9):
+        return None
+    return g1[ok] / rn[ok, None], above[ok] / rn[ok] - eps, -(below[ok] / rn[ok] - eps)
 
 
 def _unit_rows(g: np.ndarray, h: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:

@@ -9,9 +9,9 @@ The first times :func:`~nao_kick.planner.plan_kick` on requests in front of a gi
 ``--workspace`` times what the product plans: :func:`~nao_kick.planner.plan_step_kick` (the stance, else a
 step of the support foot, else a walk-up; foot ``auto``) on requests drawn uniformly over the coverage
 workspace (``benchmarks/coverage.py``), refusals included, and prints the times by what the plan does
-first. ``--digest`` also prints a SHA-256 of every plan's JSON (its timing fields left out) and every
-refusal's message: two versions of the planner that print the same digest planned the same kicks to the
-last bit.
+first. ``--digest`` also prints a SHA-256 of every plan's JSON (its timings and its count of QP solves left
+out) and every refusal's message: two versions of the planner that print the same digest planned the same
+kicks to the last bit.
 """
 
 from __future__ import annotations
@@ -83,9 +83,9 @@ def run(solver: str, reqs: list[KickRequest]) -> None:
 
 
 def _untimed(d: object) -> object:
-    """A plan's JSON without its timing fields (``*time_ms``), which differ from run to run."""
+    """A plan's JSON without what says how it was found: its timings (``*time_ms``) and ``qp_solves``."""
     if isinstance(d, dict):
-        return {k: _untimed(v) for k, v in d.items() if "time_ms" not in k}
+        return {k: _untimed(v) for k, v in d.items() if "time_ms" not in k and k != "qp_solves"}
     if isinstance(d, list):
         return [_untimed(v) for v in d]
     return d

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pytest
 from test_planner import MARGIN, outline_points
@@ -72,3 +74,60 @@ def test_a_foot_that_can_brake_or_is_far_is_not_refused(y0, vy):
     spec = _return(y0, vy)
     assert not search.enters_support_foot(spec, CFG)
     assert search_min_steps(spec, CFG, [0]) is not None
+
+
+def _kick(x: float, vx: float) -> PhaseSpec:
+    """A kick phase of the left foot from rest at its start to ``(x, 0.05, 0.03)`` m moving forward at ``vx``."""
+    return PhaseSpec(
+        x0=np.array([0.0, 0.05, 0.0]), v0=np.zeros(3), xf=np.array([x, 0.05, 0.03]), vf=np.array([vx, 0.0, 0.0]),
+        fixed_xy="start", clear_from=CFG.k_lift, clear_to_end=0, ball=None, side=1.0, support=SUPPORT,
+        hip=np.array([0.0, 0.05, 0.232]),
+    )  # fmt: skip
+
+
+def _feasible(make, cfg: PlannerConfig = CFG) -> list[bool]:
+    """Whether each ``n`` from the lower bound to ``max_steps`` is feasible, each solved alone on a fresh spec."""
+    lb = lower_bound_steps(make(), cfg)
+    return [search.solve_phase(make(), n, cfg, [0]) is not None for n in range(lb, cfg.max_steps + 1)]
+
+
+def _counting_trials(monkeypatch) -> list[int]:
+    """Count the search's calls of ``solve_phase`` (one per number of steps tried)."""
+    trials = [0]
+    solve = search.solve_phase
+
+    def counted(*args):
+        trials[0] += 1
+        return solve(*args)
+
+    monkeypatch.setattr(search, "solve_phase", counted)
+    return trials
+
+
+def test_a_phase_the_longest_horizon_cannot_make_is_refused_after_two_trials(monkeypatch):
+    """Reaching 1.2 m/s 6 cm ahead of the start: no number of steps up to ``max_steps`` is feasible, each solved
+    alone, and no proof applies; the search tries the lower bound and ``max_steps`` only, and refuses."""
+    make = partial(_kick, 0.06, 1.2)
+    assert not any(_feasible(make)) and not search.enters_support_foot(make(), CFG)
+    trials = _counting_trials(monkeypatch)
+    assert search_min_steps(make(), CFG, [0]) is None
+    assert trials[0] == 2
+
+
+def test_the_longest_horizons_trial_leaves_the_search_as_it_was(monkeypatch):
+    """0.9 m/s 8 cm ahead: infeasible at the lower bound, feasible from one step more to ``max_steps``. The search
+    finds that step count, and its trajectory is bit for bit the search's without the ``max_steps`` trial (which
+    runs on a copy of the spec's learned rows)."""
+    make = partial(_kick, 0.08, 0.9)
+    feasible = _feasible(make)
+    assert not feasible[0] and all(feasible[1:])
+    lb = lower_bound_steps(make(), CFG)
+    spec = make()
+    n, acc = search_min_steps(spec, CFG, [0])
+    assert n == lb + 1
+    monkeypatch.setattr(search, "_feasible_at_most", lambda spec, cfg, counter: True)
+    alone = make()
+    n_alone, acc_alone = search_min_steps(alone, CFG, [0])
+    assert n_alone == n and np.array_equal(acc_alone, acc)
+    assert spec.cuts == alone.cuts or np.array_equal(np.asarray(spec.cuts), np.asarray(alone.cuts))
+    assert spec.families == alone.families and set(spec.rate_maps) == set(alone.rate_maps)

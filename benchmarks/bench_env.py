@@ -68,13 +68,14 @@ def run(episodes: int, randomize: bool, profile: bool) -> None:
         reset_time += time.perf_counter() - t0
         if profile:
             timer.total = {}  # count steps only
-        t0 = time.perf_counter()
+        t0, ep_steps = time.perf_counter(), 0
         while True:
             _, _, term, trunc, _ = env.step(np.zeros(env.action_space.shape))
-            steps += 1
+            ep_steps += 1
             if term or trunc:
                 break
-        step_time += time.perf_counter() - t0
+        ep_time = time.perf_counter() - t0
+        steps, step_time = steps + ep_steps, step_time + ep_time
         if profile and ep == episodes - 1:
             split = dict(timer.total)
     runner_mod.mujoco = mujoco
@@ -84,13 +85,11 @@ def run(episodes: int, randomize: bool, profile: bool) -> None:
     print(f"  reset: {1e3 * reset_time / episodes:.1f} ms/episode (settle 0.2 s under the controller + plan)")
     print(f"  with resets: {steps / (step_time + reset_time):.0f} steps/s (what training sees)")
     if profile:
-        ep_steps = env.unwrapped.sim.phase_tick  # the last episode's ticks
         total = sum(split.values())
-        print(f"  split over the last episode ({ep_steps} steps), ms/step:")
+        print(f"  split over the last episode ({ep_steps} steps, {1e3 * ep_time / ep_steps:.3f} ms/step), ms/step:")
         for name, t in sorted(split.items(), key=lambda kv: -kv[1]):
             print(f"    {name:48s} {1e3 * t / ep_steps:6.3f}")
-        print(f"    {'(the rest: residual, info, apply glue)':48s} "
-              f"{1e3 * (step_time / steps) - 1e3 * total / ep_steps:6.3f} (approx.)")  # fmt: skip
+        print(f"    {'(the rest: residual, info, apply glue)':48s} {1e3 * (ep_time - total) / ep_steps:6.3f}")
     n = 200
     t0 = time.perf_counter()
     for _ in range(n):

@@ -10,7 +10,8 @@ speed raised from 0.3 m/s in 0.1 m/s steps while the planner (``plan_step_kick``
 first where the stance needs one) still plans it at some place; the limit that refuses the next step up at the
 place of the fastest planned kick is reported as the binding one (``joint_speed`` with the joint, ``reach``,
 ...). Unless ``--plan-only``, the planned speeds are then kicked in MuJoCo from the fastest down (model-based
-kick, nominal model, the place the planner took first at that speed) until one is kicked without a fall and
+kick, nominal model, at the place whose plan takes the fewest steps before the kick, the first in order of
+those) until one is kicked without a fall and
 within the success bounds (``nao_kick.outcome``: 10 deg, 20 %): that speed is the direction's strength, the
 ball's measured speed beside it. Writes ``DIR/max_kick.json`` and ``DIR/max_kick.png`` (both curves against the
 direction) with ``--out``.
@@ -26,7 +27,16 @@ from pathlib import Path
 import numpy as np
 
 from nao_kick.constants import BALL_RADIUS
-from nao_kick.planner import InfeasibleRequest, KickRequest, PlannerConfig, PlannerError, StepConfig, plan_step_kick
+from nao_kick.planner import (
+    InfeasibleRequest,
+    KickPlan,
+    KickRequest,
+    PlannerConfig,
+    PlannerError,
+    StepConfig,
+    StepKick,
+    plan_step_kick,
+)
 
 #: Ball centre places tried per direction [m] (kick frame).
 PLACES = [(x, y) for x in (0.18, 0.22) for y in np.round(np.arange(-0.14, 0.141, 0.02), 3)]
@@ -43,18 +53,32 @@ def request(foot: str, direction_deg: float, speed: float, place: tuple[float, f
     return KickRequest(ball=[place[0], place[1], BALL_RADIUS], velocity=velocity, foot=foot)
 
 
+def steps_before(plan: KickPlan | StepKick) -> int:
+    """How many steps a plan takes before its kick: 0 from the stance, 1 for a step, 2 x pairs for a walk-up."""
+    if not isinstance(plan, StepKick):
+        return 0
+    return len(plan.walk) + 1 if plan.walk else 1
+
+
 def planned_speeds(foot: str, direction_deg: float) -> tuple[list[tuple[float, tuple]], str | None]:
-    """The speeds planned (each with the first place that plans it), and the limit that refuses the next one."""
+    """The speeds planned, each with the place that plans it in the fewest steps, and the limit above them.
+
+    Of the places that plan a speed, the one whose plan takes the fewest steps before the kick is kept (the
+    first in :data:`PLACES` of those): a longer walk-up measures the walk as much as the kick.
+    """
     out: list[tuple[float, tuple]] = []
     for speed in SPEEDS:
-        found = None
+        found, fewest = None, None
         for place in PLACES:
             try:
-                plan_step_kick(request(foot, direction_deg, float(speed), place), CONFIG)
+                plan = plan_step_kick(request(foot, direction_deg, float(speed), place), CONFIG)
             except PlannerError:  # refused there (or a trajectory that failed verification): no kick there
                 continue
-            found = place
-            break
+            steps = steps_before(plan)
+            if fewest is None or steps < fewest:
+                found, fewest = place, steps
+            if steps == 0:  # none takes fewer
+                break
         if found is None:
             # the limit where the fastest planned kick was: what stops it going faster
             place = out[-1][1] if out else PLACES[0]

@@ -7,6 +7,7 @@ Usage::
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick --workers 2 --out DIR  # kicked in 2 processes
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick-samples 300 --out DIR
     python benchmarks/coverage.py --redraw DIR                               # the figures again from DIR
+    python benchmarks/coverage.py --samples 800 --seed 3 --speed 1.0 1.8 --kick --out DIR  # faster than the workspace
 
 The workspace (kick frame: origin on the floor between the soles, x forward, y left; soles at y = +-0.05 m) is
 the ball centre x in [0.17, 0.26] m, y in [-0.10, 0.10] m, on the floor, the ball's direction in [-90, 90] deg
@@ -73,9 +74,9 @@ def grid_cases(nx: int, ny: int, nd: int, ns: int, foot: str = "auto") -> list[d
     ]  # fmt: skip
 
 
-def uniform_cases(n: int, rng: np.random.Generator, foot: str = "auto") -> list[dict]:
-    """``n`` requests drawn uniformly and independently over :data:`WORKSPACE`."""
-    draws = {k: rng.uniform(lo, hi, n) for k, (lo, hi) in WORKSPACE.items()}
+def uniform_cases(n: int, rng: np.random.Generator, foot: str = "auto", space: dict | None = None) -> list[dict]:
+    """``n`` requests drawn uniformly and independently over ``space`` (default :data:`WORKSPACE`)."""
+    draws = {k: rng.uniform(lo, hi, n) for k, (lo, hi) in (space or WORKSPACE).items()}
     return [{k: float(v[i]) for k, v in draws.items()} | {"foot": foot} for i in range(n)]
 
 
@@ -321,6 +322,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--samples", type=int, default=None, help="draw N uniform requests instead of the grid")
     ap.add_argument("--seed", type=int, default=0, help="seed of the draws and of the kicked subset")
     ap.add_argument("--foot", choices=("left", "right", "auto"), default="auto")
+    ap.add_argument("--speed", nargs=2, type=float, default=None, metavar=("LO", "HI"),
+                    help="with --samples: draw the ball speed in [LO, HI] m/s instead of the workspace's")  # fmt: skip
     ap.add_argument("--kick", action="store_true", help="kick every planned request in MuJoCo")
     ap.add_argument("--kick-samples", type=int, default=None, metavar="K", help="kick K random planned requests")
     ap.add_argument("--workers", type=int, default=1, help="processes to kick in (the same records as one)")
@@ -341,8 +344,11 @@ def main(argv: list[str] | None = None) -> int:
             print(f"wrote {path}")
         return 0
     rng = np.random.default_rng(args.seed)
+    space = WORKSPACE if args.speed is None else WORKSPACE | {"speed_mps": tuple(args.speed)}
     if args.samples is not None:
-        cases, label = uniform_cases(args.samples, rng, args.foot), f"{args.samples} uniform draws, seed {args.seed}"
+        cases = uniform_cases(args.samples, rng, args.foot, space)
+        label = f"{args.samples} uniform draws, seed {args.seed}"
+        label += "" if args.speed is None else f", speed {args.speed[0]:g}-{args.speed[1]:g} m/s"
     else:
         cases = grid_cases(args.nx, args.ny, args.nd, args.ns, args.foot)
         label = f"grid {args.nx} x {args.ny} x {args.nd} x {args.ns}"
@@ -364,7 +370,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         command = " ".join(["benchmarks/coverage.py", *(sys.argv[1:] if argv is None else argv)])
-        data = {"command": command, "label": label, "workspace": WORKSPACE, "load": load}
+        data = {"command": command, "label": label, "workspace": space, "load": load}
         data |= {"summary": summary, "records": records}
         (args.out / "coverage.json").write_text(json.dumps(data, indent=1))
         print(f"\nwrote {args.out / 'coverage.json'}")

@@ -40,7 +40,7 @@ from nao_kick.planner.impact import direction_offset_deg, impact_gain, interpola
 
 #: Bin width of the outward angle [deg] and the requested-speed bins' edges [m/s] of the report.
 ANGLE_BIN_DEG = 15.0
-SPEED_EDGES = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
+SPEED_EDGES = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0)
 
 
 def kicks(paths: list[Path]) -> list[dict]:
@@ -152,10 +152,12 @@ def _fill_nearest(values: np.ndarray, default: float) -> np.ndarray:
     return out
 
 
-def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
+def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0, held: int = 0) -> dict:
     """The fitted ``gain_factors`` on ``cfg``'s knots and ``ball_speed_gain`` (see the module docstring).
 
-    A cell with less than ``min_weight`` of kicks takes the nearest filled cell's gain along the angle.
+    A cell with less than ``min_weight`` of kicks takes the nearest filled cell's gain along the angle. The
+    first ``held`` speed columns are ``cfg``'s, not fitted: a column at a faster knot is fitted on kicks faster
+    than the ones the slower columns were fitted on, without changing the table below it.
     """
     bare = [r for r in rs if r["window"] is False]
     rs = [r for r in rs if r["window"] is not False]
@@ -172,7 +174,10 @@ def fit(rs: list[dict], cfg: PlannerConfig, min_weight: float = 5.0) -> dict:
     for j in range(ns):
         gain[:, j] = _fill_nearest(gain[:, j], cfg.ball_speed_gain)
     g0 = cfg.ball_speed_gain
-    factors = tuple(tuple(round(float(v / g0), 3) for v in r) for r in gain)
+    factors = tuple(
+        tuple(mine[:held]) + tuple(round(float(v / g0), 3) for v in r[held:])
+        for mine, r in zip(cfg.gain_factors, gain, strict=True)
+    )
     table = replace(cfg, gain_factors=factors)
     sides = [1.0 if r["kick_foot"] == "left" else -1.0 for r in bare]
     vs = [
@@ -206,6 +211,8 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", type=Path, nargs="+", help="coverage.json files or their folders")
     ap.add_argument("--fit", action="store_true", help="print the next estimate of the tables")
+    ap.add_argument("--held", type=int, default=0, metavar="K",
+                    help="with --fit: keep the first K speed columns of the gain table as configured")  # fmt: skip
     args = ap.parse_args(argv)
     rs = kicks(args.runs)
     print(report(rs))
@@ -213,7 +220,7 @@ def main(argv: list[str] | None = None) -> None:
         cfg = PlannerConfig()
         print(f"\nknots: angle {cfg.gain_angle_knots_deg} deg (rows), speed {cfg.gain_speed_knots_mps} m/s")
         print(f"direction knots: {cfg.direction_angle_knots_deg} deg")
-        for k, v in fit(rs, cfg).items():
+        for k, v in fit(rs, cfg, held=args.held).items():
             print(f"{k} = {v}")
 
 

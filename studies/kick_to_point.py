@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m studies.kick_to_point --targets 40 --seed 0 [--foot auto|left|right] [--rows]
+    python -m studies.kick_to_point --targets 40 --seed 0 [--foot auto|planner|left|right] [--rows]
 
 Draws the targets uniformly in distance (``--min-distance`` to ``--max-distance`` from the ball) and direction
 (``-max-angle`` to ``+max-angle`` from +x), plans the kick to each with the rolling model
@@ -10,12 +10,15 @@ Draws the targets uniformly in distance (``--min-distance`` to ``--max-distance`
 engine and lets MuJoCo roll the ball to rest (``nao_kick_env.roll``). The ball waits at the default kick
 position of the foot that takes it: ``(0.20, -0.05, r)`` for the right foot, ``(0.20, +0.05, r)`` for the
 left; ``--foot auto`` gives a target to the left (direction >= 0) to the right foot and one to the right to
-the left foot, the pairing the planner finds feasible for angled kicks.
+the left foot, the pairing the planner finds feasible for angled kicks; ``--foot planner`` puts the ball
+there too and lets the planner choose the foot (the request's ``foot="auto"``, as ``nao-kick kick --to``).
 
 A target the planner refuses is a result, counted by the limit it hits, never drawn again. Over the kicked
 targets it prints the median and p90 of ``|rest - target| / distance``, and the same split into the kick's
 share (the rolling model's rest point for the ball's measured exit velocity against the target) and the
-rolling model's share (the simulated rest point against that prediction).
+rolling model's share (the simulated rest point against that prediction); and over all targets, the share
+whose ball came to rest within 10 % and 15 % of the distance (a refused target has no rest point, a kick that
+fell does not count).
 """
 
 from __future__ import annotations
@@ -45,11 +48,10 @@ def sample_targets(rng: np.random.Generator, n: int, distances: tuple[float, flo
 
 
 def ball_and_foot(direction_deg: float, foot: str) -> tuple[np.ndarray, str]:
-    """The ball's default kick position ``(3,)`` [m] and the kicking foot for a target direction."""
-    if foot == "auto":
-        foot = "right" if direction_deg >= 0.0 else "left"
-    y = -BALL_Y if foot == "right" else BALL_Y
-    return np.array([BALL_X, y, BALL_RADIUS]), foot
+    """The ball's default kick position ``(3,)`` [m] and the request's kicking foot for a target direction."""
+    pairing = foot if foot in ("left", "right") else ("right" if direction_deg >= 0.0 else "left")
+    y = -BALL_Y if pairing == "right" else BALL_Y
+    return np.array([BALL_X, y, BALL_RADIUS]), "auto" if foot == "planner" else pairing
 
 
 def kick_to(sim: KickSimulation, distance: float, direction_deg: float, foot: str) -> dict:
@@ -68,6 +70,7 @@ def kick_to(sim: KickSimulation, distance: float, direction_deg: float, foot: st
     exit_v = result["ball_velocity"]
     predicted = rest.point if exit_v is None else rest_point(ball, exit_v)
     row.update(
+        foot=sim.plan.kick_foot,
         speed=float(np.linalg.norm(velocity)),
         exit_speed=result["ball_speed_mps"],
         fell=result["fell"],
@@ -91,7 +94,7 @@ def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--targets", type=int, default=40, help="number of targets")
     p.add_argument("--seed", type=int, default=0, help="seed of the target draw")
-    p.add_argument("--foot", choices=("auto", "left", "right"), default="auto")
+    p.add_argument("--foot", choices=("auto", "planner", "left", "right"), default="auto")
     p.add_argument("--min-distance", type=float, default=1.0, help="[m] from the ball")
     p.add_argument("--max-distance", type=float, default=3.0, help="[m] from the ball")
     p.add_argument("--max-angle", type=float, default=90.0, help="[deg] either side of +x")
@@ -121,6 +124,10 @@ def main(argv: list[str] | None = None) -> None:
     print(_summary("|rest - target| / distance", [r["error"] for r in kicked]))
     print(_summary("  kick (model rest for the exit velocity vs target)", [r["kick_share"] for r in kicked]))
     print(_summary("  rolling model (simulated rest vs that prediction)", [r["model_share"] for r in kicked]))
+    for bound in (0.10, 0.15):
+        within = sum(r["error"] <= bound and not r["fell"] for r in kicked)
+        share = within / len(rows)
+        print(f"all {len(rows)} targets: at rest within {bound:.0%} of the distance {within} ({share:.1%})")
 
 
 if __name__ == "__main__":

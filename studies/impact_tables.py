@@ -211,6 +211,9 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", type=Path, nargs="+", help="coverage.json files or their folders")
     ap.add_argument("--fit", action="store_true", help="print the next estimate of the tables")
+    ap.add_argument("--speed-knots", type=float, nargs="+", default=None, metavar="V",
+                    help="with --fit: the table's speed knots [m/s] (a knot beyond the configured ones starts from "
+                    "the last column)")  # fmt: skip
     ap.add_argument("--held", type=int, default=0, metavar="K",
                     help="with --fit: keep the first K speed columns of the gain table as configured")  # fmt: skip
     args = ap.parse_args(argv)
@@ -218,6 +221,10 @@ def main(argv: list[str] | None = None) -> None:
     print(report(rs))
     if args.fit:
         cfg = PlannerConfig()
+        if args.speed_knots:
+            n = len(args.speed_knots)
+            rows = tuple(tuple(r[:n]) + (r[-1],) * (n - len(r)) for r in cfg.gain_factors)
+            cfg = replace(cfg, gain_speed_knots_mps=tuple(args.speed_knots), gain_factors=rows)
         print(f"\nknots: angle {cfg.gain_angle_knots_deg} deg (rows), speed {cfg.gain_speed_knots_mps} m/s")
         print(f"direction knots: {cfg.direction_angle_knots_deg} deg")
         for k, v in fit(rs, cfg, held=args.held).items():

@@ -137,6 +137,19 @@ def test_the_default_table_is_the_calibration():
     assert fitted["direction_offsets_deg"] == PlannerConfig().direction_offsets_deg
 
 
+def test_a_fit_holds_the_columns_it_is_told_to():
+    """Fitting a faster column with the first two held: those are the configuration's (here not the calibration),
+    and a knot no stored kick reaches (1.5 m/s: every kick is at most 1.0) takes the table's scale."""
+    from studies.impact_tables import fit, kicks
+
+    cfg = dataclasses.replace(
+        PlannerConfig(), gain_speed_knots_mps=(0.3, 1.0, 1.5), gain_factors=((0.5, 0.6, 2.0),) * 6
+    )
+    fitted = fit(kicks([CALIBRATION]), cfg, held=2)
+    assert fitted["gain_factors"] == ((0.5, 0.6, 1.0),) * 6
+    assert fit(kicks([CALIBRATION]), cfg)["gain_factors"][3][:2] == PlannerConfig().gain_factors[3]
+
+
 @pytest.mark.parametrize(
     "ball,angle,speed,window",
     [

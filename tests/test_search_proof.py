@@ -104,30 +104,42 @@ def _counting_trials(monkeypatch) -> list[int]:
     return trials
 
 
-def test_a_phase_the_longest_horizon_cannot_make_is_refused_after_two_trials(monkeypatch):
+def test_a_phase_the_longest_horizon_cannot_make_is_refused_after_three_trials(monkeypatch):
     """Reaching 1.2 m/s 6 cm ahead of the start: no number of steps up to ``max_steps`` is feasible, each solved
-    alone, and no proof applies; the search tries the lower bound and ``max_steps`` only, and refuses."""
+    alone, and no proof applies; the search tries the lower bound, one step more and ``max_steps``, and refuses
+    (the gallop alone tries seven)."""
     make = partial(_kick, 0.06, 1.2)
     assert not any(_feasible(make)) and not search.enters_support_foot(make(), CFG)
     trials = _counting_trials(monkeypatch)
     assert search_min_steps(make(), CFG, [0]) is None
-    assert trials[0] == 2
+    assert trials[0] == 3
+    monkeypatch.setattr(search, "_feasible_at_most", lambda spec, cfg, counter: True)
+    trials[0] = 0
+    assert search_min_steps(make(), CFG, [0]) is None
+    assert trials[0] == 7
 
 
 def test_the_longest_horizons_trial_leaves_the_search_as_it_was(monkeypatch):
-    """0.9 m/s 8 cm ahead: infeasible at the lower bound, feasible from one step more to ``max_steps``. The search
-    finds that step count, and its trajectory is bit for bit the search's without the ``max_steps`` trial (which
-    runs on a copy of the spec's learned rows)."""
+    """0.9 m/s 8 cm ahead, the search started 5 steps below its bound so that its first two trials fail: it tries
+    ``max_steps`` (feasible) on a copy of the spec's learned rows, gallops on and finds the first feasible step
+    count, bit for bit the trajectory and learned rows of the search without that trial."""
     make = partial(_kick, 0.08, 0.9)
     feasible = _feasible(make)
     assert not feasible[0] and all(feasible[1:])
-    lb = lower_bound_steps(make(), CFG)
+    bound = lower_bound_steps(make(), CFG)
+    monkeypatch.setattr(search, "lower_bound_steps", lambda spec, cfg: bound - 5)
+    trials = _counting_trials(monkeypatch)
     spec = make()
     n, acc = search_min_steps(spec, CFG, [0])
-    assert n == lb + 1
+    assert n == bound + 1
+    with_trial = trials[0]
     monkeypatch.setattr(search, "_feasible_at_most", lambda spec, cfg, counter: True)
     alone = make()
+    trials[0] = 0
     n_alone, acc_alone = search_min_steps(alone, CFG, [0])
+    assert with_trial == trials[0] + 1
     assert n_alone == n and np.array_equal(acc_alone, acc)
-    assert spec.cuts == alone.cuts or np.array_equal(np.asarray(spec.cuts), np.asarray(alone.cuts))
-    assert spec.families == alone.families and set(spec.rate_maps) == set(alone.rate_maps)
+    assert len(spec.cuts) == len(alone.cuts)
+    assert all(np.array_equal(a, b) for a, b in zip(spec.cuts, alone.cuts, strict=True))
+    assert spec.families == alone.families and spec.rate_maps.keys() == alone.rate_maps.keys()
+    assert np.array_equal(spec.path, alone.path)

@@ -81,14 +81,14 @@ def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) ->
     """Minimum-time search over the number of steps.
 
     Starts at the closed-form lower bound, gallops (+1, +2, +4, ...) until a feasible ``n`` is
-    found, then bisects between the last infeasible and the first feasible ``n``. Where the lower bound is
-    not feasible, ``max_steps`` is tried next on a copy of the spec's learned rows (:func:`_feasible_at_most`):
-    the gallop refuses only after ``max_steps`` has failed too, so a phase that the longest horizon cannot make
-    is refused without the trials in between; otherwise the gallop goes on from the spec as it was, with the
-    trials and the answer it gives alone (``tests/test_search_proof.py``). The answer differs only where a
-    shorter horizon is feasible and the longest is not, which a phase that may wait at its start does not
-    have; over 1300 uniform workspace draws every plan and refusal is the same (docs/results.md, *Planner
-    timing*).
+    found, then bisects between the last infeasible and the first feasible ``n``. Where the lower bound and
+    one step more are not feasible, ``max_steps`` is tried next on a copy of the spec's learned rows
+    (:func:`_feasible_at_most`): the gallop refuses only after ``max_steps`` has failed too, so a phase that the
+    longest horizon cannot make is refused without the trials in between (three QP trials instead of seven);
+    otherwise the gallop goes on from the spec as it was, with the trials and the answer it gives alone
+    (``tests/test_search_proof.py``). The answer differs only where a shorter horizon is feasible and the
+    longest is not, which a phase that may wait at its start does not have; over 1300 uniform workspace draws
+    every plan and refusal is the same (docs/results.md, *Planner*).
 
     Returns:
         ``(n, acc)`` for the smallest feasible ``n`` found, or ``None`` if no ``n <= max_steps`` is
@@ -106,8 +106,8 @@ def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) ->
         if acc is not None:
             best = (n, acc)
             break
-        if n == lo + 1 and n < cfg.max_steps and not _feasible_at_most(spec, cfg, counter):
-            return None
+        if step == 2 and n < cfg.max_steps and not _feasible_at_most(spec, cfg, counter):
+            return None  # the lower bound and one step more failed, and so does the longest horizon
         lo = n
         n = n + step
         step *= 2

@@ -11,9 +11,8 @@ first where the stance needs one) still plans it at some place; the limit that r
 place of the fastest planned kick is reported as the binding one (``joint_speed`` with the joint, ``reach``,
 ...). Unless ``--plan-only``, the planned speeds are then kicked in MuJoCo from the fastest down (model-based
 kick, nominal model, at the place whose plan takes the fewest steps before the kick, the first in order of
-those) until one is kicked without a fall and
-within the success bounds (``nao_kick.outcome``: 10 deg, 20 %): that speed is the direction's strength, the
-ball's measured speed beside it. Writes ``DIR/max_kick.json`` and ``DIR/max_kick.png`` (both curves against the
+those) until one is kicked without a fall and within the success bounds (``nao_kick.outcome``: 10 deg, 20 %):
+that speed is the direction's strength, the ball's measured speed beside it. Writes ``DIR/max_kick.json`` and ``DIR/max_kick.png`` (both curves against the
 direction) with ``--out``.
 """
 

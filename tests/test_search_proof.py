@@ -113,7 +113,7 @@ def test_a_phase_the_longest_horizon_cannot_make_is_refused_after_three_trials(m
     trials = _counting_trials(monkeypatch)
     assert search_min_steps(make(), CFG, [0]) is None
     assert trials[0] == 3
-    monkeypatch.setattr(search, "_feasible_at_most", lambda spec, cfg, counter: True)
+    monkeypatch.setattr(search, "_feasible_at_max_steps", lambda spec, cfg, counter: True)
     trials[0] = 0
     assert search_min_steps(make(), CFG, [0]) is None
     assert trials[0] == 7
@@ -133,7 +133,7 @@ def test_the_longest_horizons_trial_leaves_the_search_as_it_was(monkeypatch):
     n, acc = search_min_steps(spec, CFG, [0])
     assert n == bound + 1
     with_trial = trials[0]
-    monkeypatch.setattr(search, "_feasible_at_most", lambda spec, cfg, counter: True)
+    monkeypatch.setattr(search, "_feasible_at_max_steps", lambda spec, cfg, counter: True)
     alone = make()
     trials[0] = 0
     n_alone, acc_alone = search_min_steps(alone, CFG, [0])

@@ -83,7 +83,7 @@ def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) ->
     Starts at the closed-form lower bound, gallops (+1, +2, +4, ...) until a feasible ``n`` is
     found, then bisects between the last infeasible and the first feasible ``n``. Where the lower bound and
     one step more are not feasible, ``max_steps`` is tried next on a copy of the spec's learned rows
-    (:func:`_feasible_at_most`): the gallop refuses only after ``max_steps`` has failed too, so a phase that the
+    (:func:`_feasible_at_max_steps`): the gallop refuses only after ``max_steps`` has failed too, so a phase that the
     longest horizon cannot make is refused without the trials in between (three QP trials instead of seven);
     otherwise the gallop goes on from the spec as it was, with the trials and the answer it gives alone
     (``tests/test_search_proof.py``). The answer differs only where a shorter horizon is feasible and the
@@ -106,7 +106,7 @@ def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) ->
         if acc is not None:
             best = (n, acc)
             break
-        if step == 2 and n < cfg.max_steps and not _feasible_at_most(spec, cfg, counter):
+        if step == 2 and n < cfg.max_steps and not _feasible_at_max_steps(spec, cfg, counter):
             return None  # the lower bound and one step more failed, and so does the longest horizon
         lo = n
         n = n + step
@@ -126,7 +126,7 @@ def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) ->
     return best
 
 
-def _feasible_at_most(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) -> bool:
+def _feasible_at_max_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) -> bool:
     """Whether the phase is feasible with ``max_steps`` steps, solved on a copy of ``spec``'s learned rows."""
     trial = dataclasses.replace(
         spec, cuts=list(spec.cuts), rate_maps=dict(spec.rate_maps), normals=dict(spec.normals),

@@ -12,8 +12,8 @@ place of the fastest planned kick is reported as the binding one (``joint_speed`
 ...). Unless ``--plan-only``, the planned speeds are then kicked in MuJoCo from the fastest down (model-based
 kick, nominal model, at the place whose plan takes the fewest steps before the kick, the first in order of
 those) until one is kicked without a fall and within the success bounds (``nao_kick.outcome``: 10 deg, 20 %):
-that speed is the direction's strength, the ball's measured speed beside it. Writes ``DIR/max_kick.json`` and ``DIR/max_kick.png`` (both curves against the
-direction) with ``--out``.
+that speed is the direction's strength, the ball's measured speed beside it. Writes ``DIR/max_kick.json`` and
+``DIR/max_kick.png`` (both curves against the direction) with ``--out``.
 """
 
 from __future__ import annotations

@@ -95,7 +95,7 @@ def _kind(plan: object) -> str:
     """What a plan does before its kick: nothing, a step of the support foot or a walk-up."""
     if not isinstance(plan, StepKick):
         return "the standing stance"
-    return f"a walk-up of {len(plan.walk) + 1} steps" if plan.walk else "a step of the support foot"
+    return f"a walk-up of {plan.steps} steps" if plan.walk else "a step of the support foot"
 
 
 def run_workspace(n: int, seed: int, digest: bool) -> None:

@@ -53,10 +53,8 @@ def request(foot: str, direction_deg: float, speed: float, place: tuple[float, f
 
 
 def steps_before(plan: KickPlan | StepKick) -> int:
-    """How many steps a plan takes before its kick: 0 from the stance, 1 for a step, 2 x pairs for a walk-up."""
-    if not isinstance(plan, StepKick):
-        return 0
-    return len(plan.walk) + 1 if plan.walk else 1
+    """How many steps a plan takes before its kick: 0 from the stance, else :attr:`StepKick.steps`."""
+    return plan.steps if isinstance(plan, StepKick) else 0
 
 
 def planned_speeds(foot: str, direction_deg: float) -> tuple[list[tuple[float, tuple]], str | None]:

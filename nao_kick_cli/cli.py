@@ -130,7 +130,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         if step is not None and step.walk:
             took = step.step.duration_s + sum(s.duration_s for s in step.walk)
             feet = ", ".join(s.swing_foot for s in (step.step, *step.walk))
-            print(f"first a walk-up of {len(step.walk) + 1} steps ({feet}) by {step.offset.round(3).tolist()} m "
+            print(f"first a walk-up of {step.steps} steps ({feet}) by {step.offset.round(3).tolist()} m "
                   f"(forward, outward of the support foot), {took:.2f} s; "
                   f"the stance alone: {step.direct_refusal}")  # fmt: skip
         elif step is not None:

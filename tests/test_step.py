@@ -156,7 +156,7 @@ def test_step_kicks_cover_much_of_what_the_stance_refuses():
         except InfeasibleRequest as exc:
             assert "no step of the support foot" in str(exc) and "walk-up" not in str(exc)
             continue
-        assert isinstance(found, StepKick) and found.walk == ()
+        assert isinstance(found, StepKick) and found.walk == () and found.steps == 1
         stepped += 1
         step, kick = found.step, found.kick
         assert step.swing_foot == kick.support_foot

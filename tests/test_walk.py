@@ -52,7 +52,7 @@ def test_a_walk_up_moves_both_feet_by_one_displacement(request_, pairs):
         plan_step_kick(request, ONE_STEP)
     assert "walk-up" not in str(exc.value)
     found = plan_step_kick(request, CFG)
-    assert isinstance(found, StepKick) and len(found.walk) == 2 * pairs - 1
+    assert isinstance(found, StepKick) and len(found.walk) == 2 * pairs - 1 and found.steps == 2 * pairs
     steps, kick = (found.step, *found.walk), found.kick
     move = kick.start_position - SOLES[kick.kick_foot]
     assert np.linalg.norm(move) > 0.01 and move[2] == 0.0

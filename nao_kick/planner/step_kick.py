@@ -60,6 +60,11 @@ class StepKick:
     solve_time_ms: float
     walk: tuple[StepPlan, ...] = ()
 
+    @property
+    def steps(self) -> int:
+        """How many steps the robot takes before the kick: 1 for a step of the support foot, more for a walk-up."""
+        return 1 + len(self.walk)
+
     def to_json_dict(self) -> dict:
         """A JSON-serialisable summary of the step (the kick's plan has its own)."""
         out = self.step.to_json_dict()

@@ -349,11 +349,10 @@ def _joint_speed_rows(
     free_rate = (rate @ v0).reshape(-1)  # (m * 4,)
     lim_rows = np.tile(lim, m)
     above, below = lim_rows - free_rate, lim_rows + free_rate  # the room up to each bound
-    rn = np.sqrt(np.einsum("ij,ij->i", g1, g1))
-    ok = rn >= 1e-12
-    if np.any(above[~ok] < -1e-9) or np.any(below[~ok] < -1e-9):
+    rows, (above, below), violated = _normalised(g1, above, below)
+    if violated:
         return None
-    return g1[ok] / rn[ok, None], above[ok] / rn[ok] - eps, -(below[ok] / rn[ok] - eps)
+    return rows, above - eps, -(below - eps)
 
 
 def _unit_rows(g: np.ndarray, h: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -362,11 +361,24 @@ def _unit_rows(g: np.ndarray, h: np.ndarray, eps: float) -> tuple[np.ndarray, np
     A dropped row that is violated (``h < 0``: a sample the free variables cannot move breaks it) is replaced
     by ``0 <= -1``, so that the QP is infeasible rather than silently relaxed.
     """
+    rows, (h,), violated = _normalised(g, h)
+    if violated:
+        return np.vstack([rows, np.zeros((1, g.shape[1]))]), np.concatenate([h, [-1.0]])
+    return rows, h - eps
+
+
+def _normalised(g: np.ndarray, *rooms: np.ndarray) -> tuple[np.ndarray, list[np.ndarray], bool]:
+    """The rows of ``g`` with variables, unit-normalised, each bound of ``rooms`` scaled with its row.
+
+    Returns:
+        The rows, the bounds (each ``(rows,)``), and whether a dropped row (no variables) has a bound below
+        zero: a sample the free variables cannot move breaks it.
+
+    """
     rn = np.sqrt(np.einsum("ij,ij->i", g, g))
     ok = rn >= 1e-12
-    if np.any(h[~ok] < -1e-9):
-        return np.vstack([g[ok] / rn[ok, None], np.zeros((1, g.shape[1]))]), np.concatenate([h[ok] / rn[ok], [-1.0]])
-    return g[ok] / rn[ok, None], h[ok] / rn[ok] - eps
+    violated = any(np.any(h[~ok] < -1e-9) for h in rooms)
+    return g[ok] / rn[ok, None], [h[ok] / rn[ok] for h in rooms], violated
 
 
 def expand(x: np.ndarray, free: np.ndarray, n: int) -> np.ndarray:

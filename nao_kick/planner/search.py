@@ -84,7 +84,7 @@ def search_min_steps(spec: PhaseSpec, cfg: PlannerConfig, counter: list[int]) ->
     found, then bisects between the last infeasible and the first feasible ``n``. Where the lower bound and
     one step more are not feasible, ``max_steps`` is tried next on a copy of the spec's learned rows
     (:func:`_feasible_at_max_steps`): the gallop refuses only after ``max_steps`` has failed too, so a phase that the
-    longest horizon cannot make is refused without the trials in between (three QP trials instead of seven);
+    longest horizon cannot make is refused without the trials in between (three QP trials, not six or seven);
     otherwise the gallop goes on from the spec as it was, with the trials and the answer it gives alone
     (``tests/test_search_proof.py``). The answer differs only where a shorter horizon is feasible and the
     longest is not, which a phase that may wait at its start does not have; over 1300 uniform workspace draws

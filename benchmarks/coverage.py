@@ -6,7 +6,7 @@ Usage::
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick --out DIR  # uniform draws, every plan kicked
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick --workers 2 --out DIR  # kicked in 2 processes
     python benchmarks/coverage.py --samples 2000 --seed 0 --kick-samples 300 --out DIR
-    python benchmarks/coverage.py --redraw DIR                               # the figures again from DIR
+    python benchmarks/coverage.py --redraw DIR                               # the table and figures again from DIR
     python benchmarks/coverage.py --samples 800 --seed 3 --speed 1.0 1.8 --kick --out DIR  # faster than the workspace
 
 The workspace (kick frame: origin on the floor between the soles, x forward, y left; soles at y = +-0.05 m) is
@@ -148,6 +148,8 @@ def _p(values: list[float], q: float) -> float | None:
 
 def summarize(records: list[dict]) -> dict:
     """The summary of a run: counts and shares per group, refusals by limit, error and planning-time figures."""
+    from coverage_kicks import feet_gap  # beside this script
+
     within = [r for r in records if abs(r["direction_deg"]) <= 45.0 + 1e-9]
     bins: dict[str, list] = {}
     for r in records:
@@ -175,6 +177,7 @@ def summarize(records: list[dict]) -> dict:
         "speed_error_p95_pct": _p([r["speed_error_pct"] for r in kicked], 95),
         "plan_time_ms": {"median": _p(times, 50), "p90": _p(times, 90)},
         "plan_time_planned_ms": {"median": _p(planned_times, 50), "p90": _p(planned_times, 90)},
+        "feet_gap_mm": feet_gap(kicked),
     }
 
 
@@ -184,6 +187,8 @@ def _pct(share: float | None) -> str:
 
 def table(summary: dict, load: dict) -> str:
     """The printed report of a summary (Markdown tables)."""
+    from coverage_kicks import feet_text  # beside this script
+
     lines = [
         "| group | requests | planned (of which after a step) | kicked | kicked without a fall | successful |",
         "| --- | --- | --- | --- | --- | --- |",
@@ -217,6 +222,7 @@ def table(summary: dict, load: dict) -> str:
         f"speed error p95: {'-' if s is None else f'{s:.1f} %'}",
         f"planning time: median {t['median']:.3f} ms, p90 {t['p90']:.3f} ms "
         f"(planned only: median {tp['median'] or float('nan'):.3f} ms, p90 {tp['p90'] or float('nan'):.3f} ms)",
+        "feet over the kicks: " + feet_text(summary.get("feet_gap_mm")),
         "load average (1, 5, 15 min): " + "; ".join(f"{k} {v[0]:.2f} {v[1]:.2f} {v[2]:.2f}" for k, v in load.items()),
         "acceptance: " + acceptance(summary),
     ]
@@ -336,10 +342,11 @@ def main(argv: list[str] | None = None) -> int:
                     help="planner settings other than the defaults, e.g. joint_speed_preferred=1.0")  # fmt: skip
     ap.add_argument("--out", type=Path, default=None, help="write coverage.json (and the figures) here")
     ap.add_argument("--figures", type=Path, default=None, help="write the PNGs here (default: --out)")
-    ap.add_argument("--redraw", type=Path, default=None, metavar="DIR", help="only draw DIR/coverage.json again")
+    ap.add_argument("--redraw", type=Path, default=None, metavar="DIR", help="print, draw DIR/coverage.json again")
     args = ap.parse_args(argv)
     if args.redraw is not None:
         data = json.loads((args.redraw / "coverage.json").read_text())
+        print(table(summarize(data["records"]), data["load"]))
         for path in draw(data["records"], args.figures or args.redraw, data["label"]):
             print(f"wrote {path}")
         return 0

@@ -3,7 +3,8 @@
 ``benchmarks/coverage.py --kick`` kicks every planned request with the model-based kick on the nominal model
 and adds each outcome to its record (:func:`kick_record`). Each kick starts from the simulation's reset, so
 a kick's outcome does not depend on the kicks before it in the same simulation, and ``--workers N``
-(:func:`kick_records`) splits them over ``N`` processes with the same records as one.
+(:func:`kick_records`) splits them over ``N`` processes with the same records as one. Each kick also records
+how close the feet came (:class:`FeetGap`), which :func:`feet_gap` sums up for the report.
 """
 
 from __future__ import annotations
@@ -21,17 +22,60 @@ def _speed(v: list | None) -> float | None:
     return None if v is None else float(np.hypot(v[0], v[1]))
 
 
+#: The feet's collision shapes in the robot file, per foot: the sole box and the toe cylinder.
+FOOT_GEOMS = {"left": ("l_foot", "l_toe"), "right": ("r_foot", "r_toe")}
+#: Farther apart than this the feet's distance is not resolved [m] (``mj_geomDistance``'s ``distmax``).
+FEET_GAP_MAX = 0.05
+
+
+class FeetGap:
+    """The closest MuJoCo's collision shapes of the two feet come during a kick [m], at every timestep.
+
+    What the planner's ``foot_margin`` between the feet's plan-view outlines leaves once the servos track the
+    plan (a foot lifted passes farther than its outline says). Called as the metrics' ``on_timestep``, which
+    it calls first; at most :data:`FEET_GAP_MAX`.
+    """
+
+    def __init__(self, sim) -> None:
+        import mujoco
+
+        self._distance = mujoco.mj_geomDistance
+        geom = mujoco.mjtObj.mjOBJ_GEOM
+        left, right = ([mujoco.mj_name2id(sim.model, geom, g) for g in FOOT_GEOMS[f]] for f in ("left", "right"))
+        self._pairs = [(a, b) for a in left for b in right]
+        self.on_timestep = sim.metrics.on_timestep
+        self.closest = FEET_GAP_MAX
+
+    def __call__(self, sim) -> None:
+        self.on_timestep(sim)
+        for a, b in self._pairs:
+            self.closest = min(self.closest, self._distance(sim.model, sim.data, a, b, FEET_GAP_MAX, None))
+
+
+def _run(sim, request) -> tuple[dict, float]:
+    """The kick of ``request`` in ``sim`` (a step or walk-up first where it needs one): its result and how close
+    the feet came during the kick itself (:class:`FeetGap`) [m]."""
+    sim.reset(request)
+    meter = FeetGap(sim)
+    sim.metrics.on_timestep = meter
+    try:
+        while not sim.done:
+            sim.apply(sim.baseline())
+    finally:
+        sim.metrics.on_timestep = meter.on_timestep
+    return sim.result(), meter.closest
+
+
 def kick_record(record: dict, sim, request) -> None:
     """Kick a planned record in MuJoCo (``sim``: a reused ``KickSimulation``) and add its outcome to it.
 
     The simulation plans ``request`` (the record's :class:`~nao_kick.planner.KickRequest`) again from the
     measured stance; a refusal there is kept as ``kick_limit`` and counts as a kick that never touched the
-    ball (no fall, no success, the capped errors).
+    ball (no fall, no success, the capped errors). ``feet_gap_m`` is how close the feet's collision shapes came
+    during the kick (:class:`FeetGap`), ``planned_feet_gap_m`` the closest their outlines come in the plan.
     """
-    from nao_kick_env.runner import run_kick
-
     try:
-        result, sim = run_kick(request, sim=sim)
+        result, feet_gap = _run(sim, request)
     except PlannerError as exc:
         record |= {"kicked": True, "kick_limit": getattr(exc, "limit", "verification"), "fell": False}
         record |= {"ball_touched": False, "direction_error_deg": 90.0, "speed_error_pct": 100.0, "success": False}
@@ -52,6 +96,8 @@ def kick_record(record: dict, sim, request) -> None:
         "planned_foot_speed_mps": _speed(result.get("planned_impact_velocity")),
         "window_steps": list(sim.plan.window_steps),
         "step": result["step"],
+        "feet_gap_m": float(feet_gap),
+        "planned_feet_gap_m": float(sim.plan.min_foot_gap_m),
     }
 
 
@@ -90,3 +136,37 @@ def kick_records(records: list[dict], requests: list, config: PlannerConfig, wor
     for w, part in enumerate(done):
         out[w::workers] = part
     return out
+
+
+#: Kicks planned to pass the support foot within this [mm] are the feet margin's cases in the report.
+FEET_NEAR_MM = 10.0
+
+
+def feet_gap(kicked: list[dict]) -> dict | None:
+    """How close the feet came in MuJoCo (collision shapes) against the plans (outlines) [mm], over the kicks.
+
+    ``closest`` and ``touched`` (kicks whose feet met) over every kick; ``near``: the same and the most a kick
+    came nearer than its plan, over the kicks planned to pass within :data:`FEET_NEAR_MM` (the margin's cases).
+    """
+    pairs = np.array([(r["feet_gap_m"], r["planned_feet_gap_m"]) for r in kicked if "feet_gap_m" in r]) * 1e3
+    if not len(pairs):
+        return None
+    near = pairs[pairs[:, 1] < FEET_NEAR_MM]
+    out = {"kicks": len(pairs), "closest": pairs[:, 0].min(), "touched": int((pairs[:, 0] <= 0.0).sum())}
+    if len(near):
+        out["near"] = {"kicks": len(near), "closest": near[:, 0].min(), "nearer": (near[:, 1] - near[:, 0]).max()}
+    return out
+
+
+def feet_text(g: dict | None) -> str:
+    """The report's line of :func:`feet_gap` (``-`` where nothing was kicked)."""
+    if g is None:
+        return "-"
+    text = f"closest {g['closest']:.2f} mm in MuJoCo, touching in {g['touched']} of {g['kicks']} kicks"
+    if "near" in g:
+        n = g["near"]
+        text += (
+            f"; the {n['kicks']} planned within {FEET_NEAR_MM:g} mm: closest {n['closest']:.2f} mm, at most "
+            f"{n['nearer']:.2f} mm nearer than planned"
+        )
+    return text

@@ -107,3 +107,25 @@ def test_kicking_in_two_processes_gives_the_records_of_one(coverage, small_run, 
     strip = [{k: v for k, v in r.items() if k != "plan_time_ms"} for r in data["records"]]
     assert sum(r["kicked"] for r in two) == 2
     assert [{k: v for k, v in r.items() if k != "plan_time_ms"} for r in two] == strip
+
+
+def test_the_feet_report_counts_touches_and_the_worst_tracking_of_close_plans():
+    """``feet_gap``: feet that met count as touching; the worst tracking is taken over the plans that pass the
+    support foot within 10 mm only (a kick planned 24 mm away that lands 2 cm off says nothing of the margin)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("coverage_kicks_benchmark", BENCHMARKS / "coverage_kicks.py")
+    kicks = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(kicks)
+    records = [
+        {"feet_gap_m": -0.0017, "planned_feet_gap_m": 0.024},
+        {"feet_gap_m": 0.0051, "planned_feet_gap_m": 0.0058},
+        {"feet_gap_m": 0.0090, "planned_feet_gap_m": 0.0080},
+        {"kicked": True},  # refused when planned again: no feet measured
+    ]
+    g = kicks.feet_gap(records)
+    assert g["kicks"] == 3 and g["touched"] == 1 and g["closest"] == pytest.approx(-1.7)
+    assert g["near"]["kicks"] == 2 and g["near"]["closest"] == pytest.approx(5.1)
+    assert g["near"]["nearer"] == pytest.approx(0.7)
+    assert kicks.feet_gap([{"kicked": True}]) is None
+    assert "touching in 1 of 3 kicks" in kicks.feet_text(g)

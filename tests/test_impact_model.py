@@ -79,12 +79,13 @@ def test_a_plan_without_strike_window_takes_the_no_window_factor():
 def test_a_foot_too_fast_without_window_is_planned_without_the_factor():
     """Where the faster foot of ``gain_factor_no_window`` is beyond the limits, the kick is planned without a
     window at the table's gain (the ball then leaves slower than asked, rather than the request refused). At the
-    full lateral acceleration: within this slow request's own lateral bound no plan of it is feasible."""
+    full lateral acceleration and with the feet 10 mm apart (where this request has no room for the faster foot):
+    within this slow request's own lateral bound no plan of it is feasible."""
     from nao_kick.planner import InfeasibleRequest
     from nao_kick.planner.kick import search_phases
     from nao_kick.planner.phases import prepare
 
-    cfg = PlannerConfig(lateral_accel_min=PlannerConfig().a_max[1])
+    cfg = PlannerConfig(lateral_accel_min=PlannerConfig().a_max[1], foot_margin=0.010)
     request = KickRequest(ball=[0.1759, 0.0249, 0.05], velocity=_velocity(51.68, 0.4676), foot="right")
     with pytest.raises(InfeasibleRequest):
         search_phases(prepare(request, cfg, 0.0, True), [0])
@@ -161,14 +162,16 @@ def test_kicks_that_left_slow_leave_at_the_requested_speed(ball, angle, speed, w
     """Right-foot kicks that leave slow with one gain for every kick (MuJoCo): 44.5 deg across the body, and
     one planned from the stance without a strike window. With the calibrated model the first leaves within 4 %
     of the request (7 % slow with one gain); the second at less than half its error with one gain (14 % slow →
-    6 %: ``gain_factor_no_window`` is the median over all of the workspace's kicks without a window)."""
+    6 %: ``gain_factor_no_window`` is the median over all of the workspace's kicks without a window). Planned with
+    the feet 10 mm apart, where the second has no room for a window (with 5 mm it has)."""
     from nao_kick_env.config import RunnerConfig
     from nao_kick_env.runner import KickSimulation, run_kick
 
     request = KickRequest(ball=[*ball, 0.05], velocity=_velocity(angle, speed), foot="right")
-    flat = dataclasses.replace(PlannerConfig(), gain_factors=((1.0, 1.0),) * 6, gain_factor_no_window=1.0)
+    base = PlannerConfig(foot_margin=0.010)
+    flat = dataclasses.replace(base, gain_factors=((1.0, 1.0),) * 6, gain_factor_no_window=1.0)
     ratio = {}
-    for name, planner in (("one gain", flat), ("calibrated", PlannerConfig())):
+    for name, planner in (("one gain", flat), ("calibrated", base)):
         result, sim = run_kick(request, sim=KickSimulation(RunnerConfig(planner=planner)))
         assert (sim.plan.window_steps[0] > 0) == window
         outcome = sim.metrics.outcome(sim)

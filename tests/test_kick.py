@@ -143,3 +143,30 @@ def test_no_ringing_at_two_ticks_of_latency(blend):
     res, _ = run_kick(KickRequest(ball=(0.2, -0.055, 0.05), velocity=(0.6, 0.0, 0.0), foot="right"), sim=sim)
     assert res["qp_failures"] == 0
     assert not res["fell"] and res["ball_touched"]
+
+
+def test_the_feet_keep_the_planned_margin_in_mujoco(monkeypatch):
+    """A kick across the body planned to pass the support foot at the outlines' margin (``foot_margin``):
+    MuJoCo's collision shapes of the feet (box and toe cylinder each) stay that far apart, less 1 mm of
+    tracking, at every timestep of the kick."""
+    import mujoco
+
+    request = KickRequest(ball=[0.2221, -0.0123, 0.05], velocity=[0.3797, 0.0986, 0.0], foot="right")
+    sim = KickSimulation()  # not the module's: a test before may leave its ball offset
+    m, d, margin = sim.model, sim.data, sim.engine.planner_config.foot_margin
+    geoms = {g: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in ("l_foot", "l_toe", "r_foot", "r_toe")}
+    closest = [np.inf]
+    on_timestep = sim.metrics.on_timestep
+
+    def measured(s):
+        on_timestep(s)
+        for kick in ("r_foot", "r_toe"):
+            for support in ("l_foot", "l_toe"):
+                gap = mujoco.mj_geomDistance(m, d, geoms[kick], geoms[support], 0.05, None)
+                closest[0] = min(closest[0], gap)
+
+    monkeypatch.setattr(sim.metrics, "on_timestep", measured)
+    res, _ = run_kick(request, sim=sim)
+    assert margin - 1e-9 <= sim.plan.min_foot_gap_m <= margin + 1e-3  # the plan passes at the margin
+    assert not res["fell"] and res["ball_touched"]
+    assert closest[0] >= margin - 1e-3, closest[0]

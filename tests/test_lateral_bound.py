@@ -88,12 +88,13 @@ def fixed_at(bound: float) -> PlannerConfig:
 def test_a_slow_side_kick_infeasible_within_its_bound_is_planned_without_it(plan, ball, velocity):
     """A slow side kick whose wind-up needs more lateral acceleration than its bound: refused within the bound
     alone, planned with ``a_max[1]`` (the plan's configuration says so), its sampled lateral acceleration
-    beyond the bound and within ``a_max[1]``, and the plan passes its checks."""
+    beyond the bound and within ``a_max[1]``, and the plan passes its checks. With the feet 10 mm apart: with
+    5 mm these two have room within their bound."""
     request = KickRequest(ball=ball, velocity=velocity)
     bound = expected_bound(request)
     with pytest.raises(InfeasibleRequest):
-        plan(request, fixed_at(bound))
-    found = plan(request)
+        plan(request, dataclasses.replace(fixed_at(bound), foot_margin=0.010))
+    found = plan(request, dataclasses.replace(DEFAULT, foot_margin=0.010))
     kick = getattr(found, "kick", found)
     assert kick.config.lateral_accel_min == DEFAULT.a_max[1] and kick.config.a_max == DEFAULT.a_max
     lateral = np.abs(np.diff(kick.velocity[:, 1])).max() / DEFAULT.dt

@@ -11,7 +11,7 @@ ANKLE = 0.04519
 R_MAX = 0.195
 Z_CLEAR = 0.005
 Z_MAX = 0.100
-MARGIN = 0.010  # minimum gap between the feet's outlines [m]
+MARGIN = 0.005  # minimum gap between the feet's outlines [m]
 #: Leg lengths (thigh, tibia) [m] and the motors' no-load speeds [rad/s] (fact sheet: roll 4.53, pitch 6.96).
 THIGH, TIBIA = 0.100, 0.1029
 NO_LOAD = {"roll": 4.52589, "pitch": 6.96264}
@@ -381,13 +381,16 @@ def test_strike_window_covers_the_configured_distance(speed):
 
 def test_strike_window_shrinks_where_the_full_one_is_infeasible():
     """An inward 45 deg kick at 1 m/s, 2 cm inside the foot, has no room for the full window: it is planned
-    with a smaller one, and the feasible set is the one without a window."""
+    with a smaller one, and the feasible set is the one without a window (the feet 10 mm apart: with 5 mm the
+    full window fits)."""
+    import dataclasses
+
     from nao_kick.planner.kick import search_phases
     from nao_kick.planner.phases import prepare
 
     ball, d = natural_ball("right", 45.0, lateral=0.02)
     req = KickRequest(ball=ball, velocity=1.0 * d, foot="right")
-    cfg = PlannerConfig(gain_factors=((1.0, 1.0),) * 6, gain_factor_no_window=1.0)  # one gain: the same foot speed
+    cfg = PlannerConfig(gain_factors=((1.0, 1.0),) * 6, gain_factor_no_window=1.0, foot_margin=0.010)  # one gain
     with pytest.raises(InfeasibleRequest) as exc:
         search_phases(prepare(req, cfg, 1.0), [0])
     assert exc.value.limit in ("strike_window", "min_time_search")
@@ -395,7 +398,5 @@ def test_strike_window_shrinks_where_the_full_one_is_infeasible():
     plan = plan_kick(req, cfg)
     check_plan_independently(plan)
     assert sum(plan.window_steps) < sum(full)
-    none = PlannerConfig(
-        strike_window=0.0, follow_through=0.0, gain_factors=cfg.gain_factors, gain_factor_no_window=1.0
-    )
+    none = dataclasses.replace(cfg, strike_window=0.0, follow_through=0.0)
     assert plan_kick(req, none).window_steps == (0, 0)

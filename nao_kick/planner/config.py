@@ -166,7 +166,7 @@ class PlannerConfig:
         strike_height: Contact height above the sole at impact [m] (sole z = ball z - this).
         max_kick_angle_deg: Max |angle| of the kick direction from +x [deg] (ball form).
         max_vz_fraction: Max ``|v_z| / |v_xy|`` of the requested impact velocity (ball form).
-        foot_margin: Min gap between the two feet's plan-view outlines [m] (:mod:`.outline`).
+        foot_margin: Min gap of the feet's plan-view outlines [m] (:mod:`.outline`; results: *Margin between the feet*).
         hip_left: Hip joint centre (HipRoll/HipPitch) of the left leg [m], (3,).
         hip_right: Hip joint centre of the right leg [m], (3,).
         hip_shift_y: Lateral shift of the kicking hip toward the support foot during single support [m].
@@ -266,7 +266,7 @@ class PlannerConfig:
     strike_height: float = 0.030
     max_kick_angle_deg: float = 90.0
     max_vz_fraction: float = 0.25
-    foot_margin: float = 0.010
+    foot_margin: float = 0.005
     hip_left: tuple[float, float, float] = (0.0, 0.050, 0.232)
     hip_right: tuple[float, float, float] = (0.0, -0.050, 0.232)
     hip_shift_y: float = 0.0

@@ -22,14 +22,13 @@ def _speed(v: list | None) -> float | None:
     return None if v is None else float(np.hypot(v[0], v[1]))
 
 
-#: The feet's collision shapes in the robot file, per foot: the sole box and the toe cylinder.
-FOOT_GEOMS = {"left": ("l_foot", "l_toe"), "right": ("r_foot", "r_toe")}
 #: Farther apart than this the feet's distance is not resolved [m] (``mj_geomDistance``'s ``distmax``).
 FEET_GAP_MAX = 0.05
 
 
 class FeetGap:
-    """The closest MuJoCo's collision shapes of the two feet come during a kick [m], at every timestep.
+    """The closest MuJoCo's collision shapes of the two feet (the sole box and the toe cylinder each, the
+    simulation's ``contacts.foot_geoms``) come during a kick [m], at every timestep.
 
     What the planner's ``foot_margin`` between the feet's plan-view outlines leaves once the servos track the
     plan (a foot lifted passes farther than its outline says). Called as the metrics' ``on_timestep``, which
@@ -40,9 +39,8 @@ class FeetGap:
         import mujoco
 
         self._distance = mujoco.mj_geomDistance
-        geom = mujoco.mjtObj.mjOBJ_GEOM
-        left, right = ([mujoco.mj_name2id(sim.model, geom, g) for g in FOOT_GEOMS[f]] for f in ("left", "right"))
-        self._pairs = [(a, b) for a in left for b in right]
+        feet = sim.contacts.foot_geoms
+        self._pairs = [(a, b) for a in sorted(feet["left"]) for b in sorted(feet["right"])]
         self.on_timestep = sim.metrics.on_timestep
         self.closest = FEET_GAP_MAX
 

@@ -109,14 +109,10 @@ def test_kicking_in_two_processes_gives_the_records_of_one(coverage, small_run, 
     assert [{k: v for k, v in r.items() if k != "plan_time_ms"} for r in two] == strip
 
 
-def test_the_feet_report_counts_touches_and_the_worst_tracking_of_close_plans():
+def test_the_feet_report_counts_touches_and_the_worst_tracking_of_close_plans(load_benchmark):
     """``feet_gap``: feet that met count as touching; the worst tracking is taken over the plans that pass the
     support foot within 10 mm only (a kick planned 24 mm away that lands 2 cm off says nothing of the margin)."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("coverage_kicks_benchmark", BENCHMARKS / "coverage_kicks.py")
-    kicks = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(kicks)
+    kicks = load_benchmark("coverage_kicks")
     records = [
         {"feet_gap_m": -0.0017, "planned_feet_gap_m": 0.024},
         {"feet_gap_m": 0.0051, "planned_feet_gap_m": 0.0058},

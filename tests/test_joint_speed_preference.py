@@ -42,8 +42,8 @@ def test_the_preferred_configuration_is_the_tighter_one():
 
 
 def test_a_stance_kick_that_can_keep_the_margin_keeps_it():
-    """0.9 m/s forward: within 0.8 of no-load where the plan within the full speed asks 0.85."""
-    plan, fastest = plan_stance_kick(_forward(0.9)), plan_kick(_forward(0.9))
+    """1.2 m/s forward: within 0.8 of no-load where the plan within the full speed asks 0.92."""
+    plan, fastest = plan_stance_kick(_forward(1.2)), plan_kick(_forward(1.2))
     assert _ratio(fastest) > CFG.joint_speed_preferred + 0.02
     assert _ratio(plan) <= CFG.joint_speed_preferred + 1e-6
     assert plan.config == TIGHT
@@ -51,19 +51,19 @@ def test_a_stance_kick_that_can_keep_the_margin_keeps_it():
 
 
 def test_a_stance_kick_that_cannot_is_planned_within_the_full_speed():
-    """1.1 m/s forward needs 0.97 of no-load: the plan within the full speed, to the last bit."""
-    plan, fastest = plan_stance_kick(_forward(1.1)), plan_kick(_forward(1.1))
+    """1.4 m/s forward needs 0.97 of no-load: the plan within the full speed, to the last bit."""
+    plan, fastest = plan_stance_kick(_forward(1.4)), plan_kick(_forward(1.4))
     assert CFG.joint_speed_preferred < _ratio(plan) <= CFG.joint_speed_fraction + 1e-6
     np.testing.assert_array_equal(plan.position, fastest.position)
     assert plan.config == CFG
 
 
 def test_a_refusal_names_the_limit_of_the_full_speed():
-    """1.2 m/s forward is beyond the motors at full speed: the refusal within the full speed."""
+    """1.7 m/s forward is beyond the motors at full speed: the refusal within the full speed."""
     with pytest.raises(InfeasibleRequest) as got:
-        plan_stance_kick(_forward(1.2))
+        plan_stance_kick(_forward(1.7))
     with pytest.raises(InfeasibleRequest) as want:
-        plan_kick(_forward(1.2))
+        plan_kick(_forward(1.7))
     assert got.value.limit == want.value.limit == "joint_speed"
     assert str(got.value) == str(want.value)
 
@@ -118,11 +118,12 @@ def test_a_preference_outside_the_unit_interval_is_refused(value):
 
 
 def test_no_step_where_the_stance_makes_the_kick_beyond_the_margin():
-    """1 m/s forward from the standing stance needs more than 0.8 of the pitch motors' no-load speed, and a step
-    of the support foot would make it within 0.8: the kick is planned from the stance, within the full speed."""
-    stance = plan_stance_kick(_forward(1.0))
+    """1.4 m/s forward from the standing stance needs more than 0.8 of the pitch motors' no-load speed, and a
+    step of the support foot would make it within 0.8: the kick is planned from the stance, within the full
+    speed."""
+    stance = plan_stance_kick(_forward(1.4))
     assert _ratio(stance) > CFG.joint_speed_preferred
-    assert isinstance(plan_step_kick(_forward(1.0), TIGHT), StepKick)
-    found = plan_step_kick(_forward(1.0))
+    assert isinstance(plan_step_kick(_forward(1.4), TIGHT), StepKick)
+    found = plan_step_kick(_forward(1.4))
     assert not isinstance(found, StepKick)
     np.testing.assert_array_equal(found.position, stance.position)

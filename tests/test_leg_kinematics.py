@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -93,6 +95,25 @@ def test_rate_map_matches_finite_differences_of_the_inverse_kinematics():
         dphi, dalpha, dbeta = (ang[0] - ang[1]) / (2 * h)
         expected = [dphi, -dalpha, dalpha - dbeta, dbeta]
         np.testing.assert_allclose(rate_map(rel[None], cfg.thigh_length, cfg.tibia_length)[0] @ v, expected, atol=1e-5)
+
+
+def test_the_planned_rates_are_the_leg_alone_rates_times_each_motors_share():
+    """``leg_rate_maps`` scales each motor's row of the Pinocchio-checked ``rate_map`` by its share, and the
+    planned rates of a forward swing (ankle-bound) differ from the leg-alone ones in AnklePitch's column alone."""
+    from nao_kick.planner.leg import joint_speeds, leg_rate_maps
+
+    cfg = PlannerConfig()
+    alone = dataclasses.replace(cfg, joint_rate_share=(1.0, 1.0, 1.0, 1.0))
+    assert cfg.joint_rate_share[:3] == (1.0, 1.0, 1.0) and 0.0 < cfg.joint_rate_share[3] < 1.0
+    hip = np.array([0.0, -0.05, 0.232])
+    pos = np.array([[x, -0.05, 0.01] for x in np.linspace(-0.08, 0.12, 9)])
+    vel = np.tile([1.2, 0.0, 0.0], (9, 1))
+    want = leg_rate_maps(pos, hip, alone) * np.asarray(cfg.joint_rate_share)[None, :, None]
+    np.testing.assert_array_equal(leg_rate_maps(pos, hip, cfg), want)
+    planned, leg = joint_speeds(pos, vel, hip, cfg), joint_speeds(pos, vel, hip, alone)
+    np.testing.assert_array_equal(planned[:, :3], leg[:, :3])
+    np.testing.assert_allclose(planned[:, 3], cfg.joint_rate_share[3] * leg[:, 3], rtol=1e-12)
+    assert np.abs(leg[:, 3]).max() > 6.0  # the ankle is what a fast forward swing asks most of
 
 
 def test_segment_distance_matches_brute_force():

@@ -72,13 +72,15 @@ def leg_angles_by_trigonometry(rel: np.ndarray) -> np.ndarray:
 
 def assert_joint_rates_within_no_load(plan, slack: float = 0.03) -> None:
     """The leg motors' rates, finite differences of the joint angles between samples, stay within the
-    planned share of their no-load speeds (``slack``: the difference quotient is the mean rate over a step,
-    the bound holds at the samples)."""
+    planned share of their no-load speeds over each motor's ``joint_rate_share`` (the share of the leg-alone
+    rate it turns at in the whole-body kick); ``slack``: the difference quotient is the mean rate over a step,
+    the bound holds at the samples."""
     hip = plan.hip_position
     rel = plan.position + np.array([0.0, 0.0, ANKLE]) - hip
     rates = np.abs(np.diff(leg_angles_by_trigonometry(rel), axis=0)) / DT
     frac = plan.config.joint_speed_fraction
     limits = frac * np.array([NO_LOAD["roll"], NO_LOAD["pitch"], NO_LOAD["pitch"], NO_LOAD["pitch"]])
+    limits = limits / np.asarray(plan.config.joint_rate_share)
     assert np.all(rates <= limits * (1.0 + slack)), (rates.max(axis=0), limits)
 
 

@@ -49,7 +49,7 @@ def test_zero_velocity_ball_form_invalid():
 @pytest.mark.parametrize(
     "kw,limit,text",
     [
-        (dict(velocity=(1.6, 0.0, 0.0)), "joint_speed", "no-load speed"),
+        (dict(velocity=(2.4, 0.0, 0.0)), "joint_speed", "no-load speed"),
         (dict(ball=(0.5, -0.055, 0.05)), "reach", "reach"),
         (dict(ball=(0.05, -0.055, 0.05)), "ball_on_kicking_foot", "overlaps the kicking foot"),
         (dict(ball=(-0.3, -0.055, 0.05), velocity=(-1.0, 0, 0)), "max_kick_angle_deg", "deg"),
@@ -88,6 +88,7 @@ def test_unreachable_in_time_raises_min_time_search():
         (dict(dt=0.0), "dt"),
         (dict(joint_speed_max=(1.0, 1.0)), "joint_speed_max"),
         (dict(joint_speed_fraction=1.5), "joint_speed_fraction"),
+        (dict(joint_rate_share=(1.0, 1.0, 1.0, 0.0)), "joint_rate_share"),
         (dict(a_max=(1.0, -1.0, 1.0)), "a_max"),
         (dict(reach_max=float("nan")), "reach_max"),
         (dict(solver="cvx"), "solver"),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from functools import partial
 
 import numpy as np
@@ -105,10 +106,10 @@ def _counting_trials(monkeypatch) -> list[int]:
 
 
 def test_a_phase_the_longest_horizon_cannot_make_is_refused_after_three_trials(monkeypatch):
-    """Reaching 1.2 m/s 6 cm ahead of the start: no number of steps up to ``max_steps`` is feasible, each solved
+    """Reaching 1.5 m/s 6 cm ahead of the start: no number of steps up to ``max_steps`` is feasible, each solved
     alone, and no proof applies; the search tries the lower bound, one step more and ``max_steps``, and refuses
     (the gallop alone tries seven)."""
-    make = partial(_kick, 0.06, 1.2)
+    make = partial(_kick, 0.06, 1.5)
     assert not any(_feasible(make)) and not search.enters_support_foot(make(), CFG)
     trials = _counting_trials(monkeypatch)
     assert search_min_steps(make(), CFG, [0]) is None
@@ -122,21 +123,23 @@ def test_a_phase_the_longest_horizon_cannot_make_is_refused_after_three_trials(m
 def test_the_longest_horizons_trial_leaves_the_search_as_it_was(monkeypatch):
     """0.9 m/s 8 cm ahead, the search started 5 steps below its bound so that its first two trials fail: it tries
     ``max_steps`` (feasible) on a copy of the spec's learned rows, gallops on and finds the first feasible step
-    count, bit for bit the trajectory and learned rows of the search without that trial."""
+    count, bit for bit the trajectory and learned rows of the search without that trial. (Planned with the
+    leg-alone rate model, every ``joint_rate_share`` 1, where this case's lower bound is infeasible.)"""
+    cfg = dataclasses.replace(CFG, joint_rate_share=(1.0, 1.0, 1.0, 1.0))
     make = partial(_kick, 0.08, 0.9)
-    feasible = _feasible(make)
+    feasible = _feasible(make, cfg)
     assert not feasible[0] and all(feasible[1:])
-    bound = lower_bound_steps(make(), CFG)
+    bound = lower_bound_steps(make(), cfg)
     monkeypatch.setattr(search, "lower_bound_steps", lambda spec, cfg: bound - 5)
     trials = _counting_trials(monkeypatch)
     spec = make()
-    n, acc = search_min_steps(spec, CFG, [0])
+    n, acc = search_min_steps(spec, cfg, [0])
     assert n == bound + 1
     with_trial = trials[0]
     monkeypatch.setattr(search, "_feasible_at_max_steps", lambda spec, cfg, counter: True)
     alone = make()
     trials[0] = 0
-    n_alone, acc_alone = search_min_steps(alone, CFG, [0])
+    n_alone, acc_alone = search_min_steps(alone, cfg, [0])
     assert with_trial == trials[0] + 1
     assert n_alone == n and np.array_equal(acc_alone, acc)
     assert len(spec.cuts) == len(alone.cuts)

@@ -82,6 +82,8 @@ from .step_config import StepConfig
 
 #: Default derived bounds (see module docstring).
 A_MAX_DEFAULT = (12.0, 6.0, 8.0)
+#: AnklePitch's share of the leg-alone model's rate in the whole-body kick (see module docstring).
+ANKLE_PITCH_SHARE = 0.7
 #: qpsolvers backends the planner accepts (the installed dependencies).
 SOLVERS = ("daqp", "proxqp", "osqp")
 
@@ -93,6 +95,7 @@ _VECTORS = {
     "hip_left": (3, False),
     "hip_right": (3, False),
     "joint_speed_max": (4, True),
+    "joint_rate_share": (4, True),
     "a_max": (3, True),
     "com_offset_left": (2, False),
     "com_offset_right": (2, False),
@@ -111,40 +114,14 @@ IMPACT_MODEL_FIELDS = (
 #: The largest direction offset of the impact model [deg].
 MAX_DIRECTION_OFFSET_DEG = 15.0
 _POSITIVE = (
-    "dt",
-    "ankle_height",
-    "foot_x_toe",
-    "toe_radius",
-    "toe_height",
-    "foot_inner_half_width",
-    "ball_radius",
-    "reach_max",
-    "max_height",
-    "com_height",
-    "thigh_length",
-    "tibia_length",
-    "shift_time",
-    "shift_back_time",
-    "lift_time",
-    "ball_speed_gain",
-    "gain_factor_no_window",
-    "lateral_accel_per_speed",
-    "lateral_accel_min",
-)
+    "dt", "ankle_height", "foot_x_toe", "toe_radius", "toe_height", "foot_inner_half_width", "ball_radius",
+    "reach_max", "max_height", "com_height", "thigh_length", "tibia_length", "shift_time", "shift_back_time",
+    "lift_time", "ball_speed_gain", "gain_factor_no_window", "lateral_accel_per_speed", "lateral_accel_min",
+)  # fmt: skip
 _NON_NEGATIVE = (
-    "dwell_time",
-    "foot_margin",
-    "reach_cut_margin",
-    "min_clearance",
-    "jerk_weight",
-    "qp_margin",
-    "joint_speed_margin",
-    "verify_tol",
-    "strike_height",
-    "max_vz_fraction",
-    "strike_window",
-    "follow_through",
-)
+    "dwell_time", "foot_margin", "reach_cut_margin", "min_clearance", "jerk_weight", "qp_margin",
+    "joint_speed_margin", "verify_tol", "strike_height", "max_vz_fraction", "strike_window", "follow_through",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -179,6 +156,10 @@ class PlannerConfig:
         tibia_length: Knee-to-ankle length of the leg [m] (robot file).
         joint_speed_max: No-load speed [rad/s], (4,), of the motors of :data:`~.leg.RATE_JOINTS` (HipRoll with
             AnkleRoll: the slower of the two; HipPitch, KneePitch, AnklePitch), from the robot file.
+        joint_rate_share: Share of the leg-alone model's rate (:func:`~.leg.rate_map`: the hip fixed, the foot
+            flat) that each motor of :data:`~.leg.RATE_JOINTS` turns at in the whole-body kick [-], (4,): the
+            joint-speed rows, their pre-checks and :func:`~.verify.verify` bound this share of the model's
+            rate (:func:`~.leg.leg_rate_maps`). See the module docstring.
         joint_speed_fraction: Share of the no-load speed each leg motor may be planned at, in (0, 1] (the
             rest of the torque-speed line is left for gravity and the plan's accelerations).
         joint_speed_preferred: Share of the no-load speed each leg motor is planned at where a kick can be
@@ -283,6 +264,7 @@ class PlannerConfig:
         LEG_NO_LOAD_SPEED["KneePitch"],
         LEG_NO_LOAD_SPEED["AnklePitch"],
     )
+    joint_rate_share: tuple[float, float, float, float] = (1.0, 1.0, 1.0, ANKLE_PITCH_SHARE)
     joint_speed_fraction: float = 1.0
     joint_speed_preferred: float = 0.8
     joint_speed_margin: float = 0.02

@@ -107,17 +107,23 @@ def rate_map(rel: np.ndarray, thigh: float, tibia: float) -> np.ndarray:
 def leg_rate_maps(pos: np.ndarray, hip: np.ndarray, cfg: PlannerConfig) -> np.ndarray:
     """The leg's rate maps ``(m, 4, 3)`` at sole positions ``pos`` [m], (m, 3), for hip ``hip`` [m], (3,).
 
+    Each motor's row is :func:`rate_map`'s times its ``PlannerConfig.joint_rate_share``: the rate the motor
+    turns at in the whole-body kick, where the pelvis and torso take part of the leg-alone model's motion.
     A sample beyond ``reach_max`` (an intermediate solution before its reach cuts) is taken at the reach
     along the same ray, where the Jacobian is regular.
     """
     rel = pos + np.array([0.0, 0.0, cfg.ankle_height]) - hip
     dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
     rel = rel * np.minimum(1.0, cfg.reach_max / np.maximum(dist, 1e-12))[:, None]
-    return rate_map(rel, cfg.thigh_length, cfg.tibia_length)
+    maps = rate_map(rel, cfg.thigh_length, cfg.tibia_length)
+    for j, share in enumerate(cfg.joint_rate_share):
+        if share != 1.0:
+            maps[:, j] *= share
+    return maps
 
 
 def joint_speeds(pos: np.ndarray, vel: np.ndarray, hip: np.ndarray, cfg: PlannerConfig) -> np.ndarray:
-    """Motor rates [rad/s], (m, 4), of the foot's samples ``pos, vel`` ((m, 3) each), see :mod:`.leg`."""
+    """Motor rates [rad/s], (m, 4), of the foot's samples ``pos, vel`` ((m, 3) each), see :func:`leg_rate_maps`."""
     return np.einsum("kij,kj->ki", leg_rate_maps(pos, hip, cfg), vel)
 
 

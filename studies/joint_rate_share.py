@@ -68,6 +68,7 @@ def shares(records: list[dict]) -> dict[str, np.ndarray]:
 
 
 def main() -> None:
+    """Kick the draws and print the table (module docstring)."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--kicks", type=int, default=40)
     ap.add_argument("--seed", type=int, default=2)

@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m studies.joint_rate_share [--kicks 40] [--seed 2] [--speeds 0.5 1.4]
+    python -m studies.joint_rate_share [--kicks 60] [--seed 2] [--speeds 0.5 1.6]
 
 Draws ``--kicks`` requests uniformly over the workspace (ball centre x 0.17-0.26 m, y -0.10-0.10 m, direction
 -90..90 deg, foot ``auto``; the requested ball speed uniform in ``--speeds``), plans each with every
@@ -70,9 +70,9 @@ def shares(records: list[dict]) -> dict[str, np.ndarray]:
 def main() -> None:
     """Kick the draws and print the table (module docstring)."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--kicks", type=int, default=40)
+    ap.add_argument("--kicks", type=int, default=60)
     ap.add_argument("--seed", type=int, default=2)
-    ap.add_argument("--speeds", type=float, nargs=2, default=(0.5, 1.4), metavar=("LO", "HI"))
+    ap.add_argument("--speeds", type=float, nargs=2, default=(0.5, 1.6), metavar=("LO", "HI"))
     args = ap.parse_args()
     cfg = leg_alone(PlannerConfig())
     rng = np.random.default_rng(args.seed)

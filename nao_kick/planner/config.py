@@ -19,13 +19,16 @@ KneePitch, AnklePitch; the foot kept flat) stay within ``joint_speed_fraction`` 
 linearly to zero at its no-load speed, so a joint planned at the full no-load speed would have no torque left
 to hold the swinging leg against gravity (0.61 N m at the hip with the leg swung 30 deg, 14 % of the hip
 pitch motor's 4.25 N m stall torque) or to follow the plan's accelerations. The leg-alone model is
-conservative, though: in MuJoCo's whole-body kick the pelvis and torso take 20-50 % of the motion off the
-kicking leg's pitch motors (the ankle at 3.5 rad/s where the model says 4.4 at a 0.9 m/s kick's impact), so
-the hard bound is 1.0. Yet kicks planned up to it fall more often over the workspace than kicks within 0.8 of
-it (fast kicks across the body), so a kick is planned within ``joint_speed_preferred`` (0.8) wherever it can
-be with as few steps, and up to ``joint_speed_fraction`` only where it cannot. Where the leg is fast (swung
-from the hip with the knee and ankle turning with it) the foot reaches ``0.19 m * 6.96 rad/s = 1.3 m/s`` forward; where
-the knee must stretch (the sole well ahead of the hip, near the floor) it is slow, as on the robot.
+conservative, though: in MuJoCo's whole-body kick the pelvis and torso take part of the motion off the kicking
+leg's motors, so the hard bound is 1.0. AnklePitch, which keeps the sole flat against the shank's pitch, is
+the one a forward swing asks most of (the whole leg's pitch), and over 38 workspace kicks it turned at 0.63 of
+the model's rate (median of MuJoCo's peak over the model's; p25 0.52, p75 0.79; ``python -m
+studies.joint_rate_share``): its rate is planned at 0.7 of the model's (``joint_rate_share``), on the
+conservative side of that median, the other motors' at the model's (HipPitch's median 0.81 but p90 1.21).
+Yet kicks planned up to the bound fall more often over the workspace than kicks within 0.8 of it (fast kicks
+across the body), so a kick is planned within ``joint_speed_preferred`` (0.8) wherever it can be with as few
+steps, and up to ``joint_speed_fraction`` only where it cannot. Where the knee must stretch (the sole well
+ahead of the hip, near the floor) the leg is slow, as on the robot.
 
 Acceleration (simulator torque limits: pitch joints 3.023 N m, roll 3.348 N m).  Lumped swing leg
 (thigh 0.38968 kg, tibia 0.30142 kg, ankle-pitch link 0.13416 kg, foot 0.17184 kg: 0.997 kg, CoM
@@ -82,7 +85,7 @@ from .step_config import StepConfig
 
 #: Default derived bounds (see module docstring).
 A_MAX_DEFAULT = (12.0, 6.0, 8.0)
-#: AnklePitch's share of the leg-alone model's rate in the whole-body kick (see module docstring).
+#: AnklePitch's planned share of the leg-alone model's rate in the whole-body kick (see module docstring).
 ANKLE_PITCH_SHARE = 0.7
 #: qpsolvers backends the planner accepts (the installed dependencies).
 SOLVERS = ("daqp", "proxqp", "osqp")

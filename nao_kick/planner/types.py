@@ -152,8 +152,8 @@ class KickPlan:
         max_reach_m: Max hip-to-ankle distance over the samples [m].
         max_acceleration_mps2: Max per-axis |acceleration| of the foot [m/s^2].
         max_speed_mps: Max foot speed (norm) [m/s].
-        max_joint_speed_ratio: Max over the samples and the leg motors of the planned rate over the motor's
-            no-load speed [-].
+        max_joint_speed_ratio: Max over the samples and the leg motors of the planned rate (the leg-alone
+            model's times the motor's ``PlannerConfig.joint_rate_share``) over the motor's no-load speed [-].
         solver: qpsolvers backend used.
         qp_solves: Number of QPs solved (search + cutting planes).
         config: The :class:`PlannerConfig` used.

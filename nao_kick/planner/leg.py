@@ -115,11 +115,7 @@ def leg_rate_maps(pos: np.ndarray, hip: np.ndarray, cfg: PlannerConfig) -> np.nd
     rel = pos + np.array([0.0, 0.0, cfg.ankle_height]) - hip
     dist = np.sqrt(np.einsum("ij,ij->i", rel, rel))
     rel = rel * np.minimum(1.0, cfg.reach_max / np.maximum(dist, 1e-12))[:, None]
-    maps = rate_map(rel, cfg.thigh_length, cfg.tibia_length)
-    for j, share in enumerate(cfg.joint_rate_share):
-        if share != 1.0:
-            maps[:, j] *= share
-    return maps
+    return rate_map(rel, cfg.thigh_length, cfg.tibia_length) * np.asarray(cfg.joint_rate_share)[:, None]
 
 
 def joint_speeds(pos: np.ndarray, vel: np.ndarray, hip: np.ndarray, cfg: PlannerConfig) -> np.ndarray:

@@ -42,8 +42,8 @@ def test_the_preferred_configuration_is_the_tighter_one():
 
 
 def test_a_stance_kick_that_can_keep_the_margin_keeps_it():
-    """1.2 m/s forward: within 0.8 of no-load where the plan within the full speed asks 0.92."""
-    plan, fastest = plan_stance_kick(_forward(1.2)), plan_kick(_forward(1.2))
+    """1.3 m/s forward: within 0.8 of no-load where the plan within the full speed asks 0.88."""
+    plan, fastest = plan_stance_kick(_forward(1.3)), plan_kick(_forward(1.3))
     assert _ratio(fastest) > CFG.joint_speed_preferred + 0.02
     assert _ratio(plan) <= CFG.joint_speed_preferred + 1e-6
     assert plan.config == TIGHT
@@ -51,7 +51,7 @@ def test_a_stance_kick_that_can_keep_the_margin_keeps_it():
 
 
 def test_a_stance_kick_that_cannot_is_planned_within_the_full_speed():
-    """1.4 m/s forward needs 0.97 of no-load: the plan within the full speed, to the last bit."""
+    """1.4 m/s forward needs 0.95 of no-load: the plan within the full speed, to the last bit."""
     plan, fastest = plan_stance_kick(_forward(1.4)), plan_kick(_forward(1.4))
     assert CFG.joint_speed_preferred < _ratio(plan) <= CFG.joint_speed_fraction + 1e-6
     np.testing.assert_array_equal(plan.position, fastest.position)

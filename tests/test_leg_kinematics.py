@@ -98,21 +98,23 @@ def test_rate_map_matches_finite_differences_of_the_inverse_kinematics():
 
 
 def test_the_planned_rates_are_the_leg_alone_rates_times_each_motors_share():
-    """``leg_rate_maps`` scales each motor's row of the Pinocchio-checked ``rate_map`` by its share, and the
-    planned rates of a forward swing (ankle-bound) differ from the leg-alone ones in AnklePitch's column alone."""
+    """``leg_rate_maps`` scales each motor's row of the Pinocchio-checked ``rate_map`` by its share: the planned
+    rates of a forward swing (ankle-bound) are the leg-alone ones in the columns of the motors whose share is 1
+    and the share times them in the others (KneePitch's and AnklePitch's)."""
     from nao_kick.planner.leg import joint_speeds, leg_rate_maps
 
     cfg = PlannerConfig()
+    share = np.asarray(cfg.joint_rate_share)
     alone = dataclasses.replace(cfg, joint_rate_share=(1.0, 1.0, 1.0, 1.0))
-    assert cfg.joint_rate_share[:3] == (1.0, 1.0, 1.0) and 0.0 < cfg.joint_rate_share[3] < 1.0
+    assert cfg.joint_rate_share[:2] == (1.0, 1.0) and np.all((share[2:] > 0.0) & (share[2:] < 1.0))
     hip = np.array([0.0, -0.05, 0.232])
     pos = np.array([[x, -0.05, 0.01] for x in np.linspace(-0.08, 0.12, 9)])
     vel = np.tile([1.2, 0.0, 0.0], (9, 1))
-    want = leg_rate_maps(pos, hip, alone) * np.asarray(cfg.joint_rate_share)[None, :, None]
+    want = leg_rate_maps(pos, hip, alone) * share[None, :, None]
     np.testing.assert_array_equal(leg_rate_maps(pos, hip, cfg), want)
     planned, leg = joint_speeds(pos, vel, hip, cfg), joint_speeds(pos, vel, hip, alone)
-    np.testing.assert_array_equal(planned[:, :3], leg[:, :3])
-    np.testing.assert_allclose(planned[:, 3], cfg.joint_rate_share[3] * leg[:, 3], rtol=1e-12)
+    np.testing.assert_array_equal(planned[:, :2], leg[:, :2])
+    np.testing.assert_allclose(planned[:, 2:], share[None, 2:] * leg[:, 2:], rtol=1e-12)
     assert np.abs(leg[:, 3]).max() > 6.0  # the ankle is what a fast forward swing asks most of
 
 

@@ -125,6 +125,8 @@ def check_plan_independently(plan, tol: float = TOL) -> None:
     for k in near:
         d = np.linalg.norm((kick_pts + rel[k])[:, None, :] - sup_pts[None, :, :], axis=2).min()
         assert d >= MARGIN - tol, (k, d)
+    # the kicking sole's outward distance from the support sole point while it swings
+    assert (s * (x[il : it + 1, 1] - plan.support_position[1])).max() <= plan.config.max_foot_spread + tol
     # reach
     hip = np.array([0.0, 0.05 if plan.kick_foot == "left" else -0.05, 0.232])
     reach = np.linalg.norm(x + np.array([0, 0, ANKLE]) - hip, axis=1)

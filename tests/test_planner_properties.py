@@ -174,6 +174,8 @@ def _refusal_is_real(exc: InfeasibleRequest, ball: np.ndarray, speed: float, d: 
         )
         limits = np.array([NO_LOAD["roll"], NO_LOAD["pitch"], NO_LOAD["pitch"], NO_LOAD["pitch"]])
         return bool((np.abs(rates[0]) > limits * (1 - 1e-6)).any())
+    if exc.limit == "foot_spread":  # the impact sole out from the support sole beyond 0.185 m
+        return s * (imp[1] - support[1]) > 0.185 - 1e-9
     if exc.limit in ("ball_on_kicking_foot", "ball_on_support_foot"):
         sole = start[:2] if exc.limit == "ball_on_kicking_foot" else support
         pts = outline_points(s if exc.limit == "ball_on_kicking_foot" else -s) + sole

@@ -24,7 +24,8 @@ leg's motors, so the hard bound is 1.0. AnklePitch, which keeps the sole flat ag
 the one a forward swing asks most of (the whole leg's pitch), and over 38 workspace kicks it turned at 0.63 of
 the model's rate (median of MuJoCo's peak over the model's; p25 0.52, p75 0.79; ``python -m
 studies.joint_rate_share``): its rate is planned at 0.7 of the model's (``joint_rate_share``), on the
-conservative side of that median, the other motors' at the model's (HipPitch's median 0.81 but p90 1.21).
+conservative side of that median. KneePitch, which the fast side kicks ask most of, turned at 0.48 (p90 0.94)
+and is planned at 0.8; HipRoll and HipPitch at the model's (HipPitch's median 0.81 but p90 1.21).
 Yet kicks planned up to the bound fall more often over the workspace than kicks within 0.8 of it (fast kicks
 across the body), so a kick is planned within ``joint_speed_preferred`` (0.8) wherever it can be with as few
 steps, and up to ``joint_speed_fraction`` only where it cannot. Where the knee must stretch (the sole well
@@ -87,6 +88,8 @@ from .step_config import StepConfig
 A_MAX_DEFAULT = (12.0, 6.0, 8.0)
 #: AnklePitch's planned share of the leg-alone model's rate in the whole-body kick (see module docstring).
 ANKLE_PITCH_SHARE = 0.7
+#: KneePitch's planned share of the leg-alone model's rate in the whole-body kick (see module docstring).
+KNEE_PITCH_SHARE = 0.8
 #: qpsolvers backends the planner accepts (the installed dependencies).
 SOLVERS = ("daqp", "proxqp", "osqp")
 
@@ -120,6 +123,7 @@ _POSITIVE = (
     "dt", "ankle_height", "foot_x_toe", "toe_radius", "toe_height", "foot_inner_half_width", "ball_radius",
     "reach_max", "max_height", "com_height", "thigh_length", "tibia_length", "shift_time", "shift_back_time",
     "lift_time", "ball_speed_gain", "gain_factor_no_window", "lateral_accel_per_speed", "lateral_accel_min",
+    "max_foot_spread",
 )  # fmt: skip
 _NON_NEGATIVE = (
     "dwell_time", "foot_margin", "reach_cut_margin", "min_clearance", "jerk_weight", "qp_margin",
@@ -147,6 +151,10 @@ class PlannerConfig:
         max_kick_angle_deg: Max |angle| of the kick direction from +x [deg] (ball form).
         max_vz_fraction: Max ``|v_z| / |v_xy|`` of the requested impact velocity (ball form).
         foot_margin: Min gap of the feet's plan-view outlines [m] (:mod:`.outline`; results: *Margin between the feet*).
+        max_foot_spread: The kicking sole point's greatest outward lateral distance from the support sole point
+            during a kick [m] (the stance's is 0.10). A leg swung far out and back moves the whole-body CoM by
+            its mass share; beyond about 0.19 m the controller no longer holds the CoM over the support sole
+            and fast side kicks tip over after the contact (docs/results.md, *Foot spread of the side kicks*).
         hip_left: Hip joint centre (HipRoll/HipPitch) of the left leg [m], (3,).
         hip_right: Hip joint centre of the right leg [m], (3,).
         hip_shift_y: Lateral shift of the kicking hip toward the support foot during single support [m].
@@ -251,6 +259,7 @@ class PlannerConfig:
     max_kick_angle_deg: float = 90.0
     max_vz_fraction: float = 0.25
     foot_margin: float = 0.005
+    max_foot_spread: float = 0.185
     hip_left: tuple[float, float, float] = (0.0, 0.050, 0.232)
     hip_right: tuple[float, float, float] = (0.0, -0.050, 0.232)
     hip_shift_y: float = 0.0
@@ -267,7 +276,7 @@ class PlannerConfig:
         LEG_NO_LOAD_SPEED["KneePitch"],
         LEG_NO_LOAD_SPEED["AnklePitch"],
     )
-    joint_rate_share: tuple[float, float, float, float] = (1.0, 1.0, 1.0, ANKLE_PITCH_SHARE)
+    joint_rate_share: tuple[float, float, float, float] = (1.0, 1.0, KNEE_PITCH_SHARE, ANKLE_PITCH_SHARE)
     joint_speed_fraction: float = 1.0
     joint_speed_preferred: float = 0.8
     joint_speed_margin: float = 0.02

@@ -161,6 +161,7 @@ def prepare(
         support=s0,
         hip=hip,
         cuts=[],
+        spread_max=cfg.max_foot_spread,
     )
     return SimpleNamespace(
         cfg=cfg,
@@ -209,6 +210,7 @@ def return_spec(ctx_spec1: PhaseSpec, cfg: PlannerConfig, start: np.ndarray) -> 
         hip=s1.hip,
         cuts=list(s1.cuts),
         families=set(s1.families) - {"ball"},
+        spread_max=s1.spread_max,
     )
 
 

@@ -20,8 +20,27 @@ from .outline import ball_gap, outline_gap
 def check_start(
     cfg: PlannerConfig, p0: np.ndarray, s0: np.ndarray, side: float, hip: np.ndarray, off: np.ndarray
 ) -> None:
-    """Pre-check the kicking sole's start: support-foot clearance and reach."""
+    """Pre-check the kicking sole's start: support-foot clearance, reach and spread."""
     check_clearance_and_reach(cfg, "start", p0, s0, side, hip, off, cfg.reach_max)
+    check_spread(cfg, "start", p0, s0, side)
+
+
+def check_spread(
+    cfg: PlannerConfig, what: str, pt: np.ndarray, s0: np.ndarray, side: float, limit: str | None = None
+) -> None:
+    """Pre-check a sole point's outward lateral distance from the support sole point (``max_foot_spread``).
+
+    Raises :class:`InfeasibleRequest` naming ``"foot_spread"`` (or ``limit``), its message starting with ``what``.
+    """
+    spread = float(side * (pt[1] - s0[1]))
+    if spread > cfg.max_foot_spread:
+        raise InfeasibleRequest(
+            limit or "foot_spread",
+            f"{what}: the kicking sole at y = {pt[1]:.4f} m is {spread:.4f} m out from the support sole "
+            f"(y = {s0[1]:.4f} m), beyond max_foot_spread {cfg.max_foot_spread:.3f} m",
+            spread,
+            cfg.max_foot_spread,
+        )
 
 
 def check_clearance_and_reach(
@@ -74,10 +93,10 @@ def check_point(
 ) -> None:
     """Pre-check a sole point the foot passes at velocity ``vel`` (the impact, the strike window's ends).
 
-    Height within [min_clearance, max_height], the support-foot clearance, the reach (cut radius) and the
-    leg motors' rates at that posture (:func:`check_joint_speed`). Each raises :class:`InfeasibleRequest`
-    naming its limit, or ``limit`` for all of them (the strike window reports ``"strike_window"``: a
-    smaller one may fit).
+    Height within [min_clearance, max_height], the support-foot clearance, the reach (cut radius), the
+    foot's spread (:func:`check_spread`) and the leg motors' rates at that posture (:func:`check_joint_speed`).
+    Each raises :class:`InfeasibleRequest` naming its limit, or ``limit`` for all of them (the strike window
+    reports ``"strike_window"``: a smaller one may fit).
     """
 
     def fail(name: str, msg: str, value: float, bound: float) -> InfeasibleRequest:
@@ -96,6 +115,7 @@ def check_point(
             "max_height", f"sole height {z:.4f} m exceeds max foot height {cfg.max_height:.3f} m", z, cfg.max_height
         )
     check_clearance_and_reach(cfg, what, pt, s0, side, hip, off, r_cut, limit)
+    check_spread(cfg, what, pt, s0, side, limit)
     check_joint_speed(cfg, what, pt, vel, hip, limit)
 
 

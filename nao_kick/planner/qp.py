@@ -62,6 +62,8 @@ class PhaseSpec:
             are checked on the sampled solution and added when violated).
         soft_end: The last steps whose horizontal acceleration bound is ``approach_accel_fraction x a_max``
             (``fixed_xy="start"`` only; the kick phase's approach, ``PlannerConfig.approach_steps``).
+        spread_max: The moving sole point's greatest outward lateral distance from ``support`` [m]
+            (``PlannerConfig.max_foot_spread`` in a kick's phases), or ``None``: no such row (a step's swing).
 
     """
 
@@ -82,6 +84,7 @@ class PhaseSpec:
     path: np.ndarray | None = None
     families: set = field(default_factory=lambda: set(INITIAL_FAMILIES))
     soft_end: int = 0
+    spread_max: float | None = None
 
 
 @lru_cache(maxsize=512)
@@ -182,7 +185,8 @@ def build_problem(
     directions of ``spec.normals``; the joint
     speeds ``|B[k] v[k]| <= (1 - joint_speed_margin) joint_speed_limit`` with the rate maps of
     ``spec.rate_maps[n]``; the learned reach cuts
-    ``n_i . (x + ankle_offset - hip) <= reach_max - reach_cut_margin``.
+    ``n_i . (x + ankle_offset - hip) <= reach_max - reach_cut_margin``; the foot's spread
+    ``side (y[k] - support_y) <= spread_max`` (where ``spec.spread_max`` is set).
     Equalities: terminal position and velocity.  Box: ``|a| <= a_max`` per axis.  All rows are
     unit-normalised and tightened by ``qp_margin``.
 
@@ -237,6 +241,9 @@ def build_problem(
         r_cut = cfg.reach_max - cfg.reach_cut_margin
         for nv in spec.cuts:
             dyn.append((nv, r_cut - rel @ nv - eps))
+    if spec.spread_max is not None:
+        out = np.array([0.0, spec.side, 0.0])
+        dyn.append((out, spec.spread_max - (c - spec.support[None, :]) @ out - eps))
     if dyn:
         g = np.empty((m * len(dyn), nf))
         h = np.empty(m * len(dyn))

@@ -2,8 +2,8 @@
 
 :func:`check` re-derives every constraint from the plan's own arrays and configuration (integrator,
 rest at start and end, floor and height, lift / touch-down windows, joint-speed and acceleration bounds,
-support-foot outline clearance, the shins' capsules, reach, the ball before the impact, impact state, strike
-window, CoM height).
+support-foot outline clearance, the shins' capsules, reach, the kicking foot's spread, the ball before the
+impact, impact state, strike window, CoM height).
 """
 
 from __future__ import annotations
@@ -122,6 +122,9 @@ def check(plan: KickPlan) -> list[str]:
         cfg, pos, vel, acc, (i_l, i_t), (plan.start_position, plan.start_position, "back at rest at its start"),
         cfg.a_max, side, plan.hip_position, plan.support_position, support_hip,
     )  # fmt: skip
+    spread = side * (pos[i_l : i_t + 1, 1] - plan.support_position[1])
+    if spread.max() > cfg.max_foot_spread + tol:
+        out.append(f"the kicking sole {spread.max():.6f} m out from the support sole, beyond max_foot_spread")
     if plan.ball is not None:
         bgap = ball_gap(plan.ball[None, :2] - pos[:i_i, :2], cfg, side)
         if bgap.min() < -tol:

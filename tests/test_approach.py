@@ -49,7 +49,7 @@ def test_every_plan_approaches_the_contact_within_the_gentle_bound():
 def test_the_gentle_approach_takes_longer_where_the_default_accelerates_hard():
     """A kick across the body whose default plan reverses the foot at full lateral acceleration into the
     contact: the gentle approach meets the same impact state later."""
-    angle = np.radians(55.1)
+    angle = np.radians(52.0)
     request = KickRequest(ball=[0.174, -0.044, 0.05], velocity=[0.42 * np.cos(angle), 0.42 * np.sin(angle), 0.0])
     request = dataclasses.replace(request, foot="right")
     hard, gentle = plan_kick(request), plan_kick(request, GENTLE)
@@ -62,7 +62,7 @@ def test_the_gentle_approach_takes_longer_where_the_default_accelerates_hard():
 
 def test_verify_rejects_a_plan_that_approaches_harder_than_the_bound():
     """The same plan checked against a gentler configuration names the approach."""
-    angle = np.radians(66.4)
+    angle = np.radians(52.0)
     request = KickRequest(
         ball=[0.171, -0.044, 0.05], velocity=[0.41 * np.cos(angle), 0.41 * np.sin(angle), 0.0], foot="right"
     )

@@ -81,8 +81,9 @@ def test_zero_action_reproduces_model_based_kick_exactly(env):
 
 
 def test_observation_matches_the_simulator(env):
-    obs, _ = env.reset(seed=3)
+    obs, _ = env.reset(seed=5)
     s, sim = env.observation_structure, env.sim
+    assert sim.step_record is None  # kicked from the standing stance (after steps the feet still settle)
     q = [sim.data.joint(n).qpos[0] for n in JOINT_NAMES]
     np.testing.assert_allclose(obs[s["joint_pos"]], q, atol=1e-6)
     # Standing: gravity points down the torso's z; both feet together carry the robot's weight.

@@ -30,8 +30,8 @@ def _request(x: float, y: float, direction_deg: float, speed: float) -> KickRequ
     return KickRequest(ball=[x, y, 0.05], velocity=[speed * np.cos(a), speed * np.sin(a), 0.0])
 
 
-#: A forward kick of a ball far out beside the left foot: from the standing stance only without a window.
-FAR_OUT = _request(0.2282, 0.0968, 1.96, 0.944)
+#: A forward kick of a ball far ahead of the left foot: from the standing stance only without a window.
+FAR_OUT = _request(0.2565, 0.045, 2.47, 0.638)
 
 
 def test_the_window_first_configuration_requires_the_window():

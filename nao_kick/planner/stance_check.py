@@ -43,4 +43,5 @@ def may_kick(
         point = np.atleast_2d(point)
         ok &= outline_gap(point[:, :2] - supports[:, :2], cfg, side) >= cfg.foot_margin - 1e-9
         ok &= np.linalg.norm(point + off - hips, axis=1) <= reach + 1e-9
+        ok &= side * (point[:, 1] - supports[:, 1]) <= cfg.max_foot_spread  # prechecks.check_spread
     return ok
